@@ -1,0 +1,31 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>stewart_fk_node</name>
+  <version>0.1.0</version>
+  <description>
+    Real-time forward kinematics of a Stewart platform (deviation-driven solver: neural-network
+    initial guess, GNRMD, simplified Newton): JointState in, PoseStamped and diagnostics out.
+  </description>
+  <maintainer email="stewart-fk@example.com">stewart_fk_node developers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <!-- onnxruntime: rosdep key python3-onnxruntime-pip (pip package onnxruntime) -->
+  <exec_depend>python3-onnxruntime-pip</exec_depend>
+  <!-- rosbags (stewart_fk_replay) has no rosdep key: pip install -r requirements/runtime.txt -->
+
+  <test_depend>ament_flake8</test_depend>
+  <test_depend>ament_pep257</test_depend>
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,42 @@
+"""ament_python package stewart_fk_node."""
+
+from glob import glob
+import os
+
+from setuptools import find_packages, setup
+
+PACKAGE = 'stewart_fk_node'
+
+# Every executable of the interface: console scripts, installed to lib/<pkg> by setup.cfg so
+# that `ros2 run stewart_fk_node <name>` finds them.
+EXECUTABLES = {
+    'stewart_fk_node': 'stewart_fk_node.node:main',
+    'stewart_fk_sim': 'stewart_fk_node.sim:main',
+    'stewart_fk_demo': 'stewart_fk_node.demo:main',
+    'stewart_fk_replay': 'stewart_fk_node.replay:main',
+    'stewart_fk_train': 'stewart_fk_node.train:main',
+    'stewart_fk_bench': 'stewart_fk_node.bench:main',
+}
+
+setup(
+    name=PACKAGE,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    package_data={PACKAGE: ['models/*.onnx']},
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
+        ('share/' + PACKAGE, ['package.xml']),
+        (os.path.join('share', PACKAGE, 'config'), glob('config/*.yaml')),
+        (os.path.join('share', PACKAGE, 'models'), glob(PACKAGE + '/models/*.onnx')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='stewart_fk_node developers',
+    maintainer_email='stewart-fk@example.com',
+    description='Real-time forward kinematics of a Stewart platform for ROS 2.',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [f'{name} = {target}' for name, target in EXECUTABLES.items()],
+    },
+)

@@ -1,0 +1,1 @@
+"""Real-time forward kinematics of a Stewart platform for ROS 2."""

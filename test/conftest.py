@@ -1,0 +1,43 @@
+"""Shared fixtures: a private ROS_DOMAIN_ID for every test that starts DDS participants."""
+
+import fcntl
+import os
+import tempfile
+
+import pytest
+
+# Fast DDS maps domains 0..232 to ports; 1..100 stays clear of other users' default 0 and of
+# the port ranges of high domain ids.
+_DOMAIN_RANGE = range(1, 101)
+
+
+@pytest.fixture
+def ros_domain_id(monkeypatch):
+    """
+    Reserve a ROS_DOMAIN_ID no other test or test run on this machine holds, and export it.
+
+    A lock file per domain id (flock, released when the test ends) makes parallel runs, also
+    of other checkouts, take different domains. The variable is set in os.environ, so rclpy
+    contexts created in the test and subprocesses it starts both use it.
+    """
+    lock_dir = os.path.join(tempfile.gettempdir(), 'stewart_fk_node_domains')
+    os.makedirs(lock_dir, exist_ok=True)
+    start = os.getpid() % len(_DOMAIN_RANGE)
+    for k in range(len(_DOMAIN_RANGE)):
+        domain = _DOMAIN_RANGE[(start + k) % len(_DOMAIN_RANGE)]
+        handle = open(os.path.join(lock_dir, f'{domain}.lock'), 'w')
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            handle.close()
+            continue
+        monkeypatch.setenv('ROS_DOMAIN_ID', str(domain))
+        # Discovery stays on this machine.
+        monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+        try:
+            yield domain
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+            handle.close()
+        return
+    pytest.fail('no free ROS_DOMAIN_ID in 1..100')
