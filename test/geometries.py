@@ -1,0 +1,34 @@
+"""Geometries for the tests: the preset, irregular perturbations and a 7-leg platform."""
+
+import numpy as np
+from stewart_fk_node.core import paper_preset
+from stewart_fk_node.core.geometry import Geometry
+
+
+def irregular(seed: int, legs: int = 6) -> Geometry:
+    """Perturb the preset's joints by up to 3 cm and home lengths by up to 2 cm."""
+    rng = np.random.default_rng(seed)
+    g = paper_preset()
+    base = g.base_points
+    platform = g.platform_points
+    if legs > 6:
+        # extra legs: base points between pairs, joined to the platform point opposite
+        extra = legs - 6
+        angles = np.radians(60.0 + 120.0 * np.arange(extra))
+        base = np.vstack([base, np.c_[0.794 * np.cos(angles), 0.794 * np.sin(angles),
+                                      np.full(extra, base[0, 2])]])
+        platform = np.vstack([platform, np.c_[0.58 * np.cos(angles + 0.5),
+                                              0.58 * np.sin(angles + 0.5), np.zeros(extra)]])
+    base = base + rng.uniform(-0.03, 0.03, base.shape)
+    platform = platform + rng.uniform(-0.03, 0.03, platform.shape)
+    # Home lengths: the legs at P = 0 plus a perturbation, so the home pose stays near P = 0.
+    home = np.linalg.norm(platform - base, axis=1) + rng.uniform(-0.02, 0.02, legs)
+    return Geometry(base, platform, home, g.workspace_min, g.workspace_max)
+
+
+def seven_legs() -> Geometry:
+    """A redundant 7-leg platform (n > 6: solved with the pseudoinverse)."""
+    g = irregular(7, legs=7)
+    return Geometry(g.base_points, g.platform_points,
+                    np.linalg.norm(g.platform_points - g.base_points, axis=1),
+                    g.workspace_min, g.workspace_max)

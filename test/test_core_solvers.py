@@ -1,0 +1,215 @@
+"""Solvers: accuracy from cold starts, every status, and the state carried across cycles."""
+
+import math
+import re
+
+import numpy as np
+import pytest
+from stewart_fk_node.core import (FKSolver, inverse_kinematics, jacobian, Method,
+                                  paper_preset, solve_once, Status)
+from stewart_fk_node.core.geometry import Geometry
+from stewart_fk_node.core.trajectories import sample
+
+from geometries import irregular, seven_legs
+
+
+@pytest.mark.parametrize('make', [paper_preset, lambda: irregular(11), lambda: irregular(12)],
+                         ids=['paper', 'irregular_a', 'irregular_b'])
+def test_fk_of_ik_recovers_10k_random_poses_from_cold_start(make):
+    geometry = make()
+    rng = np.random.default_rng(2026)
+    poses = geometry.random_poses(10_000, rng)
+    inputs = inverse_kinematics(geometry, poses)
+    # A pose error of 1e-9 needs a residual well below it: tolerance 1e-11 m here.
+    solver = FKSolver(geometry, tolerance_m=1e-11, warm_start=False)
+    worst = 0.0
+    for pose, disp in zip(poses, inputs):
+        result = solver.solve(disp)
+        assert result.status is Status.CONVERGED, (pose, result)
+        assert result.cold_start
+        worst = max(worst, float(np.max(np.abs(np.asarray(result.pose) - pose))))
+    assert worst < 1e-9
+
+
+def test_default_tolerance_is_a_residual_bound():
+    geometry = paper_preset()
+    rng = np.random.default_rng(7)
+    for pose in geometry.random_poses(200, rng):
+        result = solve_once(geometry, inverse_kinematics(geometry, pose))
+        assert result.success
+        residual = inverse_kinematics(geometry, np.asarray(result.pose)) \
+            - inverse_kinematics(geometry, pose)
+        assert np.max(np.abs(residual)) < 1e-8
+        assert result.residual_max_m == pytest.approx(np.max(np.abs(residual)), abs=1e-15)
+
+
+def test_seven_leg_redundant_platform():
+    geometry = seven_legs()
+    rng = np.random.default_rng(8)
+    for pose in geometry.random_poses(300, rng):
+        result = solve_once(geometry, inverse_kinematics(geometry, pose), tolerance_m=1e-11)
+        assert result.success, result
+        np.testing.assert_allclose(result.pose, pose, atol=1e-9)
+
+
+@pytest.mark.parametrize('method', list(Method))
+def test_every_method_tracks_the_eq23_motion(method):
+    geometry = paper_preset()
+    disp, poses = sample('eq23', geometry, np.arange(0.0, 2.0, 0.002))
+    solver = FKSolver(geometry, method=method)
+    for d, pose in zip(disp, poses):
+        result = solver.solve(d)
+        assert result.success, result
+        np.testing.assert_allclose(result.pose, pose, atol=1e-7)
+
+
+@pytest.mark.parametrize('bad, reason', [
+    ([0.1] * 5, 'expected 6 values'),
+    ([0.1] * 7, 'expected 6 values'),
+    ([0.1] * 5 + [float('nan')], 'NaN or infinite'),
+    ([0.1] * 5 + [float('inf')], 'NaN or infinite'),
+    ([0.1] * 5 + [-0.8], 'L0 \\+ L <= 0'),
+    (['a'] * 6, 'expected numbers'),
+    (None, 'expected numbers'),
+])
+def test_invalid_input_is_a_status(bad, reason):
+    solver = FKSolver(paper_preset())
+    assert solver.solve([0.1] * 6).success
+    result = solver.solve(bad)
+    assert result.status is Status.INVALID_INPUT
+    assert not result.success
+    assert re.search(reason, result.message), result.message
+    # the state is dropped: the next good input is a cold start
+    assert solver.previous_pose is None
+    again = solver.solve([0.1] * 6)
+    assert again.success and again.cold_start
+
+
+def test_max_iterations_status():
+    geometry = paper_preset()
+    pose = geometry.workspace_max * 0.9
+    result = solve_once(geometry, inverse_kinematics(geometry, pose), max_iterations=1)
+    assert result.status is Status.MAX_ITERATIONS
+    assert result.iterations == 1
+    assert 'no convergence in 1 iterations' in result.message
+
+
+def _vertical_legs() -> Geometry:
+    # All legs vertical at P = 0: dL/dx = dL/dy = 0 there, so J is singular.
+    angles = np.radians([0, 50, 120, 170, 240, 290])
+    ring = np.c_[0.5 * np.cos(angles), 0.5 * np.sin(angles), np.zeros(6)]
+    base = ring - [0.0, 0.0, 0.6]
+    g = paper_preset()
+    return Geometry(base, ring, np.full(6, 0.6), g.workspace_min, g.workspace_max)
+
+
+def test_singular_status():
+    geometry = _vertical_legs()
+    result = solve_once(geometry, np.full(6, 0.05), start_pose=np.zeros(6))
+    assert result.status is Status.SINGULAR
+    assert 'singular Jacobian' in result.message
+
+
+def test_no_descent_status_on_inconsistent_redundant_lengths():
+    # Seven legs whose lengths no pose fits: GNRMD reaches the least-squares point, where the
+    # pseudoinverse step no longer lowers ||F||.
+    geometry = seven_legs()
+    disp = inverse_kinematics(geometry, np.array([0.0, 0, 0, 0, 0, 0.2]))
+    disp[6] += 0.05
+    result = solve_once(geometry, disp, max_iterations=50)
+    assert result.status is Status.NO_DESCENT
+    assert 'no descent' in result.message
+    assert result.residual_max_m > 1e-3
+
+
+def test_outside_workspace_status_for_the_mirror_image():
+    geometry = paper_preset()
+    disp = inverse_kinematics(geometry, np.array([0.0, 0, 0, 0, 0, 0.2]))
+    # Start near the platform mirrored below the base: Newton converges to that mode.
+    mirror = np.array([0.0, 0, 0, 0, 0, 2 * geometry.base_points[0, 2] - 0.2])
+    result = solve_once(geometry, disp, start_pose=mirror)
+    assert result.status is Status.OUTSIDE_WORKSPACE
+    assert result.residual_max_m < 1e-8
+    assert 'assembly mode' in result.message
+
+
+def test_warm_cycles_reuse_c_and_previous_pose():
+    geometry = paper_preset()
+    disp, _ = sample('eq23', geometry, np.arange(0.0, 0.2, 0.002))
+    solver = FKSolver(geometry, threshold_m=1e-3)
+    first = solver.solve(disp[0])
+    assert first.cold_start and first.guess == 'centre' and first.factorizations >= 1
+    columns = solver.columns
+    second = solver.solve(disp[1])
+    assert second.success and not second.cold_start and second.guess == 'previous'
+    assert second.factorizations == 0 and second.gnrmd_iterations == 0
+    assert solver.columns is columns  # eqs. (21)-(22): P_pre and C carried
+    assert solver.previous_pose == second.pose
+
+
+def test_monitor_renews_a_bad_c():
+    geometry = paper_preset()
+    solver = FKSolver(geometry, threshold_m=1e-2, predictor=False)
+    disp, _ = sample('eq23', geometry, np.arange(0.0, 0.1, 0.002))
+    solver.solve(disp[0])
+    # Spoil the carried C (x 3): its first simplified step overshoots, eq. (18) fails.
+    solver._columns = tuple(tuple(3.0 * v for v in col) for col in solver.columns)
+    before = np.array(solver.previous_pose)
+    result = solver.solve(disp[5])
+    assert result.success
+    assert result.factorizations == 1
+    assert result.gnrmd_iterations == 0
+    # C was renewed with J+(P_k) at the pose where the monitor failed: P_pre.
+    np.testing.assert_allclose(np.array(solver.columns).T,
+                               np.linalg.inv(jacobian(geometry, before)), rtol=1e-12,
+                               atol=1e-12)
+
+
+def test_large_deviation_goes_through_gnrmd():
+    geometry = paper_preset()
+    solver = FKSolver(geometry, threshold_m=1e-4)
+    assert solver.solve(np.full(6, 0.10)).success
+    result = solver.solve(np.full(6, 0.12))  # 2 cm > threshold: eq. (22) fails
+    assert result.success and result.gnrmd_iterations >= 1 and not result.cold_start
+
+
+def test_network_guess_hook_is_used_and_refined():
+    geometry = paper_preset()
+    target = np.array([0.05, -0.02, 0.1, 0.03, -0.04, 0.2])
+    calls = []
+
+    def guess(measured):
+        calls.append(measured)
+        return target + 1e-3  # a rough guess, refined by the solver
+
+    solver = FKSolver(geometry, initial_guess=guess)
+    result = solver.solve(inverse_kinematics(geometry, target))
+    assert len(calls) == 1 and result.guess == 'network' and result.cold_start
+    np.testing.assert_allclose(result.pose, target, atol=1e-8)
+
+
+def test_failed_network_guess_falls_back_to_the_centre():
+    geometry = paper_preset()
+    target = np.array([0.0, 0, 0, 0, 0, 0.2])
+    mirror = [0.0, 0, 0, 0, 0, 2 * geometry.base_points[0, 2] - 0.2]
+    solver = FKSolver(geometry, initial_guess=lambda measured: mirror, max_iterations=20)
+    result = solver.solve(inverse_kinematics(geometry, target))
+    assert result.success and result.guess == 'centre'
+    np.testing.assert_allclose(result.pose, target, atol=1e-8)
+
+
+@pytest.mark.parametrize('field, value', [
+    ('threshold_m', 0.0), ('threshold_m', -1e-3), ('threshold_m', math.nan),
+    ('tolerance_m', 0.0), ('max_iterations', 0), ('max_iterations', 2.5),
+])
+def test_runtime_settings_validated(field, value):
+    solver = FKSolver(paper_preset())
+    with pytest.raises(ValueError, match=field):
+        setattr(solver, field, value)
+
+
+def test_constructor_arguments_validated():
+    with pytest.raises(ValueError, match='method'):
+        FKSolver(paper_preset(), method='bisection')
+    with pytest.raises(ValueError, match='start_pose'):
+        FKSolver(paper_preset(), start_pose=[0.0] * 5)
