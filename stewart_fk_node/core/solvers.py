@@ -183,23 +183,25 @@ class _Engine:
     def iterate(self, pose: List[float], measured: Sequence[float], f: List[float],
                 worst: float, total: float, columns: Optional[Columns], condition: float,
                 threshold: float, tolerance: float, budget: int, rule: StepRule,
-                offset: Optional[Sequence[float]] = None, renew_ratio: float = 1.0
-                ) -> _Outcome:
+                offset: Optional[Sequence[float]] = None, renew_ratio: float = 1.0,
+                c_at_handover: bool = True) -> _Outcome:
         """
         Iterate from ``pose`` (where F = ``f``) until converged or a failure.
 
         Full-Jacobian steps by ``rule`` while max |F| >= ``threshold``, simplified Newton with
         the fixed ``columns`` below it. ``offset`` is added to the first simplified step only
         (the warm-start predictor). A simplified step that shrinks ||F|| by less than the factor
-        ``renew_ratio`` (1 = only the paper's monitor) marks C for renewal. The returned ``f``
-        is a scratch buffer: copy it before the next call.
+        ``renew_ratio`` (1 = only the paper's monitor) marks C for renewal. ``c_at_handover``
+        computes C = J+(P_eps) when GNRMD hands over (eq. 17); otherwise simplified Newton
+        keeps the J+ of the last GNRMD step. The returned ``f`` is a scratch buffer: copy it
+        before the next call.
         """
         residual = self.residual
         step = self.step
         spare = self._buffers[0] if f is not self._buffers[0] else self._buffers[1]
         n_global = n_simplified = n_factorizations = 0
         c_at_pose = False     # columns == J+(pose)
-        after_global = False  # the last step was a full-Jacobian one: renew C at P_eps
+        after_global = False  # the last step was a full-Jacobian one: C = J+(P_eps) if asked
         force_damped = False  # a full simplified step failed the monitor: take a damped one
         linear = None
         first_simplified = True
@@ -217,7 +219,7 @@ class _Engine:
                                f'no convergence in {budget} iterations '
                                f'(max residual {worst:.3g} m)')
             if not c_at_pose and (worst >= threshold or force_damped or columns is None
-                                  or after_global):
+                                  or (after_global and c_at_handover)):
                 columns, condition = self.pseudoinverse(pose)  # eq. (10), (17)
                 n_factorizations += 1
                 if columns is None:
@@ -322,6 +324,10 @@ class FKSolver:
     :param initial_guess: callable L_M -> pose or None (the network, Section III.A).
     :param renew_ratio: renew C when a simplified step shrinks ||F|| by less than this factor
         (1: the paper's monitor alone).
+    :param c_at_handover: in warm cycles, compute C = J+(P_eps) when GNRMD hands over (eq. 17,
+        the paper); by default a warm cycle keeps the J+ of its GNRMD step from P_pre, one
+        factorization less (P_eps is one small step away; the monitor still guards). Cold
+        starts always follow eq. (17): their last GNRMD step can be long.
     :raises ValueError: naming the argument.
     """
 
@@ -330,7 +336,7 @@ class FKSolver:
                  max_iterations: int = 10, warm_start: bool = True, predictor: bool = True,
                  start_pose: Optional[Sequence[float]] = None,
                  initial_guess: Optional[InitialGuess] = None,
-                 renew_ratio: float = RENEW_RATIO) -> None:
+                 renew_ratio: float = RENEW_RATIO, c_at_handover: bool = False) -> None:
         try:
             self.method = Method(method)
         except ValueError as exc:
@@ -356,6 +362,7 @@ class FKSolver:
         self._start = tuple(start.tolist())
         self.initial_guess = initial_guess
         self.renew_ratio = _check_positive('renew_ratio', renew_ratio)
+        self.c_at_handover = bool(c_at_handover)
         self.reset()
 
     # Settable at run time (the node's parameters); validated here so every caller is.
@@ -451,7 +458,7 @@ class FKSolver:
             offset = self._offset if self.predictor and worst < threshold else None  # (22)
             out = engine.iterate(list(self._pose), measured, f, worst, total, self._columns,
                                  self._condition, threshold, tolerance, budget, self._rule,
-                                 offset, self.renew_ratio)
+                                 offset, self.renew_ratio, self.c_at_handover)
             if out.status is Status.CONVERGED and self._in_workspace(out.pose):
                 self._keep(out, measured)
                 if self.predictor and out.linear is not None and not out.n_factorizations:
@@ -503,7 +510,7 @@ class FKSolver:
             f, worst, total = engine.evaluate(pose, measured)
             out = engine.iterate(pose, measured, f, worst, total, None, math.nan,
                                  self._threshold_for_rule(), self._tolerance, budget,
-                                 self._rule, None, self.renew_ratio)
+                                 self._rule, None, self.renew_ratio, True)
             used_global += out.n_global
             used_simplified += out.n_simplified
             used_factorizations += out.n_factorizations
