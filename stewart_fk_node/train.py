@@ -1,0 +1,153 @@
+"""
+stewart_fk_train: train the initial-guess network for a geometry and write the ONNX model.
+
+The graph holds the normalisation, so the model maps displacements (m) to a pose (rad, m)
+directly; its metadata records the geometry fingerprint, the workspace, units, sample count,
+seed and validation errors. ``onnx`` is needed here only (training-only dependency).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from typing import Any, Dict, Optional, Sequence
+
+import numpy as np
+
+from .core import Geometry
+from .initial_guess import INPUT_NAME, META_FINGERPRINT, OUTPUT_NAME
+from .network import Network, train, training_data, validation_errors
+
+OPSET = 17
+IR_VERSION = 8
+
+
+def to_onnx(network: Network, metadata: Dict[str, Any]):
+    """Build the ONNX graph (double precision) with the normalisation inside it."""
+    import onnx
+    from onnx import helper, numpy_helper, TensorProto
+
+    n_in = network.w1.shape[1]
+    consts = {
+        'in_offset': network.in_offset, 'in_scale': network.in_scale,
+        'w1_t': network.w1.T, 'b1': network.b1, 'w2_t': network.w2.T, 'b2': network.b2,
+        'out_scale': network.out_scale, 'out_offset': network.out_offset,
+    }
+    initializers = [numpy_helper.from_array(np.ascontiguousarray(v, dtype=np.float64), k)
+                    for k, v in consts.items()]
+    nodes = [
+        helper.make_node('Sub', [INPUT_NAME, 'in_offset'], ['x0']),
+        helper.make_node('Mul', ['x0', 'in_scale'], ['x']),
+        helper.make_node('MatMul', ['x', 'w1_t'], ['h0']),
+        helper.make_node('Add', ['h0', 'b1'], ['h1']),
+        helper.make_node('Sigmoid', ['h1'], ['h']),          # eq. (6)
+        helper.make_node('MatMul', ['h', 'w2_t'], ['y0']),
+        helper.make_node('Add', ['y0', 'b2'], ['y1']),
+        helper.make_node('Div', ['y1', 'out_scale'], ['y2']),
+        helper.make_node('Add', ['y2', 'out_offset'], [OUTPUT_NAME]),
+    ]
+    graph = helper.make_graph(
+        nodes, 'stewart_fk_initial_guess',
+        [helper.make_tensor_value_info(INPUT_NAME, TensorProto.DOUBLE, ['batch', n_in])],
+        [helper.make_tensor_value_info(OUTPUT_NAME, TensorProto.DOUBLE, ['batch', 6])],
+        initializers)
+    model = helper.make_model(graph, opset_imports=[helper.make_opsetid('', OPSET)],
+                              producer_name='stewart_fk_train')
+    model.ir_version = IR_VERSION
+    for key, value in metadata.items():
+        entry = model.metadata_props.add()
+        entry.key = key
+        entry.value = value if isinstance(value, str) else json.dumps(value)
+    onnx.checker.check_model(model)
+    return model
+
+
+def train_model(geometry: Geometry, samples: int = 100, hidden: int = 25, seed: int = 0):
+    """Train for ``geometry``: (network, metadata dict)."""
+    inputs, poses = training_data(geometry, samples, seed)
+    network, info = train(inputs, poses, hidden=hidden, seed=seed)
+    errors = validation_errors(network, geometry)
+    metadata = {
+        META_FINGERPRINT: geometry.fingerprint(),
+        'n_legs': str(geometry.n_legs),
+        'workspace_min': geometry.workspace_min.tolist(),
+        'workspace_max': geometry.workspace_max.tolist(),
+        'units': 'input: actuator displacements L_i (m); output: roll, pitch, yaw (rad), '
+                 'x, y, z (m)',
+        'samples': str(samples), 'seed': str(seed), 'hidden_units': str(hidden),
+        'epochs': str(info['epochs']),
+        'validation': errors,
+    }
+    return network, metadata, info
+
+
+def sweep(geometry: Geometry, samples: int, seed: int) -> str:
+    """Table 2 analog: validation error for 5 ... 30 hidden units."""
+    paper = {5: '4.46', 10: '2.85', 15: '0.85', 20: '0.49', 25: '0.20', 30: '0.19'}
+    lines = [f'Table 2 analog: {samples} samples, seed {seed}, 1000 validation poses', '',
+             '| hidden | validation MSE (SI) | RMS angle deg | RMS position mm | '
+             'max angle deg | max position mm | train s | paper MSE |',
+             '|---|---|---|---|---|---|---|---|']
+    for hidden in (5, 10, 15, 20, 25, 30):
+        network, metadata, info = train_model(geometry, samples, hidden, seed)
+        e = metadata['validation']
+        lines.append(f"| {hidden} | {e['mse_si']:.3g} | {e['rms_angle_deg']:.3f} | "
+                     f"{e['rms_position_mm']:.2f} | {e['max_angle_deg']:.2f} | "
+                     f"{e['max_position_mm']:.1f} | {info['seconds']:.2f} | {paper[hidden]} |")
+    return '\n'.join(lines) + '\n'
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Train and write the model (or print the Table 2 sweep)."""
+    from .params import defaults, load_params_file
+    from .pipeline import geometry_from_params
+
+    parser = argparse.ArgumentParser(
+        prog='stewart_fk_train',
+        description='Train the 6-25-6 initial-guess network (Levenberg-Marquardt, numpy) for '
+                    'a geometry and write one ONNX model with the normalisation inside and '
+                    'the geometry fingerprint in its metadata.')
+    parser.add_argument('-o', '--output', default='stewart_fk_initial_guess.onnx',
+                        help='the .onnx file to write (default %(default)s)')
+    parser.add_argument('--params-file', help='node parameters YAML giving the geometry '
+                        '(default: the paper preset)')
+    parser.add_argument('--samples', type=int, default=100,
+                        help='training poses drawn in the workspace (default %(default)s)')
+    parser.add_argument('--hidden', type=int, default=25,
+                        help='hidden sigmoid units (default %(default)s)')
+    parser.add_argument('--seed', type=int, default=0, help='seed (default %(default)s)')
+    parser.add_argument('--sweep', action='store_true',
+                        help='print the Table 2 analog (5 ... 30 hidden units) and exit')
+    args = parser.parse_args(argv)
+    if args.samples < 10:
+        parser.error('--samples must be >= 10')
+    if args.hidden < 1:
+        parser.error('--hidden must be >= 1')
+    values = defaults()
+    try:
+        if args.params_file:
+            values.update(load_params_file(args.params_file))
+        geometry = geometry_from_params(values)
+    except ValueError as exc:
+        print(f'stewart_fk_train: {exc}', file=sys.stderr)
+        return 2
+    if args.sweep:
+        print(sweep(geometry, args.samples, args.seed))
+        return 0
+    start = time.perf_counter()
+    network, metadata, info = train_model(geometry, args.samples, args.hidden, args.seed)
+    model = to_onnx(network, metadata)
+    with open(args.output, 'wb') as handle:
+        handle.write(model.SerializeToString())
+    e = metadata['validation']
+    print(f'wrote {args.output}: {args.hidden} hidden units, {args.samples} samples, seed '
+          f"{args.seed}, {info['epochs']} epochs in {info['seconds']:.2f} s (total "
+          f"{time.perf_counter() - start:.2f} s); validation RMS {e['rms_angle_deg']:.3f} deg "
+          f"/ {e['rms_position_mm']:.2f} mm; geometry {metadata[META_FINGERPRINT]}")
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

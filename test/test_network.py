@@ -1,0 +1,127 @@
+"""The initial-guess network: training, the ONNX export, onnxruntime, and its use."""
+
+import numpy as np
+import pytest
+from stewart_fk_node.core import FKSolver, inverse_kinematics, paper_preset, symmetric_geometry
+from stewart_fk_node.initial_guess import bundled_model_path, load_initial_guess, NetworkGuess
+from stewart_fk_node.network import train, training_data, validation_errors
+from stewart_fk_node.train import main as train_main, to_onnx, train_model
+
+
+@pytest.fixture(scope='module')
+def small_model(tmp_path_factory):
+    geometry = paper_preset()
+    network, metadata, _ = train_model(geometry, samples=60, hidden=8, seed=3)
+    path = tmp_path_factory.mktemp('model') / 'small.onnx'
+    path.write_bytes(to_onnx(network, metadata).SerializeToString())
+    return network, str(path)
+
+
+def test_onnx_graph_matches_numpy_forward_pass(small_model):
+    network, path = small_model
+    guess = NetworkGuess(path)
+    inputs, _ = training_data(paper_preset(), 500, seed=9)
+    np.testing.assert_allclose(guess.predict(inputs), network.predict(inputs), atol=1e-6,
+                               rtol=0)
+    np.testing.assert_allclose(guess(inputs[0]), network.predict(inputs[:1])[0], atol=1e-6)
+
+
+def test_metadata_records_geometry_and_training(small_model):
+    _, path = small_model
+    meta = NetworkGuess(path).metadata
+    assert meta['geometry_fingerprint'] == paper_preset().fingerprint()
+    for key in ('workspace_min', 'workspace_max', 'units', 'samples', 'seed', 'validation',
+                'hidden_units'):
+        assert key in meta
+    assert meta['samples'] == '60' and meta['seed'] == '3' and meta['hidden_units'] == '8'
+
+
+def test_levenberg_marquardt_fits_the_training_set():
+    geometry = paper_preset()
+    inputs, poses = training_data(geometry, 100, seed=0)
+    network, info = train(inputs, poses, hidden=25, seed=0)
+    assert info['mse_normalised'] < 1e-3
+    errors = validation_errors(network, geometry)
+    # a guess good to about a degree / a centimetre RMS, as the paper's 6-25-6 network
+    assert errors['rms_angle_deg'] < 1.5 and errors['rms_position_mm'] < 15.0
+
+
+def test_fingerprint_mismatch_is_refused(small_model):
+    _, path = small_model
+    other = symmetric_geometry(home_length=0.75)
+    guess, note = load_initial_guess(path, other)
+    assert guess is None
+    assert 'trained for geometry' in note and other.fingerprint() in note
+    bundled, note = load_initial_guess('', other)
+    assert bundled is None and 'the bundled model' in note
+
+
+@pytest.mark.parametrize('content, message', [
+    (b'not an onnx file at all', 'not a valid ONNX model'),
+    (b'', 'not a valid ONNX model'),
+])
+def test_corrupt_file_is_refused(tmp_path, content, message):
+    path = tmp_path / 'bad.onnx'
+    path.write_bytes(content)
+    with pytest.raises(ValueError, match=message):
+        NetworkGuess(str(path))
+
+
+def test_truncated_model_is_refused(tmp_path):
+    data = open(bundled_model_path(), 'rb').read()
+    path = tmp_path / 'truncated.onnx'
+    path.write_bytes(data[:len(data) // 2])
+    with pytest.raises(ValueError, match='initial_guess.model_path'):
+        NetworkGuess(str(path))
+
+
+def test_missing_file_is_refused():
+    with pytest.raises(ValueError, match='no such file'):
+        load_initial_guess('/nonexistent/model.onnx', paper_preset())
+
+
+def test_foreign_model_without_metadata_is_refused(tmp_path, small_model):
+    import onnx
+    _, path = small_model
+    model = onnx.load(path)
+    del model.metadata_props[:]
+    foreign = tmp_path / 'foreign.onnx'
+    foreign.write_bytes(model.SerializeToString())
+    with pytest.raises(ValueError, match='geometry_fingerprint'):
+        NetworkGuess(str(foreign))
+
+
+def test_bundled_model_fits_the_paper_preset_and_seeds_10k_solves():
+    geometry = paper_preset()
+    guess, note = load_initial_guess('', geometry)
+    assert guess is not None and note == ''
+    rng = np.random.default_rng(77)
+    poses = geometry.random_poses(10_000, rng)
+    inputs = inverse_kinematics(geometry, poses)
+    solver = FKSolver(geometry, warm_start=False, initial_guess=guess)
+    network_starts = 0
+    for pose, disp in zip(poses, inputs):
+        result = solver.solve(disp)
+        assert result.success, (pose, result)
+        network_starts += result.guess == 'network'
+        np.testing.assert_allclose(result.pose, pose, atol=1e-7)
+    assert network_starts == len(poses)  # the network's guess never needed the fallback
+
+
+def test_training_command_reproduces_the_bundled_model(tmp_path):
+    out = tmp_path / 'again.onnx'
+    assert train_main(['-o', str(out)]) == 0
+    inputs, _ = training_data(paper_preset(), 200, seed=5)
+    again = NetworkGuess(str(out))
+    bundled = NetworkGuess(bundled_model_path())
+    assert again.metadata == bundled.metadata
+    np.testing.assert_allclose(again.predict(inputs), bundled.predict(inputs), atol=1e-9)
+
+
+def test_training_command_rejects_bad_arguments(tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        train_main(['--samples', '3'])
+    params = tmp_path / 'p.yaml'
+    params.write_text('stewart_fk_node:\n  ros__parameters:\n    geometry.home_length: 0.1\n')
+    assert train_main(['--params-file', str(params), '-o', str(tmp_path / 'x.onnx')]) == 2
+    assert 'geometry.home_length' in capsys.readouterr().err
