@@ -26,6 +26,9 @@ $(STAMP): $(REQS) setup.py package.xml
 	$(PY) -m pip install --quiet --disable-pip-version-check setuptools==70.3.0 wheel==0.45.1
 	$(PY) -m pip install --quiet --disable-pip-version-check $(addprefix -r ,$(REQS))
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+	@# setup.cfg puts the executables in lib/stewart_fk_node (where ros2 run looks); link them
+	@# into bin too so that they are on PATH in the activated venv.
+	@for exe in $(VENV)/lib/stewart_fk_node/*; do ln -sf ../lib/stewart_fk_node/$$(basename $$exe) $(VENV)/bin/; done
 	@rm -f $(VENV)/.installed-*
 	@touch $@
 
@@ -36,13 +39,13 @@ test-fast: $(STAMP)
 	$(PY) -m pytest -q -m 'not slow' $(PYTEST_ARGS)
 
 demo: $(STAMP)
-	$(VENV)/bin/stewart_fk_demo
+	$(VENV)/bin/stewart_fk_demo $(DEMO_ARGS)
 
 bench: $(STAMP)
-	$(VENV)/bin/stewart_fk_bench
+	$(VENV)/bin/stewart_fk_bench $(BENCH_ARGS)
 
 bench-quick: $(STAMP)
-	$(VENV)/bin/stewart_fk_bench --quick
+	$(VENV)/bin/stewart_fk_bench --quick $(BENCH_ARGS)
 
 clean:
 	rm -rf $(VENV) build install log *.egg-info

@@ -1,0 +1,48 @@
+# stewart_fk_node parameters, every one at its default.
+# Generated from stewart_fk_node/params.py (the one table); units are SI.
+# Use: ros2 run stewart_fk_node stewart_fk_node --ros-args --params-file F
+#      stewart_fk_replay IN_BAG OUT_BAG --params-file F
+stewart_fk_node:
+  ros__parameters:
+    # explicit base joints B_i as x1, y1, z1, x2, ... (m, base frame); empty = the symmetric layout (double[], read-only)
+    # geometry.base_points: [x1, y1, z1, ...]  (unset: [])
+    # explicit platform joints A_i as x1, y1, z1, ... (m, platform frame) (double[], read-only)
+    # geometry.platform_points: [x1, y1, z1, ...]  (unset: [])
+    # explicit home lengths L0_i (m): leg lengths at zero displacement (double[], read-only)
+    # geometry.home_lengths: [x1, y1, z1, ...]  (unset: [])
+    # symmetric layout: base joint circle radius R (m) (double, read-only, range [0.001, 100])
+    geometry.base_radius: 0.794
+    # symmetric layout: platform joint circle radius r (m) (double, read-only, range [0.001, 100])
+    geometry.platform_radius: 0.58
+    # symmetric layout: angle between the two base joints of a pair (rad) (double, read-only, range [1e-06, 2])
+    geometry.base_pair_angle: 0.2617993877991494
+    # symmetric layout: angle between the two platform joints of a pair (rad) (double, read-only, range [1e-06, 2])
+    geometry.platform_pair_angle: 0.3490658503988659
+    # symmetric layout: home length L0 of every leg (m) (double, read-only, range [0.001, 100])
+    geometry.home_length: 0.719
+    # lower pose bounds roll, pitch, yaw (rad), x, y, z (m); a solution outside the bounds is another assembly mode and is not published (double[], read-only)
+    workspace.min: [-0.3508111796508603, -0.3508111796508603, -0.3508111796508603, -0.236, -0.236, 0.0]
+    # upper pose bounds roll, pitch, yaw (rad), x, y, z (m) (double[], read-only)
+    workspace.max: [0.3508111796508603, 0.3508111796508603, 0.3508111796508603, 0.236, 0.236, 0.39]
+    # JointState name of leg i, in leg order (default leg_1 ... leg_n); legs are matched by name, never by index (string[], read-only)
+    joint_names: ['leg_1', 'leg_2', 'leg_3', 'leg_4', 'leg_5', 'leg_6']
+    # 'displacement': JointState.position is L_i (m, the paper's eq. 3); 'length': the absolute leg length (m) (string, read-only)
+    input.length_mode: 'displacement'
+    # depth of the joint_states subscription (sensor-data QoS: best effort, connects to reliable and best-effort publishers) (int, read-only, range [1, 10000])
+    input.queue_depth: 10
+    # epsilon_max (m): GNRMD until max abs(F_i) < this, then simplified Newton (eq. 15); also the deviation test of eq. (22) (double, settable at run time, range [1e-12, 1])
+    solver.threshold: 0.0001
+    # epsilon_min (m): converged when max abs(F_i) < this (eq. 19) (double, settable at run time, range [1e-15, 0.01])
+    solver.tolerance: 1.0e-08
+    # N: at most this many iterations per cycle (eq. 20) (int, settable at run time, range [1, 1000])
+    solver.max_iterations: 10
+    # ONNX initial-guess model; '' = the bundled model when it fits the geometry (string, read-only)
+    initial_guess.model_path: ''
+    # header.frame_id of the published pose (the base frame {L}) (string, read-only)
+    frame_id: 'stewart_base'
+    # period of the /diagnostics status (s) (double, settable at run time, range [0.05, 3600])
+    diagnostics.period: 1.0
+    # no input for this long (s) makes the status STALE (double, settable at run time, range [0.01, 3600])
+    diagnostics.stale_timeout: 1.0
+    # hardware_id of the diagnostic status (string, read-only)
+    diagnostics.hardware_id: 'stewart_platform'

@@ -1,0 +1,229 @@
+"""
+stewart_fk_demo: the main job on the embedded default (paper preset, bundled network).
+
+Starts stewart_fk_node in its own process (as a launch file would), runs the simulated driver
+in this one, and prints a live status line: input rate, error against the true pose,
+iterations and solve time; then a summary. Ends after --duration or on Ctrl-C.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from typing import Dict, List, Optional, Sequence, Tuple
+
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped
+import numpy as np
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from .core.trajectories import TRAJECTORIES
+from .sim import SimNode
+
+Stamp = Tuple[int, int]
+
+
+def quaternion_to_rpy(q) -> Tuple[float, float, float]:
+    """Return roll, pitch, yaw of a quaternion message (R = Rz Ry Rx)."""
+    roll = math.atan2(2 * (q.w * q.x + q.y * q.z), 1 - 2 * (q.x * q.x + q.y * q.y))
+    pitch = math.asin(max(-1.0, min(1.0, 2 * (q.w * q.y - q.z * q.x))))
+    yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+    return roll, pitch, yaw
+
+
+def _vector(msg: PoseStamped) -> np.ndarray:
+    p = msg.pose.position
+    return np.array([*quaternion_to_rpy(msg.pose.orientation), p.x, p.y, p.z])
+
+
+class Monitor(Node):
+    """Pairs each solved pose with the sim's true pose by stamp; keeps the figures."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__('stewart_fk_demo_monitor', **kwargs)
+        self._truth: Dict[Stamp, np.ndarray] = {}
+        self.poses = 0
+        self.max_angle_err = 0.0
+        self.max_position_err = 0.0
+        self.iterations: List[int] = []
+        self.simplified: List[int] = []
+        self.solve_us: List[float] = []
+        self.failures = 0
+        self.last_failure = ''
+        self.create_subscription(PoseStamped, 'platform_pose', self._on_pose, 100)
+        self.create_subscription(PoseStamped, 'platform_pose_true', self._on_truth, 100)
+        self.create_subscription(DiagnosticArray, 'stewart_fk_node/solver_stats',
+                                 self._on_stats, 100)
+
+    @staticmethod
+    def _key(msg) -> Stamp:
+        return msg.header.stamp.sec, msg.header.stamp.nanosec
+
+    def _on_truth(self, msg: PoseStamped) -> None:
+        self._truth[self._key(msg)] = _vector(msg)
+        if len(self._truth) > 5000:  # poses never answered: drop the oldest
+            for key in sorted(self._truth)[:1000]:
+                del self._truth[key]
+
+    def _on_pose(self, msg: PoseStamped) -> None:
+        self.poses += 1
+        truth = self._truth.pop(self._key(msg), None)
+        if truth is None:
+            return
+        err = np.abs(_vector(msg) - truth)
+        self.max_angle_err = max(self.max_angle_err, float(err[:3].max()))
+        self.max_position_err = max(self.max_position_err, float(err[3:].max()))
+
+    def _on_stats(self, msg: DiagnosticArray) -> None:
+        status = msg.status[0]
+        values = {kv.key: kv.value for kv in status.values}
+        if values.get('iterations'):
+            self.iterations.append(int(values['iterations']))
+            self.simplified.append(int(values['simplified_iterations']))
+            self.solve_us.append(float(values['solve_time_us']))
+        if status.level != status.OK:
+            self.failures += 1
+            self.last_failure = status.message
+
+    def line(self, elapsed: float, sent: int, rate: float) -> str:
+        """Return the one-line status."""
+        recent = self.solve_us[-1000:]
+        its = self.iterations[-1000:]
+        simp = self.simplified[-1000:]
+        solve = (f'{np.median(recent):5.1f} us (p99 {np.percentile(recent, 99):5.1f})'
+                 if recent else '   - ')
+        return (f't {elapsed:5.1f} s | rate {rate:6.1f} Hz | poses {self.poses}/{sent} | '
+                f'error {self.max_position_err * 1e3:.1e} mm, '
+                f'{math.degrees(self.max_angle_err):.1e} deg | iterations '
+                f'{np.mean(its) if its else 0:.2f} '
+                f'(simplified {np.mean(simp) if simp else 0:.2f})'
+                f' | solve {solve} | failures {self.failures}')
+
+
+def _node_command(params_file: Optional[str]) -> List[str]:
+    command = [sys.executable, '-m', 'stewart_fk_node.node', '--ros-args', '--log-level',
+               'warn']
+    if params_file:
+        command += ['--params-file', params_file]
+    return command
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Run sim + node for --duration seconds with a live status line."""
+    parser = argparse.ArgumentParser(
+        prog='stewart_fk_demo',
+        description='The main job: stewart_fk_node (own process) fed by the simulated driver '
+                    'at 500 Hz on the paper preset with the bundled network, with a live '
+                    'status line (rate, error against the true pose, iterations, solve time) '
+                    'and a summary.')
+    parser.add_argument('--duration', type=float, default=10.0,
+                        help='seconds of motion (default %(default)s)')
+    parser.add_argument('--trajectory', default='eq23', choices=sorted(TRAJECTORIES),
+                        help='motion of the simulated driver (default %(default)s)')
+    parser.add_argument('--rate', type=float, default=500.0,
+                        help='JointState rate, Hz (default %(default)s)')
+    parser.add_argument('--params-file', help='parameters for the node and the sim')
+    args = parser.parse_args(argv)
+    if not args.duration > 0 or not args.rate > 0:
+        parser.error('--duration and --rate must be > 0')
+    if args.params_file and not os.path.isfile(args.params_file):
+        parser.error(f'--params-file: no such file {args.params_file!r}')
+
+    node_proc = subprocess.Popen(_node_command(args.params_file))
+    rclpy.init()
+    executor = SingleThreadedExecutor()
+    monitor = Monitor()
+    overrides = [Parameter('rate', value=args.rate),
+                 Parameter('trajectory', value=args.trajectory),
+                 Parameter('duration', value=args.duration)]
+    ros_args = ['--ros-args', '--params-file', args.params_file] if args.params_file else None
+    sim = SimNode(autostart=False, parameter_overrides=overrides, cli_args=ros_args)
+    executor.add_node(monitor)
+    executor.add_node(sim)
+    interactive = sys.stdout.isatty()
+    code = 0
+    try:
+        deadline = time.monotonic() + 30.0
+        while not sim.subscribed() or monitor.count_publishers('platform_pose') == 0:
+            executor.spin_once(timeout_sec=0.05)
+            if node_proc.poll() is not None:
+                print(f'stewart_fk_demo: the node exited ({node_proc.returncode})',
+                      file=sys.stderr)
+                return 1
+            if time.monotonic() > deadline:
+                print('stewart_fk_demo: the node did not connect in 30 s', file=sys.stderr)
+                return 1
+        # Discovery is two-way: give the node's publishers time to match the monitor too.
+        settle = time.monotonic() + 1.0
+        while time.monotonic() < settle:
+            executor.spin_once(timeout_sec=0.05)
+        print(f'stewart_fk_demo: {args.trajectory} at {args.rate:g} Hz for '
+              f'{args.duration:g} s (Ctrl-C stops)')
+        sim.start()
+        start = time.monotonic()
+        last_print = start
+        last_sent = 0
+        while not sim.finished:
+            executor.spin_once(timeout_sec=0.01)
+            now = time.monotonic()
+            if now - last_print >= 0.5:
+                rate = (sim.sent - last_sent) / (now - last_print)
+                last_sent, last_print = sim.sent, now
+                text = monitor.line(now - start, sim.sent, rate)
+                print('\r' + text if interactive else text, end='' if interactive else '\n',
+                      flush=True)
+        drain = time.monotonic() + 1.0
+        while time.monotonic() < drain and monitor.poses < sim.sent - monitor.failures:
+            executor.spin_once(timeout_sec=0.01)
+        elapsed = time.monotonic() - start
+        if interactive:
+            print()
+        print(summary(monitor, sim.sent, elapsed))
+        if monitor.poses + monitor.failures < sim.sent:
+            code = 1
+    except KeyboardInterrupt:
+        if interactive:
+            print()
+        print(summary(monitor, sim.sent, time.monotonic() - start) if sim.sent else
+              'stopped before the motion started')
+    finally:
+        executor.shutdown()
+        sim.destroy_node()
+        monitor.destroy_node()
+        rclpy.try_shutdown()
+        if node_proc.poll() is None:
+            node_proc.send_signal(signal.SIGINT)
+            try:
+                node_proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                node_proc.kill()
+    return code
+
+
+def summary(monitor: Monitor, sent: int, elapsed: float) -> str:
+    """Return the end-of-run summary."""
+    lines = [f'summary: {sent} inputs in {elapsed:.1f} s, {monitor.poses} poses, '
+             f'{monitor.failures} failures'
+             + (f' (last: {monitor.last_failure})' if monitor.failures else '')]
+    if monitor.solve_us:
+        solve = np.asarray(monitor.solve_us)
+        lines.append(f'  max error against the true pose: {monitor.max_position_err * 1e3:.2e}'
+                     f' mm, {math.degrees(monitor.max_angle_err):.2e} deg')
+        lines.append(f'  iterations per cycle: mean {np.mean(monitor.iterations):.3f} '
+                     f'(simplified Newton {np.mean(monitor.simplified):.3f}), max '
+                     f'{max(monitor.iterations)}')
+        lines.append(f'  solve time: median {np.median(solve):.1f} us, p99 '
+                     f'{np.percentile(solve, 99):.1f} us, max {solve.max():.1f} us')
+    return '\n'.join(lines)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,262 @@
+"""
+stewart_fk_node: JointState in, PoseStamped, solver stats and diagnostics out.
+
+A thin ROS shell over :class:`stewart_fk_node.pipeline.FKPipeline`: convert, solve, convert,
+publish. Parameters come from :data:`stewart_fk_node.params.PARAMS`.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Any, Dict, List, Optional, Sequence
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PoseStamped
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                ParameterType, SetParametersResult)
+import rclpy
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_sensor_data, QoSProfile
+from sensor_msgs.msg import JointState
+
+from .initial_guess import load_initial_guess
+from .params import check_value, default_joint_names, defaults, PARAMS, ParamSpec
+from .pipeline import (Cycle, FKPipeline, geometry_from_params, rpy_to_quaternion, stats_fields,
+                       STATS_KEYS)
+from .ros_main import run_node
+
+_TYPES = {
+    'double': (ParameterType.PARAMETER_DOUBLE, Parameter.Type.DOUBLE),
+    'int': (ParameterType.PARAMETER_INTEGER, Parameter.Type.INTEGER),
+    'bool': (ParameterType.PARAMETER_BOOL, Parameter.Type.BOOL),
+    'string': (ParameterType.PARAMETER_STRING, Parameter.Type.STRING),
+    'double[]': (ParameterType.PARAMETER_DOUBLE_ARRAY, Parameter.Type.DOUBLE_ARRAY),
+    'string[]': (ParameterType.PARAMETER_STRING_ARRAY, Parameter.Type.STRING_ARRAY),
+}
+
+LEVEL_OK = DiagnosticStatus.OK
+LEVEL_WARN = DiagnosticStatus.WARN
+LEVEL_ERROR = DiagnosticStatus.ERROR
+LEVEL_STALE = DiagnosticStatus.STALE
+
+
+def _descriptor(spec: ParamSpec) -> ParameterDescriptor:
+    descriptor = ParameterDescriptor(name=spec.name, type=_TYPES[spec.kind][0],
+                                     description=spec.description, read_only=spec.read_only)
+    if spec.limits is not None and spec.kind == 'double':
+        descriptor.floating_point_range = [FloatingPointRange(
+            from_value=float(spec.limits[0]), to_value=float(spec.limits[1]), step=0.0)]
+    elif spec.limits is not None and spec.kind == 'int':
+        descriptor.integer_range = [IntegerRange(
+            from_value=int(spec.limits[0]), to_value=int(spec.limits[1]), step=1)]
+    return descriptor
+
+
+def diagnostic_status(name: str, hardware_id: str, snapshot: Dict[str, Any], period_s: float,
+                      since_input_s: Optional[float], stale_timeout_s: float,
+                      threshold_m: float, tolerance_m: float) -> DiagnosticStatus:
+    """
+    Build the aggregated status of one period, as diagnostic_updater would.
+
+    Level: STALE without input for ``stale_timeout_s``; ERROR when inputs came and none was
+    solved; WARN when any failed or was rejected; else OK.
+    """
+    failures = sum(snapshot['failures'].values())
+    rejected = sum(snapshot['rejected'].values())
+    inputs = snapshot['inputs']
+    if since_input_s is None or since_input_s > stale_timeout_s:
+        level = LEVEL_STALE
+        message = ('no input yet' if since_input_s is None
+                   else f'no input for {since_input_s:.1f} s')
+    elif inputs and not snapshot['solves']:
+        level = LEVEL_ERROR
+        message = f'no pose solved: {snapshot["last_message"]}'
+    elif failures or rejected:
+        level = LEVEL_WARN
+        message = (f'{failures} failed, {rejected} rejected of {inputs} inputs: '
+                   f'{snapshot["last_message"]}')
+    else:
+        level = LEVEL_OK
+        message = f'{snapshot["solves"]} poses solved'
+    values = [
+        ('input_rate_hz', f'{inputs / period_s:.1f}'),
+        ('inputs', inputs),
+        ('solves', snapshot['solves']),
+        ('failures', failures),
+        *((f'failures.{k}', v) for k, v in snapshot['failures'].items()),
+        ('rejected', rejected),
+        *((f'rejected.{k}', v) for k, v in snapshot['rejected'].items()),
+        ('gnrmd_iterations_mean', f'{snapshot["gnrmd_mean"]:.3f}'),
+        ('gnrmd_iterations_max', snapshot['gnrmd_max']),
+        ('simplified_iterations_mean', f'{snapshot["simplified_mean"]:.3f}'),
+        ('simplified_iterations_max', snapshot['simplified_max']),
+        ('network_guesses', snapshot['cold_starts']['network']),
+        ('centre_cold_starts', snapshot['cold_starts']['centre']),
+        ('solve_time_mean_us', f'{snapshot["time_mean_us"]:.1f}'),
+        ('solve_time_p99_us', f'{snapshot["time_p99_us"]:.1f}'),
+        ('solve_time_max_us', f'{snapshot["time_max_us"]:.1f}'),
+        ('max_residual_m', f'{snapshot["max_residual_m"]:.3g}'),
+        ('threshold_m', f'{threshold_m:g}'),
+        ('tolerance_m', f'{tolerance_m:g}'),
+    ]
+    return DiagnosticStatus(level=level, name=name, message=message, hardware_id=hardware_id,
+                            values=[KeyValue(key=k, value=str(v)) for k, v in values])
+
+
+def _declare_one(node: Node, spec: ParamSpec, default: Any) -> Any:
+    descriptor = _descriptor(spec)
+    if isinstance(default, list) and not default:
+        # rclpy cannot type an empty list: declare by type; unset means [].
+        node.declare_parameter(spec.name, _TYPES[spec.kind][1], descriptor)
+        try:
+            return list(node.get_parameter(spec.name).value)
+        except rclpy.exceptions.ParameterUninitializedException:
+            return []
+    value = node.declare_parameter(spec.name, default, descriptor).value
+    return list(value) if isinstance(value, (list, tuple)) or hasattr(value, 'tolist') \
+        else value
+
+
+def declare_from_table(node: Node, prefixes: Sequence[str] = ('',)) -> Dict[str, Any]:
+    """
+    Declare the table's parameters whose names start with one of ``prefixes``.
+
+    :return: every parameter's value (defaults for those not declared).
+    """
+    values = defaults()
+    wanted = [spec for spec in PARAMS if spec.name.startswith(tuple(prefixes))]
+    for spec in wanted:
+        if spec.name != 'joint_names':  # its default depends on the number of legs
+            values[spec.name] = _declare_one(node, spec, spec.default)
+    for spec in wanted:
+        if spec.name == 'joint_names':
+            n_legs = len(values['geometry.home_lengths']) or 6
+            values[spec.name] = _declare_one(node, spec, default_joint_names(n_legs))
+    return values
+
+
+class StewartFKNode(Node):
+    """
+    The forward kinematics node.
+
+    :raises ValueError: for a bad configuration (the message names the parameter).
+    """
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__('stewart_fk_node', **kwargs)
+        self._values = declare_from_table(self)
+        geometry = geometry_from_params(self._values)
+        guess, note = load_initial_guess(self._values['initial_guess.model_path'], geometry)
+        self._guess_note = note
+        if note:
+            self.get_logger().warning(note)
+        self.pipeline = FKPipeline(self._values, initial_guess=guess)
+        self._frame_id = self._values['frame_id']
+        self._hardware_id = self._values['diagnostics.hardware_id']
+        self._status_name = f'{self.get_name()}: forward kinematics'
+        self.add_on_set_parameters_callback(self._check_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
+
+        self._pose_pub = self.create_publisher(PoseStamped, 'platform_pose', 10)
+        self._stats_pub = self.create_publisher(DiagnosticArray, '~/solver_stats', 10)
+        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        qos = QoSProfile(depth=self._values['input.queue_depth'],
+                         reliability=qos_profile_sensor_data.reliability,
+                         durability=qos_profile_sensor_data.durability,
+                         history=qos_profile_sensor_data.history)
+        self.create_subscription(JointState, 'joint_states', self._on_joint_state, qos)
+        self._last_input_ns: Optional[int] = None
+        self._period_start_ns = self.get_clock().now().nanoseconds
+        self._diag_timer = self.create_timer(self._values['diagnostics.period'],
+                                             self._publish_diagnostics)
+        # Messages reused every cycle: publish() serialises at once.
+        self._pose_msg = PoseStamped()
+        self._pose_msg.header.frame_id = self._frame_id
+        self._stats_msg = DiagnosticArray()
+        self._stats_values = [KeyValue(key=key) for key in STATS_KEYS]
+        self._stats_status = DiagnosticStatus(name=f'{self.get_name()}: solver_stats',
+                                              hardware_id=self._hardware_id,
+                                              values=self._stats_values)
+        self._stats_msg.status = [self._stats_status]
+        geometry = self.pipeline.geometry
+        self.get_logger().info(
+            f'{geometry.n_legs} legs (fingerprint {geometry.fingerprint()}), joints '
+            f'{self.pipeline.joint_names}, {self.pipeline.length_mode} input, frame '
+            f"'{self._frame_id}', initial guess: {'network' if guess else 'workspace centre'}")
+
+    # -- parameters -------------------------------------------------------------------------
+
+    def _check_parameters(self, parameters: List[Parameter]) -> SetParametersResult:
+        for parameter in parameters:
+            problem = check_value(parameter.name, parameter.value)
+            if problem:
+                return SetParametersResult(successful=False, reason=problem)
+        return SetParametersResult(successful=True)
+
+    def _apply_parameters(self, parameters: List[Parameter]) -> None:
+        for parameter in parameters:
+            self._values[parameter.name] = parameter.value
+            self.pipeline.configure(parameter.name, parameter.value)
+            if parameter.name == 'diagnostics.period':
+                self._diag_timer.cancel()
+                self.destroy_timer(self._diag_timer)
+                self._diag_timer = self.create_timer(parameter.value,
+                                                     self._publish_diagnostics)
+
+    # -- the cycle --------------------------------------------------------------------------
+
+    def _on_joint_state(self, msg: JointState) -> None:
+        cycle = self.pipeline.process(msg.name, msg.position)
+        self._last_input_ns = self.get_clock().now().nanoseconds
+        stamp = msg.header.stamp
+        if cycle.success:
+            roll, pitch, yaw, x, y, z = cycle.result.pose
+            pose = self._pose_msg
+            pose.header.stamp = stamp
+            position = pose.pose.position
+            position.x, position.y, position.z = x, y, z
+            q = pose.pose.orientation
+            q.x, q.y, q.z, q.w = rpy_to_quaternion(roll, pitch, yaw)
+            self._pose_pub.publish(pose)
+        self._publish_stats(stamp, cycle)
+
+    def _publish_stats(self, stamp, cycle: Cycle) -> None:
+        ok, message, fields = stats_fields(cycle, self.pipeline.solver.threshold_m)
+        status = self._stats_status
+        status.level = LEVEL_OK if ok else LEVEL_ERROR
+        status.message = message
+        for kv, value in zip(self._stats_values, fields):
+            kv.value = value
+        self._stats_msg.header.stamp = stamp
+        self._stats_pub.publish(self._stats_msg)
+
+    def _publish_diagnostics(self) -> None:
+        now_ns = self.get_clock().now().nanoseconds
+        period_s = max((now_ns - self._period_start_ns) * 1e-9, 1e-9)
+        self._period_start_ns = now_ns
+        since = None if self._last_input_ns is None else (now_ns - self._last_input_ns) * 1e-9
+        status = diagnostic_status(
+            self._status_name, self._hardware_id, self.pipeline.stats.snapshot(), period_s,
+            since, self._values['diagnostics.stale_timeout'],
+            self.pipeline.solver.threshold_m, self.pipeline.solver.tolerance_m)
+        if self._guess_note and status.level == LEVEL_OK:
+            status.level = LEVEL_WARN
+            status.message = f'{status.message}; {self._guess_note}'
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self._diag_pub.publish(msg)
+
+
+def main(args: Optional[Sequence[str]] = None) -> int:
+    """Run the node (``ros2 run stewart_fk_node stewart_fk_node [--ros-args ...]``)."""
+    return run_node(
+        'stewart_fk_node',
+        'Forward kinematics of a Stewart platform: subscribes joint_states '
+        '(sensor_msgs/JointState), publishes platform_pose (PoseStamped), ~/solver_stats '
+        'and /diagnostics. Parameters: see README or config/stewart_fk.yaml; pass them '
+        'with --ros-args --params-file F.', StewartFKNode, args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

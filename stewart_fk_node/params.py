@@ -1,0 +1,274 @@
+"""
+The parameter table: one list drives declaration, descriptors, validation and the docs.
+
+Plain data (no ROS import): the node turns each entry into a declared parameter with a
+ParameterDescriptor, the replay tool reads the same names from a ``--params-file``, and the
+tests check that README.md and config/stewart_fk.yaml list exactly these parameters.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+from typing import Any, Dict, Mapping, Optional, Tuple
+
+from .core.geometry import (PAPER_BASE_PAIR_ANGLE_RAD, PAPER_BASE_RADIUS_M, PAPER_HOME_LENGTH_M,
+                            PAPER_PLATFORM_PAIR_ANGLE_RAD, PAPER_PLATFORM_RADIUS_M,
+                            PAPER_WORKSPACE_MAX, PAPER_WORKSPACE_MIN)
+
+NODE_NAME = 'stewart_fk_node'
+LENGTH_MODES = ('displacement', 'length')
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    """
+    One parameter.
+
+    :ivar name: dotted name, as under ``ros__parameters`` in a params file.
+    :ivar kind: 'double', 'int', 'bool', 'string', 'double[]' or 'string[]'.
+    :ivar default: the default value; None for the computed default of joint_names.
+    :ivar description: meaning and unit, shown by ``ros2 param describe``.
+    :ivar read_only: fixed at start (geometry, topics' meaning).
+    :ivar limits: (min, max) inclusive for numbers, enforced by the descriptor.
+    """
+
+    name: str
+    kind: str
+    default: Any
+    description: str
+    read_only: bool = True
+    limits: Optional[Tuple[float, float]] = None
+
+
+PARAMS: Tuple[ParamSpec, ...] = (
+    ParamSpec('geometry.base_points', 'double[]', [],
+              'explicit base joints B_i as x1, y1, z1, x2, ... (m, base frame); empty = the '
+              'symmetric layout'),
+    ParamSpec('geometry.platform_points', 'double[]', [],
+              'explicit platform joints A_i as x1, y1, z1, ... (m, platform frame)'),
+    ParamSpec('geometry.home_lengths', 'double[]', [],
+              'explicit home lengths L0_i (m): leg lengths at zero displacement'),
+    ParamSpec('geometry.base_radius', 'double', PAPER_BASE_RADIUS_M,
+              'symmetric layout: base joint circle radius R (m)', limits=(1e-3, 100.0)),
+    ParamSpec('geometry.platform_radius', 'double', PAPER_PLATFORM_RADIUS_M,
+              'symmetric layout: platform joint circle radius r (m)', limits=(1e-3, 100.0)),
+    ParamSpec('geometry.base_pair_angle', 'double', PAPER_BASE_PAIR_ANGLE_RAD,
+              'symmetric layout: angle between the two base joints of a pair (rad)',
+              limits=(1e-6, 2.0)),
+    ParamSpec('geometry.platform_pair_angle', 'double', PAPER_PLATFORM_PAIR_ANGLE_RAD,
+              'symmetric layout: angle between the two platform joints of a pair (rad)',
+              limits=(1e-6, 2.0)),
+    ParamSpec('geometry.home_length', 'double', PAPER_HOME_LENGTH_M,
+              'symmetric layout: home length L0 of every leg (m)', limits=(1e-3, 100.0)),
+    ParamSpec('workspace.min', 'double[]', list(PAPER_WORKSPACE_MIN),
+              'lower pose bounds roll, pitch, yaw (rad), x, y, z (m); a solution outside '
+              'the bounds is another assembly mode and is not published'),
+    ParamSpec('workspace.max', 'double[]', list(PAPER_WORKSPACE_MAX),
+              'upper pose bounds roll, pitch, yaw (rad), x, y, z (m)'),
+    ParamSpec('joint_names', 'string[]', None,
+              'JointState name of leg i, in leg order (default leg_1 ... leg_n); legs are '
+              'matched by name, never by index'),
+    ParamSpec('input.length_mode', 'string', 'displacement',
+              "'displacement': JointState.position is L_i (m, the paper's eq. 3); 'length': "
+              'the absolute leg length (m)'),
+    ParamSpec('input.queue_depth', 'int', 10,
+              'depth of the joint_states subscription (sensor-data QoS: best effort, '
+              'connects to reliable and best-effort publishers)', limits=(1, 10000)),
+    ParamSpec('solver.threshold', 'double', 1e-4,
+              'epsilon_max (m): GNRMD until max abs(F_i) < this, then simplified Newton '
+              '(eq. 15); also the deviation test of eq. (22)', read_only=False,
+              limits=(1e-12, 1.0)),
+    ParamSpec('solver.tolerance', 'double', 1e-8,
+              'epsilon_min (m): converged when max abs(F_i) < this (eq. 19)', read_only=False,
+              limits=(1e-15, 1e-2)),
+    ParamSpec('solver.max_iterations', 'int', 10,
+              'N: at most this many iterations per cycle (eq. 20)', read_only=False,
+              limits=(1, 1000)),
+    ParamSpec('initial_guess.model_path', 'string', '',
+              "ONNX initial-guess model; '' = the bundled model when it fits the geometry"),
+    ParamSpec('frame_id', 'string', 'stewart_base',
+              'header.frame_id of the published pose (the base frame {L})'),
+    ParamSpec('diagnostics.period', 'double', 1.0,
+              'period of the /diagnostics status (s)', read_only=False, limits=(0.05, 3600.0)),
+    ParamSpec('diagnostics.stale_timeout', 'double', 1.0,
+              'no input for this long (s) makes the status STALE', read_only=False,
+              limits=(0.01, 3600.0)),
+    ParamSpec('diagnostics.hardware_id', 'string', 'stewart_platform',
+              'hardware_id of the diagnostic status'),
+)
+
+BY_NAME: Dict[str, ParamSpec] = {spec.name: spec for spec in PARAMS}
+
+
+def defaults() -> Dict[str, Any]:
+    """Return every parameter's default (joint_names: None, meaning leg_1 ... leg_n)."""
+    return {spec.name: spec.default for spec in PARAMS}
+
+
+def default_joint_names(n_legs: int) -> list:
+    """Return leg_1 ... leg_n."""
+    return [f'leg_{i + 1}' for i in range(n_legs)]
+
+
+def check_value(name: str, value: Any) -> Optional[str]:
+    """
+    Return why ``value`` is not acceptable for ``name``, or None.
+
+    Covers what a ParameterDescriptor cannot say: finiteness and the choice of modes.
+    """
+    spec = BY_NAME.get(name)
+    if spec is None:
+        return f'unknown parameter {name!r}'
+    if spec.kind == 'double' and not math.isfinite(value):
+        return f'{name} must be finite'
+    if spec.kind == 'double[]' and not all(math.isfinite(v) for v in value):
+        return f'{name} must hold finite values'
+    if spec.limits is not None and spec.kind in ('double', 'int'):
+        lo, hi = spec.limits
+        if not lo <= value <= hi:
+            return f'{name} must be in [{lo:g}, {hi:g}], got {value!r}'
+    if name == 'input.length_mode' and value not in LENGTH_MODES:
+        return f'{name} must be one of {LENGTH_MODES}, got {value!r}'
+    return None
+
+
+def merged(overrides: Mapping[str, Any]) -> Dict[str, Any]:
+    """
+    Return the defaults updated with ``overrides``.
+
+    :raises ValueError: naming the parameter, for an unknown name or a bad value.
+    """
+    values = defaults()
+    for name, value in overrides.items():
+        problem = check_value(name, value)
+        if problem:
+            raise ValueError(problem)
+        values[name] = value
+    return values
+
+
+def format_default(spec: ParamSpec) -> str:
+    """Return the default as written in the README table."""
+    if spec.default is None:
+        return 'leg_1 ... leg_n'
+    if isinstance(spec.default, str):
+        return f"'{spec.default}'"
+    if isinstance(spec.default, list):
+        return '[' + ', '.join(f'{v:.4g}' for v in spec.default) + ']'
+    if isinstance(spec.default, float):
+        return f'{spec.default:.4g}'
+    return str(spec.default).lower() if isinstance(spec.default, bool) else str(spec.default)
+
+
+def _flatten(tree: Mapping[str, Any], prefix: str = '') -> Dict[str, Any]:
+    flat: Dict[str, Any] = {}
+    for key, value in tree.items():
+        name = f'{prefix}{key}'
+        if isinstance(value, Mapping):
+            flat.update(_flatten(value, name + '.'))
+        else:
+            flat[name] = value
+    return flat
+
+
+def load_params_file(path: str, node_name: str = NODE_NAME) -> Dict[str, Any]:
+    """
+    Read this node's parameters from a ROS 2 ``--params-file`` YAML.
+
+    Sections ``/**``, ``node_name`` and ``/node_name`` are merged in that order; nested keys
+    become dotted names. Values are checked against the table.
+
+    :raises ValueError: naming the file or the parameter.
+    """
+    import yaml
+    try:
+        with open(path, encoding='utf-8') as handle:
+            document = yaml.safe_load(handle)
+    except OSError as exc:
+        raise ValueError(f'params file {path!r}: {exc.strerror}') from None
+    except yaml.YAMLError as exc:
+        raise ValueError(f'params file {path!r}: not valid YAML ({exc})') from None
+    if not isinstance(document, Mapping):
+        raise ValueError(f'params file {path!r}: expected a mapping of node names')
+    values: Dict[str, Any] = {}
+    for section in ('/**', node_name, '/' + node_name):
+        body = document.get(section)
+        if body is None:
+            continue
+        params = body.get('ros__parameters') if isinstance(body, Mapping) else None
+        if not isinstance(params, Mapping):
+            raise ValueError(f'params file {path!r}: {section} has no ros__parameters')
+        values.update(_flatten(params))
+    for name, value in values.items():
+        spec = BY_NAME.get(name)
+        if spec is None:
+            raise ValueError(f'params file {path!r}: unknown parameter {name!r}')
+        if spec.kind == 'double' and isinstance(value, int) and not isinstance(value, bool):
+            values[name] = float(value)
+        elif spec.kind == 'double[]' and isinstance(value, list):
+            values[name] = [float(v) if isinstance(v, int) else v for v in value]
+        if not _has_kind(values[name], spec.kind):
+            raise ValueError(f'params file {path!r}: {name} must be {spec.kind}, got '
+                             f'{value!r}')
+        problem = check_value(name, values[name])
+        if problem:
+            raise ValueError(f'params file {path!r}: {problem}')
+    return values
+
+
+def _has_kind(value: Any, kind: str) -> bool:
+    scalar = {'double': float, 'int': int, 'bool': bool, 'string': str}
+    if kind in scalar:
+        if kind == 'int' and isinstance(value, bool):
+            return False
+        return isinstance(value, scalar[kind])
+    item = float if kind == 'double[]' else str
+    return isinstance(value, list) and all(isinstance(v, item) for v in value)
+
+
+def _yaml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    if isinstance(value, str):
+        return f"'{value}'"
+    if isinstance(value, float):
+        text = repr(value)
+        # YAML 1.1 (PyYAML) reads 1e-08 as a string: write 1.0e-08.
+        mantissa, _, exponent = text.partition('e')
+        if exponent and '.' not in mantissa:
+            text = f'{mantissa}.0e{exponent}'
+        return text
+    if isinstance(value, list):
+        return '[' + ', '.join(_yaml_value(v) for v in value) + ']'
+    return str(value)
+
+
+def render_yaml() -> str:
+    """Return config/stewart_fk.yaml: every parameter at its default, commented."""
+    lines = ['# stewart_fk_node parameters, every one at its default.',
+             '# Generated from stewart_fk_node/params.py (the one table); units are SI.',
+             '# Use: ros2 run stewart_fk_node stewart_fk_node --ros-args --params-file F',
+             '#      stewart_fk_replay IN_BAG OUT_BAG --params-file F',
+             'stewart_fk_node:', '  ros__parameters:']
+    for spec in PARAMS:
+        access = 'read-only' if spec.read_only else 'settable at run time'
+        limits = f', range [{spec.limits[0]:g}, {spec.limits[1]:g}]' if spec.limits else ''
+        lines.append(f'    # {spec.description} ({spec.kind}, {access}{limits})')
+        if spec.default is None:
+            lines.append(f'    {spec.name}: {_yaml_value(default_joint_names(6))}')
+        elif spec.default == []:
+            # ROS 2's params-file parser refuses empty lists: unset means [].
+            lines.append(f'    # {spec.name}: [x1, y1, z1, ...]  (unset: [])')
+        else:
+            lines.append(f'    {spec.name}: {_yaml_value(spec.default)}')
+    return '\n'.join(lines) + '\n'
+
+
+def render_markdown() -> str:
+    """Return the README's parameter table."""
+    lines = ['| name | type | default | run time | meaning |', '| --- | --- | --- | --- | --- |']
+    for spec in PARAMS:
+        lines.append(f'| `{spec.name}` | {spec.kind} | {format_default(spec)} | '
+                     f"{'read-only' if spec.read_only else 'settable'} | {spec.description} |")
+    return '\n'.join(lines) + '\n'

@@ -1,0 +1,279 @@
+"""
+One JointState-to-pose cycle without ROS: used by the node and the replay tool alike.
+
+:class:`FKPipeline` owns the geometry, the leg matching by name, the length mode, the solver
+(carried across cycles) and the statistics that the diagnostics report. The ROS shell only
+converts messages.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any, Dict, List, Mapping, NamedTuple, Optional, Sequence, Tuple
+
+import numpy as np
+
+from .core import FKResult, FKSolver, Geometry, Status, symmetric_geometry
+from .params import default_joint_names, merged
+
+# Reasons a message is rejected before solving, as counted in the diagnostics.
+REJECT_REASONS = ('wrong_count', 'missing_names', 'unknown_names', 'duplicate_names',
+                  'non_finite', 'unreachable')
+FAILURE_STATUSES = tuple(s.value for s in Status
+                         if s not in (Status.CONVERGED, Status.INVALID_INPUT))
+
+
+def geometry_from_params(values: Mapping[str, Any]) -> Geometry:
+    """
+    Build the geometry from parameter values (explicit points, else the symmetric layout).
+
+    :raises ValueError: naming the parameter.
+    """
+    base = list(values['geometry.base_points'])
+    platform = list(values['geometry.platform_points'])
+    home = list(values['geometry.home_lengths'])
+    lo = list(values['workspace.min'])
+    hi = list(values['workspace.max'])
+    explicit = [bool(base), bool(platform), bool(home)]
+    try:
+        if any(explicit):
+            if not all(explicit):
+                raise ValueError('geometry.base_points, geometry.platform_points and '
+                                 'geometry.home_lengths must be given together')
+            return Geometry(base, platform, home, lo, hi)
+        return symmetric_geometry(values['geometry.base_radius'],
+                                  values['geometry.platform_radius'],
+                                  values['geometry.base_pair_angle'],
+                                  values['geometry.platform_pair_angle'],
+                                  values['geometry.home_length'], lo, hi)
+    except ValueError as exc:
+        text = str(exc)
+        for field, param in (('base_points', 'geometry.base_points'),
+                             ('platform_points', 'geometry.platform_points'),
+                             ('home_lengths', 'geometry.home_lengths'),
+                             ('workspace_min', 'workspace.min'),
+                             ('workspace_max', 'workspace.max')):
+            if text.startswith(field + ':'):
+                text = param + text[len(field):]
+                break
+        else:
+            if not text.startswith('geometry.'):
+                text = 'geometry.' + text
+        raise ValueError(text) from None
+
+
+class Cycle(NamedTuple):
+    """
+    The outcome of one input message.
+
+    :ivar result: the solver's result, or None when the message was rejected before solving.
+    :ivar reject: a REJECT_REASONS entry, '' when solved.
+    :ivar message: why it was rejected or failed ('' on success).
+    :ivar solve_time_s: time spent in the solver (s).
+    """
+
+    result: Optional[FKResult]
+    reject: str
+    message: str
+    solve_time_s: float
+
+    @property
+    def success(self) -> bool:
+        """Whether a pose may be published."""
+        return self.result is not None and self.result.status is Status.CONVERGED
+
+
+class Statistics:
+    """Counters of one diagnostics period (reset by :meth:`snapshot`)."""
+
+    def __init__(self) -> None:
+        self.total_solves = 0
+        self.total_failures = 0
+        self.total_rejected = 0
+        self._reset()
+
+    def _reset(self) -> None:
+        self.inputs = 0
+        self.solves = 0
+        self.failures = dict.fromkeys(FAILURE_STATUSES, 0)
+        self.rejected = dict.fromkeys(REJECT_REASONS, 0)
+        self.gnrmd = []
+        self.simplified = []
+        self.times_s = []
+        self.cold_starts = {'network': 0, 'centre': 0}
+        self.max_residual_m = 0.0
+        self.last_message = ''
+
+    def record(self, cycle: Cycle) -> None:
+        """Count one input."""
+        self.inputs += 1
+        result = cycle.result
+        if cycle.reject:
+            self.rejected[cycle.reject] += 1
+            self.total_rejected += 1
+            self.last_message = cycle.message
+            return
+        self.times_s.append(cycle.solve_time_s)
+        self.gnrmd.append(result.gnrmd_iterations)
+        self.simplified.append(result.simplified_iterations)
+        if result.cold_start and result.guess in self.cold_starts:
+            self.cold_starts[result.guess] += 1
+        if result.status is Status.CONVERGED:
+            self.solves += 1
+            self.total_solves += 1
+            if result.residual_max_m > self.max_residual_m:
+                self.max_residual_m = result.residual_max_m
+        else:
+            self.failures[result.status.value] += 1
+            self.total_failures += 1
+            self.last_message = cycle.message
+
+    def snapshot(self) -> Dict[str, Any]:
+        """Return this period's figures and start a new period."""
+        times_us = np.asarray(self.times_s) * 1e6
+        out = {
+            'inputs': self.inputs,
+            'solves': self.solves,
+            'failures': dict(self.failures),
+            'rejected': dict(self.rejected),
+            'gnrmd_mean': float(np.mean(self.gnrmd)) if self.gnrmd else 0.0,
+            'gnrmd_max': int(max(self.gnrmd)) if self.gnrmd else 0,
+            'simplified_mean': float(np.mean(self.simplified)) if self.simplified else 0.0,
+            'simplified_max': int(max(self.simplified)) if self.simplified else 0,
+            'cold_starts': dict(self.cold_starts),
+            'time_mean_us': float(np.mean(times_us)) if times_us.size else 0.0,
+            'time_p99_us': float(np.percentile(times_us, 99)) if times_us.size else 0.0,
+            'time_max_us': float(np.max(times_us)) if times_us.size else 0.0,
+            'max_residual_m': self.max_residual_m,
+            'last_message': self.last_message,
+        }
+        self._reset()
+        return out
+
+
+class FKPipeline:
+    """
+    Match legs by name, convert lengths, solve, and count.
+
+    :param values: parameter values by dotted name (missing ones take their defaults).
+    :param initial_guess: the network's guess callable for cold starts, or None.
+    :raises ValueError: naming the parameter, for a bad configuration.
+    """
+
+    def __init__(self, values: Mapping[str, Any], initial_guess=None) -> None:
+        values = merged(values)
+        self.geometry = geometry_from_params(values)
+        n = self.geometry.n_legs
+        names = values['joint_names'] or default_joint_names(n)
+        names = list(names)
+        if len(names) != n:
+            raise ValueError(f'joint_names: {len(names)} names for {n} legs')
+        if len(set(names)) != n:
+            raise ValueError('joint_names: names must be unique')
+        self.joint_names = names
+        self._index = {name: i for i, name in enumerate(names)}
+        self.length_mode = values['input.length_mode']
+        self._home = [float(v) for v in self.geometry.home_lengths]
+        self.solver = FKSolver(self.geometry, threshold_m=values['solver.threshold'],
+                               tolerance_m=values['solver.tolerance'],
+                               max_iterations=values['solver.max_iterations'],
+                               initial_guess=initial_guess)
+        self.stats = Statistics()
+        self._last_names: Optional[List[str]] = None
+        self._order: Optional[List[int]] = None
+
+    def _match(self, names: Sequence[str]) -> Tuple[Optional[List[int]], str, str]:
+        """Return the message index of each leg, or a reject reason and message."""
+        index = self._index
+        unknown = [name for name in names if name not in index]
+        if unknown:
+            return None, 'unknown_names', f'unknown joint names {unknown[:6]}'
+        if len(set(names)) != len(names):
+            return None, 'duplicate_names', 'duplicate joint names'
+        missing = [name for name in self.joint_names if name not in set(names)]
+        if missing:
+            return None, 'missing_names', f'missing joints {missing[:6]}'
+        position = {name: k for k, name in enumerate(names)}
+        return [position[name] for name in self.joint_names], '', ''
+
+    def _reject(self, reason: str, message: str) -> Cycle:
+        self.solver.reset()  # the next good input starts cold
+        cycle = Cycle(None, reason, message, 0.0)
+        self.stats.record(cycle)
+        return cycle
+
+    def process(self, names: Sequence[str], positions: Sequence[float]) -> Cycle:
+        """
+        Solve one JointState (names and positions in its own order).
+
+        :return: the :class:`Cycle`; publish a pose only when ``cycle.success``.
+        """
+        if len(positions) != len(names):
+            return self._reject('wrong_count', f'{len(positions)} positions for '
+                                f'{len(names)} names')
+        if names != self._last_names:  # cache: drivers send the same names every time
+            order, reason, message = self._match(list(names))
+            if order is None:
+                self._last_names = None
+                return self._reject(reason, message)
+            self._last_names = list(names)
+            self._order = order
+        values = [positions[k] for k in self._order]
+        if not math.isfinite(sum(values)):
+            return self._reject('non_finite', 'NaN or infinite position')
+        if self.length_mode == 'length':
+            values = [v - l0 for v, l0 in zip(values, self._home)]
+        start = time.perf_counter()
+        result = self.solver.solve(values)
+        elapsed = time.perf_counter() - start
+        if result.status is Status.INVALID_INPUT:
+            return self._reject('unreachable', result.message)
+        cycle = Cycle(result, '', result.message, elapsed)
+        self.stats.record(cycle)
+        return cycle
+
+    def configure(self, name: str, value: Any) -> None:
+        """Apply a run-time parameter (solver.*); validated by the solver's setters."""
+        if name == 'solver.threshold':
+            self.solver.threshold_m = value
+        elif name == 'solver.tolerance':
+            self.solver.tolerance_m = value
+        elif name == 'solver.max_iterations':
+            self.solver.max_iterations = value
+
+
+# The per-cycle solver stats (~/solver_stats, and the replay's output bag): the values of one
+# diagnostic_msgs/DiagnosticStatus, in this order.
+STATS_KEYS = ('iterations', 'gnrmd_iterations', 'simplified_iterations', 'factorizations',
+              'solve_time_us', 'residual_max_m', 'cold_start', 'guess', 'threshold_m')
+
+
+def stats_fields(cycle: Cycle, threshold_m: float) -> Tuple[bool, str, Tuple[str, ...]]:
+    """
+    Return (ok, message, values as strings in STATS_KEYS order) for one cycle.
+
+    A rejected input has empty values and the reason in the message.
+    """
+    result = cycle.result
+    if result is None:
+        return False, f'rejected ({cycle.reject}): {cycle.message}', ('',) * len(STATS_KEYS)
+    ok = result.status is Status.CONVERGED
+    message = result.status.value if ok else f'{result.status.value}: {result.message}'
+    return ok, message, (
+        str(result.iterations), str(result.gnrmd_iterations),
+        str(result.simplified_iterations), str(result.factorizations),
+        f'{cycle.solve_time_s * 1e6:.1f}', f'{result.residual_max_m:.3g}',
+        str(result.cold_start), result.guess, f'{threshold_m:g}')
+
+
+def rpy_to_quaternion(roll: float, pitch: float,
+                      yaw: float) -> Tuple[float, float, float, float]:
+    """Return (x, y, z, w) of R = Rz(yaw) Ry(pitch) Rx(roll), eq. (2) (REP 103)."""
+    cr, sr = math.cos(0.5 * roll), math.sin(0.5 * roll)
+    cp, sp = math.cos(0.5 * pitch), math.sin(0.5 * pitch)
+    cy, sy = math.cos(0.5 * yaw), math.sin(0.5 * yaw)
+    return (sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy,
+            cr * cp * cy + sr * sp * sy)

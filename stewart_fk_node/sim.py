@@ -1,0 +1,142 @@
+"""
+stewart_fk_sim: a simulated platform driver.
+
+Publishes sensor_msgs/JointState on ``joint_states`` at ``rate`` Hz (timer-paced) from one of
+the trajectories of :mod:`stewart_fk_node.core.trajectories`, and the true pose on
+``platform_pose_true`` with the same stamp. Geometry and joint parameters are the node's.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Any, Dict, Optional, Sequence
+
+from geometry_msgs.msg import PoseStamped
+import numpy as np
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.task import Future
+from sensor_msgs.msg import JointState
+
+from .core import FKSolver
+from .core.trajectories import sample, TRAJECTORIES
+from .node import declare_from_table
+from .pipeline import FKPipeline, rpy_to_quaternion
+from .ros_main import run_node
+
+SIM_PARAMS = {
+    'rate': (500.0, 'publish rate (Hz)'),
+    'trajectory': ('eq23', f'one of {sorted(TRAJECTORIES)}'),
+    'duration': (0.0, 'stop after this many seconds (0: run until stopped)'),
+    'noise_stddev': (0.0, 'Gaussian noise added to each position (m)'),
+    'seed': (0, 'seed of the noise'),
+    'reliability': ('reliable', "QoS of joint_states: 'reliable' or 'best_effort'"),
+    'frame_id': ('stewart_base', 'frame of the true pose'),
+}
+
+
+def true_poses(pipeline: FKPipeline, trajectory: str, times: np.ndarray):
+    """Displacements and poses; poses of joint-space motions by a tight FK solve."""
+    disp, poses = sample(trajectory, pipeline.geometry, times)
+    if poses is None:
+        solver = FKSolver(pipeline.geometry, tolerance_m=1e-12, max_iterations=50)
+        poses = np.array([solver.solve(d).pose for d in disp])
+    return disp, poses
+
+
+class SimNode(Node):
+    """The simulated driver node."""
+
+    def __init__(self, autostart: bool = True, **kwargs) -> None:
+        super().__init__('stewart_fk_sim', **kwargs)
+        values = declare_from_table(
+            self, ('geometry.', 'workspace.', 'joint_names', 'input.length_mode'))
+        sim: Dict[str, Any] = {}
+        for name, (default, description) in SIM_PARAMS.items():
+            sim[name] = self.declare_parameter(
+                name, default, ParameterDescriptor(description=description,
+                                                   read_only=True)).value
+        if sim['trajectory'] not in TRAJECTORIES:
+            raise ValueError(f'trajectory: one of {sorted(TRAJECTORIES)}, got '
+                             f"{sim['trajectory']!r}")
+        if not sim['rate'] > 0.0:
+            raise ValueError(f"rate: must be > 0 Hz, got {sim['rate']}")
+        if sim['reliability'] not in ('reliable', 'best_effort'):
+            raise ValueError(f"reliability: 'reliable' or 'best_effort', got "
+                             f"{sim['reliability']!r}")
+        self.pipeline = FKPipeline(values)
+        self._names = list(self.pipeline.joint_names)
+        self._length_mode = self.pipeline.length_mode
+        self._rate = float(sim['rate'])
+        self._duration = float(sim['duration'])
+        self._trajectory = sim['trajectory']
+        self._noise = float(sim['noise_stddev'])
+        self._rng = np.random.default_rng(int(sim['seed']))
+        self._frame_id = sim['frame_id']
+        # One trajectory period ahead (20 s covers every motion's period), computed once.
+        self._block = int(round(20.0 * self._rate))
+        self._times = np.arange(self._block) / self._rate
+        self._disp, self._poses = true_poses(self.pipeline, self._trajectory, self._times)
+        if self._length_mode == 'length':
+            self._disp = self._disp + self.pipeline.geometry.home_lengths
+        reliability = (ReliabilityPolicy.RELIABLE if sim['reliability'] == 'reliable'
+                       else ReliabilityPolicy.BEST_EFFORT)
+        self._joint_pub = self.create_publisher(
+            JointState, 'joint_states', QoSProfile(depth=10, reliability=reliability))
+        self._true_pub = self.create_publisher(PoseStamped, 'platform_pose_true', 10)
+        self.sent = 0
+        self.finished = False
+        self.done = Future()  # completes after `duration`
+        self._timer = self.create_timer(1.0 / self._rate, self._tick, autostart=autostart)
+        self.get_logger().info(
+            f"publishing '{self._trajectory}' at {self._rate:g} Hz as {self._length_mode}s "
+            f'of {self._names}')
+
+    def start(self) -> None:
+        """Start publishing (when created with ``autostart=False``)."""
+        self._timer.reset()
+
+    def subscribed(self) -> bool:
+        """Whether a subscriber of joint_states is matched."""
+        return self._joint_pub.get_subscription_count() > 0
+
+    def _tick(self) -> None:
+        if self._duration and self.sent >= self._duration * self._rate:
+            self.finished = True
+            self._timer.cancel()
+            self.done.set_result(self.sent)
+            return
+        k = self.sent % self._block
+        stamp = self.get_clock().now().to_msg()
+        positions = self._disp[k]
+        if self._noise:
+            positions = positions + self._rng.normal(0.0, self._noise, positions.shape)
+        msg = JointState(name=self._names, position=positions.tolist())
+        msg.header.stamp = stamp
+        self._joint_pub.publish(msg)
+        roll, pitch, yaw, x, y, z = self._poses[k]
+        truth = PoseStamped()
+        truth.header.stamp = stamp
+        truth.header.frame_id = self._frame_id
+        truth.pose.position.x, truth.pose.position.y, truth.pose.position.z = x, y, z
+        q = truth.pose.orientation
+        q.x, q.y, q.z, q.w = rpy_to_quaternion(roll, pitch, yaw)
+        self._true_pub.publish(truth)
+        self.sent += 1
+
+
+def main(args: Optional[Sequence[str]] = None) -> int:
+    """Run the simulated driver."""
+    return run_node(
+        'stewart_fk_sim',
+        'Simulated Stewart platform driver: publishes joint_states (sensor_msgs/JointState) '
+        'at a rate from a trajectory, and platform_pose_true. Parameters (--ros-args -p '
+        'NAME:=VALUE): ' + '; '.join(f'{k} ({d}, default {v!r})'
+                                     for k, (v, d) in SIM_PARAMS.items())
+        + '; and the geometry / joint_names / input.length_mode parameters of '
+          'stewart_fk_node.', SimNode, args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,109 @@
+"""The installed executables: --help, and the node as a subprocess with a --params-file."""
+
+import contextlib
+import os
+import signal
+import subprocess
+import sys
+
+from diagnostic_msgs.msg import DiagnosticArray
+import numpy as np
+import pytest
+from ros_harness import Harness, joint_state, pose_vector
+from stewart_fk_node.core import inverse_kinematics, paper_preset
+
+
+# setup.cfg installs the scripts to <prefix>/lib/stewart_fk_node: what `ros2 run` executes.
+BIN = os.path.join(sys.prefix, 'lib', 'stewart_fk_node')
+EXECUTABLES = ['stewart_fk_node', 'stewart_fk_sim', 'stewart_fk_demo', 'stewart_fk_replay',
+               'stewart_fk_train', 'stewart_fk_bench']
+
+
+def executable(name):
+    path = os.path.join(BIN, name)
+    assert os.access(path, os.X_OK), f'{name} is not installed in {BIN}'
+    return path
+
+
+@pytest.mark.parametrize('name', EXECUTABLES)
+def test_help(name):
+    done = subprocess.run([executable(name), '--help'], capture_output=True, text=True,
+                          timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert name in done.stdout and 'usage' in done.stdout.lower()
+
+
+@pytest.fixture
+def graph(ros_domain_id):
+    harness = Harness(ros_domain_id)
+    yield harness
+    harness.close()
+
+
+def _params_file(tmp_path, body):
+    path = tmp_path / 'params.yaml'
+    path.write_text('stewart_fk_node:\n  ros__parameters:\n' + body)
+    return str(path)
+
+
+@contextlib.contextmanager
+def _node_process(params_file):
+    """Run the installed node; kill it if the test leaves it running."""
+    proc = subprocess.Popen([executable('stewart_fk_node'), '--ros-args', '--params-file',
+                             params_file], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    try:
+        yield proc
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+
+
+def _stop(proc, sig):
+    """Send ``sig``; the node must end cleanly: exit 0, no traceback."""
+    proc.send_signal(sig)
+    out, err = proc.communicate(timeout=20)
+    assert proc.returncode == 0, err
+    assert 'Traceback' not in err
+
+
+def test_node_subprocess_with_params_file(graph, tmp_path):
+    names = ['a', 'b', 'c', 'd', 'e', 'f']
+    params = _params_file(tmp_path, "    frame_id: 'rig'\n"
+                          f'    joint_names: {names}\n'
+                          '    solver.tolerance: 1.0e-10\n')
+    with _node_process(params) as proc:
+        poses = graph.poses()
+        pub = graph.publisher()
+        graph.wait_for_subscriber(pub, timeout=20.0)
+        pose = np.array([-0.04, 0.03, -0.02, 0.05, 0.02, 0.25])
+        disp = inverse_kinematics(paper_preset(), pose)
+        order = [5, 4, 3, 2, 1, 0]
+        msg = joint_state([names[i] for i in order], disp[order], sec=7)
+        assert graph.publish_until(pub, msg, lambda: poses, timeout=15.0), proc.stderr
+        assert poses[0].header.frame_id == 'rig' and poses[0].header.stamp.sec == 7
+        np.testing.assert_allclose(pose_vector(poses[0]), pose, atol=1e-8)
+        _stop(proc, signal.SIGINT)
+
+
+def test_node_subprocess_sigterm_and_diagnostics(graph, tmp_path):
+    with _node_process(_params_file(tmp_path, '    diagnostics.period: 0.2\n')) as proc:
+        diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
+        assert graph.spin_until(lambda: diagnostics, timeout=20.0)
+        _stop(proc, signal.SIGTERM)
+
+
+@pytest.mark.parametrize('body, message', [
+    ('    geometry.home_length: 0.1\n', 'geometry.home_length'),
+    ('    joint_names: [a, b]\n', 'joint_names'),
+    ('    input.length_mode: inches\n', 'input.length_mode'),
+    ('    initial_guess.model_path: /nonexistent/model.onnx\n', 'initial_guess.model_path'),
+])
+def test_bad_configuration_stops_the_node_with_a_clear_error(tmp_path, body, message,
+                                                             ros_domain_id):
+    with _node_process(_params_file(tmp_path, body)) as proc:
+        out, err = proc.communicate(timeout=30)
+    assert proc.returncode != 0
+    assert message in err
+    assert 'Traceback' not in err

@@ -1,0 +1,257 @@
+"""The node with real rclpy: poses, names, bad inputs, parameters, diagnostics, QoS."""
+
+import math
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+import numpy as np
+import pytest
+from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterType, ParameterValue
+from rcl_interfaces.srv import SetParameters
+from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_sensor_data, ReliabilityPolicy
+from ros_harness import Harness, joint_state, pose_vector
+from stewart_fk_node.core import inverse_kinematics, paper_preset
+from stewart_fk_node.node import StewartFKNode
+
+
+NAMES = [f'leg_{i + 1}' for i in range(6)]
+POSE = np.array([0.03, -0.02, 0.05, 0.01, -0.02, 0.22])
+
+
+@pytest.fixture
+def graph(ros_domain_id):
+    harness = Harness(ros_domain_id)
+    yield harness
+    harness.close()
+
+
+def start_node(graph, **params):
+    overrides = [Parameter(k, value=v) for k, v in params.items()]
+    return graph.add(StewartFKNode(context=graph.context, parameter_overrides=overrides))
+
+
+def values(status):
+    return {kv.key: kv.value for kv in status.values}
+
+
+def test_pose_out_with_the_input_stamp(graph):
+    start_node(graph)
+    poses = graph.poses()
+    pub = graph.publisher()
+    graph.wait_for_subscriber(pub)
+    disp = inverse_kinematics(paper_preset(), POSE)
+    pub.publish(joint_state(NAMES, disp, sec=42, nanosec=123))
+    assert graph.spin_until(lambda: poses)
+    msg = poses[0]
+    assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (42, 123)
+    assert msg.header.frame_id == 'stewart_base'
+    np.testing.assert_allclose(pose_vector(msg), POSE, atol=1e-6)
+
+
+def test_names_in_another_order_and_length_mode(graph):
+    start_node(graph, **{'input.length_mode': 'length', 'frame_id': 'base_link'})
+    poses = graph.poses()
+    pub = graph.publisher()
+    graph.wait_for_subscriber(pub)
+    geometry = paper_preset()
+    lengths = inverse_kinematics(geometry, POSE) + geometry.home_lengths
+    order = [3, 0, 5, 1, 4, 2]
+    pub.publish(joint_state([NAMES[i] for i in order], lengths[order]))
+    assert graph.spin_until(lambda: poses)
+    assert poses[0].header.frame_id == 'base_link'
+    np.testing.assert_allclose(pose_vector(poses[0]), POSE, atol=1e-6)
+
+
+@pytest.mark.parametrize('reliability', [ReliabilityPolicy.RELIABLE,
+                                         ReliabilityPolicy.BEST_EFFORT])
+def test_reliable_and_best_effort_drivers_connect(graph, reliability):
+    start_node(graph)
+    poses = graph.poses()
+    pub = graph.publisher(reliability)
+    graph.wait_for_subscriber(pub)
+    disp = inverse_kinematics(paper_preset(), POSE)
+    for k in range(20):
+        pub.publish(joint_state(NAMES, disp, sec=k))
+        graph.spin_for(0.01)
+    assert graph.spin_until(lambda: len(poses) >= 15)
+
+
+BAD_INPUTS = {
+    'wrong_count': (NAMES, [0.1] * 5),
+    'unknown_names': (NAMES[:5] + ['gripper'], [0.1] * 6),
+    'missing_names': (NAMES[:5], [0.1] * 5),
+    'duplicate_names': (NAMES[:5] + ['leg_1'], [0.1] * 6),
+    'non_finite': (NAMES, [0.1] * 5 + [math.nan]),
+    'non_finite_inf': (NAMES, [0.1] * 5 + [math.inf]),
+    'unreachable': (NAMES, [0.1] * 5 + [-5.0]),
+}
+
+
+@pytest.mark.parametrize('kind', sorted(BAD_INPUTS))
+def test_bad_input_publishes_nothing_and_is_counted(graph, kind):
+    start_node(graph, **{'diagnostics.period': 0.2})
+    poses = graph.poses()
+    diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
+    stats = graph.collect(DiagnosticArray, 'stewart_fk_node/solver_stats')
+    pub = graph.publisher()
+    graph.wait_for_subscriber(pub)
+    good = inverse_kinematics(paper_preset(), POSE)
+    pub.publish(joint_state(NAMES, good, sec=1))
+    assert graph.spin_until(lambda: len(poses) == 1)
+    names, positions = BAD_INPUTS[kind]
+    pub.publish(joint_state(names, positions, sec=2))
+    assert graph.spin_until(lambda: len(stats) >= 2)
+    graph.spin_for(0.1)
+    assert len(poses) == 1  # nothing published for the bad input
+    assert stats[1].status[0].level == DiagnosticStatus.ERROR
+    reason = kind.replace('_inf', '')
+    assert reason in stats[1].status[0].message
+    # The next good input is solved again, from a cold start.
+    pub.publish(joint_state(NAMES, good, sec=3))
+    assert graph.spin_until(lambda: len(poses) == 2 and len(stats) >= 3)
+    assert values(stats[2].status[0])['cold_start'] == 'True'
+    np.testing.assert_allclose(pose_vector(poses[1]), POSE, atol=1e-6)
+
+    def counted():
+        return any(values(d.status[0]).get(f'rejected.{reason}') == '1' for d in diagnostics)
+    assert graph.spin_until(counted, timeout=5.0)
+    warned = [d.status[0] for d in diagnostics if values(d.status[0]).get(
+        f'rejected.{reason}') == '1']
+    assert warned[0].level == DiagnosticStatus.WARN
+    assert reason in warned[0].message or 'rejected' in warned[0].message
+
+
+def test_non_converging_solve_is_a_failure(graph):
+    start_node(graph, **{'solver.max_iterations': 1, 'diagnostics.period': 0.2})
+    poses = graph.poses()
+    stats = graph.collect(DiagnosticArray, 'stewart_fk_node/solver_stats')
+    diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
+    pub = graph.publisher()
+    graph.wait_for_subscriber(pub)
+    far = inverse_kinematics(paper_preset(), paper_preset().workspace_max * 0.9)
+    pub.publish(joint_state(NAMES, far))
+    assert graph.spin_until(lambda: stats)
+    assert stats[0].status[0].message.startswith('max_iterations')
+    assert graph.spin_until(lambda: any(
+        values(d.status[0]).get('failures.max_iterations') == '1' for d in diagnostics))
+    err = [d.status[0] for d in diagnostics
+           if values(d.status[0]).get('failures.max_iterations') == '1'][0]
+    assert err.level == DiagnosticStatus.ERROR  # inputs came, none solved
+    assert poses == []
+
+
+def _set(graph, name, value, type_):
+    client = graph.probe.create_client(SetParameters, 'stewart_fk_node/set_parameters')
+    assert client.wait_for_service(timeout_sec=5.0)
+    field = {ParameterType.PARAMETER_DOUBLE: 'double_value',
+             ParameterType.PARAMETER_INTEGER: 'integer_value',
+             ParameterType.PARAMETER_STRING: 'string_value'}[type_]
+    request = SetParameters.Request(parameters=[ParameterMsg(
+        name=name, value=ParameterValue(type=type_, **{field: value}))])
+    future = client.call_async(request)
+    assert graph.spin_until(future.done)
+    return future.result().results[0]
+
+
+def test_parameter_set_and_refusal_through_the_service(graph):
+    node = start_node(graph)
+    ok = _set(graph, 'solver.threshold', 5e-4, ParameterType.PARAMETER_DOUBLE)
+    assert ok.successful
+    assert node.pipeline.solver.threshold_m == 5e-4
+    ok = _set(graph, 'solver.max_iterations', 20, ParameterType.PARAMETER_INTEGER)
+    assert ok.successful and node.pipeline.solver.max_iterations == 20
+    refused = _set(graph, 'solver.tolerance', -1.0, ParameterType.PARAMETER_DOUBLE)
+    assert not refused.successful and refused.reason
+    assert node.pipeline.solver.tolerance_m == 1e-8
+    refused = _set(graph, 'geometry.base_radius', 1.0, ParameterType.PARAMETER_DOUBLE)
+    assert not refused.successful and 'read-only' in refused.reason
+    refused = _set(graph, 'solver.threshold', 'big', ParameterType.PARAMETER_STRING)
+    assert not refused.successful
+
+
+def test_threshold_change_takes_effect_next_cycle(graph):
+    start_node(graph)
+    stats = graph.collect(DiagnosticArray, 'stewart_fk_node/solver_stats')
+    pub = graph.publisher()
+    graph.wait_for_subscriber(pub)
+    disp = inverse_kinematics(paper_preset(), POSE)
+    pub.publish(joint_state(NAMES, disp))
+    assert graph.spin_until(lambda: stats)
+    assert _set(graph, 'solver.threshold', 2e-3, ParameterType.PARAMETER_DOUBLE).successful
+    pub.publish(joint_state(NAMES, disp))
+    assert graph.spin_until(lambda: len(stats) >= 2)
+    assert values(stats[1].status[0])['threshold_m'] == '0.002'
+
+
+def test_diagnostics_content_and_stale(graph):
+    start_node(graph, **{'diagnostics.period': 0.2, 'diagnostics.stale_timeout': 0.3,
+                         'diagnostics.hardware_id': 'rig_7'})
+    diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
+    pub = graph.publisher()
+    graph.wait_for_subscriber(pub)
+    assert graph.spin_until(lambda: diagnostics)
+    first = diagnostics[0].status[0]
+    assert first.level == DiagnosticStatus.STALE and 'no input' in first.message
+    assert first.name == 'stewart_fk_node: forward kinematics'
+    assert first.hardware_id == 'rig_7'
+    disp = inverse_kinematics(paper_preset(), POSE)
+    count = len(diagnostics)
+    for k in range(30):
+        pub.publish(joint_state(NAMES, disp, sec=k))
+        graph.spin_for(0.01)
+    assert graph.spin_until(lambda: any(d.status[0].level == DiagnosticStatus.OK
+                                        for d in diagnostics[count:]))
+    ok = [d.status[0] for d in diagnostics[count:] if d.status[0].level == DiagnosticStatus.OK][0]
+    kv = values(ok)
+    for key in ('input_rate_hz', 'solves', 'failures', 'rejected', 'gnrmd_iterations_mean',
+                'gnrmd_iterations_max', 'simplified_iterations_mean', 'network_guesses',
+                'solve_time_mean_us', 'solve_time_p99_us', 'solve_time_max_us',
+                'max_residual_m', 'threshold_m', 'tolerance_m', 'failures.no_descent',
+                'rejected.unknown_names'):
+        assert key in kv, key
+    assert kv['threshold_m'] == '0.0001' and kv['tolerance_m'] == '1e-08'
+    assert float(kv['input_rate_hz']) > 0
+    # no more input: STALE again
+    assert graph.spin_until(lambda: diagnostics[-1].status[0].level == DiagnosticStatus.STALE,
+                            timeout=3.0)
+
+
+def test_network_guess_counted_on_cold_start(graph):
+    start_node(graph, **{'diagnostics.period': 0.2})
+    diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
+    stats = graph.collect(DiagnosticArray, 'stewart_fk_node/solver_stats')
+    pub = graph.publisher()
+    graph.wait_for_subscriber(pub)
+    pub.publish(joint_state(NAMES, inverse_kinematics(paper_preset(), POSE)))
+    assert graph.spin_until(lambda: stats)
+    assert values(stats[0].status[0])['guess'] == 'network'
+    assert graph.spin_until(lambda: any(values(d.status[0]).get('network_guesses') == '1'
+                                        for d in diagnostics))
+
+
+def test_sensor_data_qos_used_for_input(graph):
+    start_node(graph)
+    infos = graph.probe.get_subscriptions_info_by_topic('joint_states')
+    assert graph.spin_until(lambda: graph.probe.get_subscriptions_info_by_topic(
+        'joint_states'))
+    infos = graph.probe.get_subscriptions_info_by_topic('joint_states')
+    assert infos[0].qos_profile.reliability == qos_profile_sensor_data.reliability
+
+
+def test_model_for_another_geometry_warns_and_falls_back_to_the_centre(graph):
+    from stewart_fk_node.core import symmetric_geometry
+    start_node(graph, **{'geometry.home_length': 0.75, 'diagnostics.period': 0.2})
+    diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
+    stats = graph.collect(DiagnosticArray, 'stewart_fk_node/solver_stats')
+    poses = graph.poses()
+    pub = graph.publisher()
+    graph.wait_for_subscriber(pub)
+    disp = inverse_kinematics(symmetric_geometry(home_length=0.75), POSE)
+    pub.publish(joint_state(NAMES, disp))
+    assert graph.spin_until(lambda: poses and stats)
+    assert values(stats[0].status[0])['guess'] == 'centre'
+    np.testing.assert_allclose(pose_vector(poses[0]), POSE, atol=1e-6)
+    assert graph.spin_until(lambda: any(d.status[0].level == DiagnosticStatus.WARN
+                                        for d in diagnostics))
+    warn = [d.status[0] for d in diagnostics if d.status[0].level == DiagnosticStatus.WARN][0]
+    assert 'trained for geometry' in warn.message
