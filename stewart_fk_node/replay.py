@@ -1,0 +1,217 @@
+"""
+stewart_fk_replay: solve every JointState of a rosbag2 bag offline and write the poses.
+
+Reads sqlite3 or mcap bags with ``rosbags`` (no ROS runtime), runs each message through the
+node's :class:`~stewart_fk_node.pipeline.FKPipeline` with the node's parameter file, and
+writes ``platform_pose`` (PoseStamped, the input's stamps) and the per-cycle solver stats to
+the output bag. The output is written under a temporary name and renamed only when complete.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import sys
+import time
+from typing import Dict, Optional, Sequence
+
+from .initial_guess import load_initial_guess
+from .params import defaults, load_params_file
+from .pipeline import (FKPipeline, geometry_from_params, rpy_to_quaternion, stats_fields,
+                       STATS_KEYS)
+
+JOINT_STATE = 'sensor_msgs/msg/JointState'
+POSE_STAMPED = 'geometry_msgs/msg/PoseStamped'
+DIAGNOSTIC_ARRAY = 'diagnostic_msgs/msg/DiagnosticArray'
+
+
+class ReplayError(Exception):
+    """A bag or configuration problem: reported in one line, exit code 2."""
+
+
+def _topic(name: str) -> str:
+    return name if name.startswith('/') else '/' + name
+
+
+class _Progress:
+    """A progress bar on stderr when it is a terminal, at most every 0.2 s."""
+
+    def __init__(self, total: int, enabled: bool) -> None:
+        self.total = max(total, 1)
+        self.enabled = enabled and sys.stderr.isatty()
+        self._last = 0.0
+
+    def update(self, done: int, final: bool = False) -> None:
+        if not self.enabled:
+            return
+        now = time.monotonic()
+        if not final and now - self._last < 0.2:
+            return
+        self._last = now
+        share = min(done / self.total, 1.0)
+        bar = '#' * int(30 * share)
+        sys.stderr.write(f'\r[{bar:<30}] {100 * share:5.1f} % {done}/{self.total} messages')
+        if final:
+            sys.stderr.write('\n')
+        sys.stderr.flush()
+
+
+def replay(in_bag: str, out_bag: str, values: Dict, input_topic: str = 'joint_states',
+           pose_topic: str = 'platform_pose',
+           stats_topic: str = 'stewart_fk_node/solver_stats', storage: str = 'sqlite3',
+           progress: bool = True) -> Dict:
+    """
+    Solve every JointState of ``in_bag`` on ``input_topic``; write ``out_bag``.
+
+    :return: the summary figures.
+    :raises ReplayError: for a missing or unreadable bag, a missing topic, another message
+        type, or an output that exists; no partial output is left behind.
+    """
+    from rosbags.rosbag2 import Reader, ReaderError, StoragePlugin, Writer, WriterError
+    from rosbags.typesys import get_typestore, Stores
+
+    try:
+        geometry = geometry_from_params(values)
+        guess, note = load_initial_guess(values['initial_guess.model_path'], geometry)
+        pipeline = FKPipeline(values, initial_guess=guess)
+    except ValueError as exc:
+        raise ReplayError(f'configuration: {exc}') from None
+    if note:
+        print(f'stewart_fk_replay: {note}', file=sys.stderr)
+    if os.path.exists(out_bag):
+        raise ReplayError(f'output {out_bag!r} exists: choose a new path')
+    plugin = {'sqlite3': StoragePlugin.SQLITE3, 'mcap': StoragePlugin.MCAP}[storage]
+    typestore = get_typestore(Stores.ROS2_JAZZY)
+    PoseStamped = typestore.types[POSE_STAMPED]
+    Header = typestore.types['std_msgs/msg/Header']
+    Pose = typestore.types['geometry_msgs/msg/Pose']
+    Point = typestore.types['geometry_msgs/msg/Point']
+    Quaternion = typestore.types['geometry_msgs/msg/Quaternion']
+    DiagnosticArray = typestore.types[DIAGNOSTIC_ARRAY]
+    DiagnosticStatus = typestore.types['diagnostic_msgs/msg/DiagnosticStatus']
+    KeyValue = typestore.types['diagnostic_msgs/msg/KeyValue']
+    frame_id = values['frame_id']
+    status_name = 'stewart_fk_node: solver_stats'
+    hardware_id = values['diagnostics.hardware_id']
+    partial = f'{out_bag.rstrip(os.sep)}.partial-{os.getpid()}'
+    start = time.perf_counter()
+    solved = 0
+    messages = 0
+    try:
+        try:
+            reader = Reader(in_bag)
+            reader.open()
+        except (ReaderError, OSError, ValueError) as exc:
+            raise ReplayError(f'cannot read bag {in_bag!r}: {exc}') from None
+        try:
+            wanted = _topic(input_topic)
+            connections = [c for c in reader.connections if c.topic == wanted]
+            if not connections:
+                topics = sorted({c.topic for c in reader.connections})
+                raise ReplayError(f'bag {in_bag!r} has no topic {wanted} (topics: {topics})')
+            wrong = [c.msgtype for c in connections if c.msgtype != JOINT_STATE]
+            if wrong:
+                raise ReplayError(f'topic {wanted} in {in_bag!r} holds {wrong[0]}, not '
+                                  f'{JOINT_STATE}')
+            total = sum(c.msgcount for c in connections)
+            bar = _Progress(total, progress)
+            writer = Writer(partial, version=9, storage_plugin=plugin)
+            writer.open()
+            try:
+                pose_conn = writer.add_connection(_topic(pose_topic), POSE_STAMPED,
+                                                  typestore=typestore)
+                stats_conn = writer.add_connection(_topic(stats_topic), DIAGNOSTIC_ARRAY,
+                                                   typestore=typestore)
+                for connection, timestamp, raw in reader.messages(connections=connections):
+                    msg = typestore.deserialize_cdr(raw, connection.msgtype)
+                    cycle = pipeline.process(list(msg.name), msg.position.tolist())
+                    stamp = msg.header.stamp
+                    if cycle.success:
+                        roll, pitch, yaw, x, y, z = cycle.result.pose
+                        qx, qy, qz, qw = rpy_to_quaternion(roll, pitch, yaw)
+                        pose = PoseStamped(Header(stamp, frame_id),
+                                           Pose(Point(x, y, z), Quaternion(qx, qy, qz, qw)))
+                        writer.write(pose_conn, timestamp,
+                                     typestore.serialize_cdr(pose, POSE_STAMPED))
+                        solved += 1
+                    ok, message, fields = stats_fields(cycle, pipeline.solver.threshold_m)
+                    pairs = [KeyValue(k, v) for k, v in zip(STATS_KEYS, fields)]
+                    status = DiagnosticStatus(0 if ok else 2, status_name, message,
+                                              hardware_id, pairs)
+                    writer.write(stats_conn, timestamp, typestore.serialize_cdr(
+                        DiagnosticArray(Header(stamp, ''), [status]), DIAGNOSTIC_ARRAY))
+                    messages += 1
+                    bar.update(messages)
+            finally:
+                writer.close()
+            bar.update(messages, final=True)
+        except ReplayError:
+            raise
+        except (ReaderError, WriterError, OSError) as exc:
+            raise ReplayError(f'bag {in_bag!r} is truncated or corrupt after {messages} '
+                              f'messages: {exc}') from None
+        except Exception as exc:  # a message rosbags cannot decode: corrupt data
+            raise ReplayError(f'bag {in_bag!r} is corrupt after {messages} messages '
+                              f'({type(exc).__name__}: {exc})') from None
+        finally:
+            reader.close()
+        if messages < total:
+            raise ReplayError(f'bag {in_bag!r} is truncated: {messages} of {total} messages')
+        os.rename(partial, out_bag)
+    finally:
+        if os.path.exists(partial):
+            shutil.rmtree(partial, ignore_errors=True)
+    seconds = time.perf_counter() - start
+    totals = pipeline.stats
+    snapshot = totals.snapshot()
+    return {'messages': messages, 'poses': solved, 'failures': snapshot['failures'],
+            'rejected': snapshot['rejected'], 'seconds': seconds,
+            'rate': messages / seconds if seconds > 0 else 0.0}
+
+
+def format_summary(summary: Dict) -> str:
+    """Return the end-of-run summary."""
+    failures = {k: v for k, v in summary['failures'].items() if v}
+    rejected = {k: v for k, v in summary['rejected'].items() if v}
+    return (f"{summary['messages']} messages, {summary['poses']} poses, failures "
+            f'{failures or 0}, rejected {rejected or 0}, in {summary["seconds"]:.2f} s '
+            f"({summary['rate']:.0f} messages/s)")
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Command line entry point."""
+    parser = argparse.ArgumentParser(
+        prog='stewart_fk_replay',
+        description='Solve every sensor_msgs/JointState of a rosbag2 bag (sqlite3 or mcap) '
+                    "with the node's solver and parameters; write platform_pose "
+                    '(PoseStamped, stamps of the inputs) and the per-cycle solver stats to a '
+                    'new bag.')
+    parser.add_argument('in_bag', metavar='IN_BAG', help='input bag directory')
+    parser.add_argument('out_bag', metavar='OUT_BAG', help='output bag directory (new)')
+    parser.add_argument('--params-file', help="the node's parameters YAML")
+    parser.add_argument('--input-topic', default='joint_states',
+                        help='JointState topic (default %(default)s)')
+    parser.add_argument('--pose-topic', default='platform_pose',
+                        help='output pose topic (default %(default)s)')
+    parser.add_argument('--stats-topic', default='stewart_fk_node/solver_stats',
+                        help='output solver stats topic (default %(default)s)')
+    parser.add_argument('--storage', choices=('sqlite3', 'mcap'), default='sqlite3',
+                        help='output storage (default %(default)s)')
+    parser.add_argument('--no-progress', action='store_true', help='no progress bar')
+    args = parser.parse_args(argv)
+    values = defaults()
+    try:
+        if args.params_file:
+            values.update(load_params_file(args.params_file))
+        summary = replay(args.in_bag, args.out_bag, values, args.input_topic, args.pose_topic,
+                         args.stats_topic, args.storage, not args.no_progress)
+    except (ReplayError, ValueError) as exc:
+        print(f'stewart_fk_replay: error: {exc}', file=sys.stderr)
+        return 2
+    print(f'stewart_fk_replay: {format_summary(summary)} -> {args.out_bag}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

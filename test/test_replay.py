@@ -1,0 +1,131 @@
+"""stewart_fk_replay: offline solving of bags, and every kind of bad bag."""
+
+import os
+import sqlite3
+
+from bags import NAMES, read_topic, TYPESTORE, write_bag
+import numpy as np
+import pytest
+from ros_harness import pose_vector
+from stewart_fk_node.core import paper_preset
+from stewart_fk_node.initial_guess import load_initial_guess
+from stewart_fk_node.params import defaults
+from stewart_fk_node.pipeline import FKPipeline
+from stewart_fk_node.replay import main
+
+
+@pytest.mark.parametrize('storage', ['sqlite3', 'mcap'])
+def test_replay_writes_one_pose_per_input_with_its_stamp(tmp_path, storage, capsys):
+    in_bag = tmp_path / 'in'
+    out_bag = tmp_path / 'out'
+    stamps, disp, poses = write_bag(in_bag, seconds=1.0, storage=storage)
+    assert main([str(in_bag), str(out_bag), '--storage', storage, '--no-progress']) == 0
+    assert '500 messages, 500 poses' in capsys.readouterr().out
+    out = read_topic(out_bag, '/platform_pose')
+    assert len(out) == len(stamps)
+    values = defaults()
+    guess, _ = load_initial_guess('', paper_preset())
+    pipeline = FKPipeline(values, initial_guess=guess)  # the same code path, run directly
+    for (timestamp, msg), stamp, row, pose in zip(out, stamps, disp, poses):
+        assert timestamp == stamp
+        assert msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec == stamp
+        assert msg.header.frame_id == 'stewart_base'
+        direct = pipeline.process(NAMES, row.tolist())
+        np.testing.assert_allclose(pose_vector(msg), direct.result.pose, atol=1e-12)
+        np.testing.assert_allclose(pose_vector(msg), pose, atol=1e-7)
+    stats = read_topic(out_bag, '/stewart_fk_node/solver_stats')
+    assert len(stats) == len(stamps)
+    keys = [kv.key for kv in stats[1][1].status[0].values]
+    assert keys[:3] == ['iterations', 'gnrmd_iterations', 'simplified_iterations']
+
+
+def test_replay_uses_the_params_file(tmp_path):
+    names = ['a', 'b', 'c', 'd', 'e', 'f']
+    in_bag = tmp_path / 'in'
+    write_bag(in_bag, seconds=0.2, names=names)
+    params = tmp_path / 'p.yaml'
+    params.write_text('stewart_fk_node:\n  ros__parameters:\n'
+                      f"    joint_names: {names}\n    frame_id: 'rig'\n")
+    assert main([str(in_bag), str(tmp_path / 'out'), '--params-file', str(params),
+                 '--no-progress']) == 0
+    out = read_topic(tmp_path / 'out', '/platform_pose')
+    assert len(out) == 100 and out[0][1].header.frame_id == 'rig'
+    # without the params file the names are unknown: no pose, all rejected, still exit 0
+    assert main([str(in_bag), str(tmp_path / 'out2'), '--no-progress']) == 0
+    assert read_topic(tmp_path / 'out2', '/platform_pose') == []
+    assert len(read_topic(tmp_path / 'out2', '/stewart_fk_node/solver_stats')) == 100
+
+
+def _fails(capsys, argv, message):
+    assert main(argv + ['--no-progress']) == 2
+    err = capsys.readouterr().err
+    assert message in err, err
+
+
+def test_missing_bag(tmp_path, capsys):
+    _fails(capsys, [str(tmp_path / 'nope'), str(tmp_path / 'out')], 'cannot read bag')
+    assert not (tmp_path / 'out').exists()
+
+
+def test_bag_without_the_topic(tmp_path, capsys):
+    write_bag(tmp_path / 'in', seconds=0.1, topic='/other')
+    _fails(capsys, [str(tmp_path / 'in'), str(tmp_path / 'out')], 'has no topic /joint_states')
+    assert not (tmp_path / 'out').exists()
+
+
+def test_topic_of_another_type(tmp_path, capsys):
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    writer = Writer(str(tmp_path / 'in'), version=9, storage_plugin=StoragePlugin.SQLITE3)
+    writer.open()
+    conn = writer.add_connection('/joint_states', 'std_msgs/msg/String', typestore=TYPESTORE)
+    msg = TYPESTORE.types['std_msgs/msg/String']('hello')
+    writer.write(conn, 1, TYPESTORE.serialize_cdr(msg, 'std_msgs/msg/String'))
+    writer.close()
+    _fails(capsys, [str(tmp_path / 'in'), str(tmp_path / 'out')],
+           'holds std_msgs/msg/String')
+    assert not (tmp_path / 'out').exists()
+
+
+def test_existing_output_is_not_overwritten(tmp_path, capsys):
+    write_bag(tmp_path / 'in', seconds=0.1)
+    (tmp_path / 'out').mkdir()
+    _fails(capsys, [str(tmp_path / 'in'), str(tmp_path / 'out')], 'exists')
+
+
+def test_truncated_mcap(tmp_path, capsys):
+    write_bag(tmp_path / 'in', seconds=0.5, storage='mcap')
+    data_file = next(p for p in (tmp_path / 'in').iterdir() if p.suffix == '.mcap')
+    raw = data_file.read_bytes()
+    data_file.write_bytes(raw[:len(raw) // 2])
+    _fails(capsys, [str(tmp_path / 'in'), str(tmp_path / 'out')], 'in')
+    assert not (tmp_path / 'out').exists()
+    assert not any(p.name.startswith('out.partial') for p in tmp_path.iterdir())
+
+
+def test_corrupt_message_in_sqlite(tmp_path, capsys):
+    write_bag(tmp_path / 'in', seconds=0.2)
+    db = next(p for p in (tmp_path / 'in').iterdir() if p.suffix == '.db3')
+    con = sqlite3.connect(db)
+    con.execute("UPDATE messages SET data = X'00010203' WHERE id = 50")
+    con.commit()
+    con.close()
+    _fails(capsys, [str(tmp_path / 'in'), str(tmp_path / 'out')], 'corrupt')
+    assert not (tmp_path / 'out').exists()
+    assert not any(p.name.startswith('out.partial') for p in tmp_path.iterdir())
+
+
+def test_garbage_sqlite_file(tmp_path, capsys):
+    write_bag(tmp_path / 'in', seconds=0.2)
+    db = next(p for p in (tmp_path / 'in').iterdir() if p.suffix == '.db3')
+    db.write_bytes(b'this is not a database' * 100)
+    _fails(capsys, [str(tmp_path / 'in'), str(tmp_path / 'out')], 'bag')
+    assert not (tmp_path / 'out').exists()
+
+
+def test_bad_params_file(tmp_path, capsys):
+    write_bag(tmp_path / 'in', seconds=0.1)
+    params = tmp_path / 'p.yaml'
+    params.write_text('stewart_fk_node:\n  ros__parameters:\n    solver.threshhold: 1.0\n')
+    _fails(capsys, [str(tmp_path / 'in'), str(tmp_path / 'out'), '--params-file',
+                    str(params)], 'unknown parameter')
+    assert os.path.exists(tmp_path / 'in')
