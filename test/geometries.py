@@ -27,7 +27,7 @@ def irregular(seed: int, legs: int = 6) -> Geometry:
 
 
 def seven_legs() -> Geometry:
-    """A redundant 7-leg platform (n > 6: solved with the pseudoinverse)."""
+    """Return a redundant 7-leg platform (n > 6: solved with the pseudoinverse)."""
     g = irregular(7, legs=7)
     return Geometry(g.base_points, g.platform_points,
                     np.linalg.norm(g.platform_points - g.base_points, axis=1),

@@ -53,9 +53,10 @@ def test_flat_point_lists_accepted():
 
 def _fields():
     g = paper_preset()
-    return dict(base_points=g.base_points.copy(), platform_points=g.platform_points.copy(),
-                home_lengths=g.home_lengths.copy(), workspace_min=np.array(PAPER_WORKSPACE_MIN),
-                workspace_max=np.array(PAPER_WORKSPACE_MAX))
+    return {'base_points': g.base_points.copy(), 'platform_points': g.platform_points.copy(),
+            'home_lengths': g.home_lengths.copy(),
+            'workspace_min': np.array(PAPER_WORKSPACE_MIN),
+            'workspace_max': np.array(PAPER_WORKSPACE_MAX)}
 
 
 def _coincident(fields):

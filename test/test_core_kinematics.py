@@ -1,11 +1,11 @@
 """Inverse kinematics, eq. (3), and the analytic Jacobian, eq. (8)."""
 
+from geometries import irregular, seven_legs
 import numpy as np
 import pytest
 from stewart_fk_node.core import (euler_rate_matrix, inverse_kinematics, jacobian, leg_lengths,
                                   paper_preset, Residual, rotation_matrix)
 
-from geometries import irregular, seven_legs
 
 GEOMETRIES = {'paper': paper_preset, 'irregular': lambda: irregular(3),
               'seven_legs': seven_legs}

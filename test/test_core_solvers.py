@@ -3,14 +3,13 @@
 import math
 import re
 
+from geometries import irregular, seven_legs
 import numpy as np
 import pytest
 from stewart_fk_node.core import (FKSolver, inverse_kinematics, jacobian, Method,
                                   paper_preset, solve_once, Status)
 from stewart_fk_node.core.geometry import Geometry
 from stewart_fk_node.core.trajectories import sample
-
-from geometries import irregular, seven_legs
 
 
 @pytest.mark.parametrize('make', [paper_preset, lambda: irregular(11), lambda: irregular(12)],

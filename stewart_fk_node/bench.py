@@ -1,0 +1,314 @@
+"""
+stewart_fk_bench: reproduce the paper's tables and compare solvers on this machine.
+
+Every timing is per solve cycle (``time.perf_counter_ns`` around one ``solve`` call), from runs
+made here and now; methods are interleaved round by round so that machine noise hits them alike,
+and reported as medians and p99 with ratios to our solver.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import platform
+import sys
+import time
+from typing import Callable, Dict, List, NamedTuple, Optional, Sequence
+
+import numpy as np
+
+from .core import FKSolver, inverse_kinematics, jacobian, Method, paper_preset, solve_once
+from .core.geometry import Geometry, POSE_NAMES
+from .core.trajectories import sample, START_HEAVE_M
+from .initial_guess import load_initial_guess
+
+RATE_HZ = 500.0
+THRESHOLDS_M = (1e-5, 5e-5, 1e-4, 5e-4, 1e-3)
+TOLERANCE_M = 1e-8
+# The paper's method exactly: no predictor, C renewed by the monitor (18) only, C = J+(P_eps).
+PAPER_OPTIONS = {'predictor': False, 'renew_ratio': 1.0, 'c_at_handover': True}
+
+
+def _table(title: str, header: Sequence[str], rows: List[Sequence[object]]) -> str:
+    cells = [list(map(str, header))] + [[str(c) for c in row] for row in rows]
+    widths = [max(len(r[i]) for r in cells) for i in range(len(header))]
+    lines = [title, '']
+    for k, row in enumerate(cells):
+        lines.append('| ' + ' | '.join(c.ljust(w) for c, w in zip(row, widths)) + ' |')
+        if k == 0:
+            lines.append('|' + '|'.join('-' * (w + 2) for w in widths) + '|')
+    return '\n'.join(lines) + '\n'
+
+
+def _us(values_ns: Sequence[float]) -> np.ndarray:
+    return np.asarray(values_ns, dtype=float) / 1e3
+
+
+class _Scipy:
+    """scipy.optimize.root (hybr, analytic Jacobian), warm-started from the previous pose."""
+
+    def __init__(self, geometry: Geometry, tolerance_m: float) -> None:
+        from scipy.optimize import root  # bench-only dependency
+        self._root = root
+        self._geometry = geometry
+        self._tolerance = tolerance_m
+        self._pose = np.array(geometry.workspace_centre)
+
+    def solve(self, displacements: Sequence[float]):
+        target = np.asarray(displacements, dtype=float)
+        geometry = self._geometry
+        sol = self._root(lambda p: inverse_kinematics(geometry, p) - target, self._pose,
+                         jac=lambda p: jacobian(geometry, p), method='hybr',
+                         options={'xtol': 1e-13})
+        residual = float(np.max(np.abs(inverse_kinematics(geometry, sol.x) - target)))
+        ok = bool(sol.success) and residual < self._tolerance
+        if ok:
+            self._pose = sol.x
+        return _ScipyResult(ok, int(sol.nfev))
+
+
+class _ScipyResult(NamedTuple):
+    success: bool
+    iterations: int  # function evaluations
+    simplified_iterations: int = 0
+
+
+def _run_stream(solve: Callable, inputs: Sequence[Sequence[float]], times_ns: List[int],
+                iterations: List[int], simplified: List[int], failures: List[int]) -> None:
+    clock = time.perf_counter_ns
+    for displacements in inputs:
+        start = clock()
+        result = solve(displacements)
+        times_ns.append(clock() - start)
+        iterations.append(result.iterations)
+        simplified.append(result.simplified_iterations)
+        failures.append(0 if result.success else 1)
+
+
+def compare_stream(geometry: Geometry, inputs: np.ndarray,
+                   makers: Dict[str, Callable[[], object]], rounds: int,
+                   warmup: int = 5) -> Dict[str, Dict[str, float]]:
+    """
+    Run each solver over the whole stream, ``rounds`` times interleaved.
+
+    The first ``warmup`` cycles of each round (the cold start) are not timed.
+    """
+    stream = [tuple(row) for row in np.asarray(inputs).tolist()]
+    stats: Dict[str, Dict[str, list]] = {
+        name: {'t': [], 'it': [], 'simp': [], 'fail': []} for name in makers}
+    for k in range(rounds):
+        order = list(makers) if k % 2 == 0 else list(reversed(list(makers)))
+        for name in order:
+            solver = makers[name]()
+            for displacements in stream[:warmup]:
+                solver.solve(displacements)
+            s = stats[name]
+            _run_stream(solver.solve, stream[warmup:], s['t'], s['it'], s['simp'], s['fail'])
+    out = {}
+    for name, s in stats.items():
+        t = _us(s['t'])
+        out[name] = {'median_us': float(np.median(t)), 'p99_us': float(np.percentile(t, 99)),
+                     'mean_us': float(np.mean(t)), 'iterations': float(np.mean(s['it'])),
+                     'simplified': float(np.mean(s['simp'])), 'failures': int(np.sum(s['fail'])),
+                     'cycles': len(t)}
+    return out
+
+
+def accuracy_section(geometry: Geometry, count: int, seed: int) -> str:
+    """Section IV.A: random workspace poses, cold solves, max error per axis."""
+    rng = np.random.default_rng(seed)
+    poses = geometry.random_poses(count, rng)
+    inputs = inverse_kinematics(geometry, poses)
+    errors = np.zeros((count, 6))
+    failures = 0
+    for k, (pose, disp) in enumerate(zip(poses, inputs)):
+        # The paper sets the threshold equal to the permissible error for this test.
+        result = solve_once(geometry, disp, threshold_m=TOLERANCE_M, tolerance_m=TOLERANCE_M)
+        failures += not result.success
+        errors[k] = np.abs(np.asarray(result.pose) - pose)
+    worst = errors.max(axis=0)
+    rows = []
+    for i, name in enumerate(POSE_NAMES):
+        if i < 3:
+            rows.append([name, f'{math.degrees(worst[i]):.3g} deg',
+                         '1.58e-6 deg' if name == 'roll' else ''])
+        else:
+            rows.append([name, f'{worst[i] * 100:.3g} cm',
+                         '7.86e-7 cm' if name == 'heave' else ''])
+    return _table(f'Section IV.A: {count} random workspace poses, cold start, tolerance '
+                  f'{TOLERANCE_M:g} m (failures: {failures})',
+                  ['axis', 'max error (ours)', 'paper'], rows)
+
+
+def table3_section(geometry: Geometry, count: int, seed: int, rounds: int) -> str:
+    """Table 3 analog: GNRMD from the home pose vs the deviation-driven cold start."""
+    rng = np.random.default_rng(seed)
+    inputs = inverse_kinematics(geometry, geometry.random_poses(count, rng))
+    guess, note = load_initial_guess('', geometry)
+
+    def cold(method, start=None, network=None):
+        return lambda: FKSolver(geometry, method=method, warm_start=False, start_pose=start,
+                                tolerance_m=TOLERANCE_M, max_iterations=50,
+                                initial_guess=network)
+
+    makers = {'GNRMD from home P = 0': cold(Method.GNRMD, np.zeros(6)),
+              'deviation-driven from the workspace centre': cold(Method.DEVIATION_DRIVEN)}
+    if guess is not None:
+        makers['deviation-driven from the network guess'] = cold(Method.DEVIATION_DRIVEN,
+                                                                 network=guess)
+    paper = {'GNRMD from home P = 0': '3.652 / 3.387 ms',
+             'deviation-driven from the network guess': '2.028 / 2.715 ms'}
+    stats = compare_stream(geometry, inputs, makers, rounds)
+    rows = [[name, f"{s['iterations']:.3f}", f"{s['median_us']:.1f}", f"{s['p99_us']:.1f}",
+             s['failures'], paper.get(name, '')] for name, s in stats.items()]
+    return _table(f'Table 3 analog: {count} random poses x {rounds} rounds, cold starts, '
+                  f'tolerance {TOLERANCE_M:g} m' + (f' ({note})' if note else ''),
+                  ['method', 'mean iterations', 'median us', 'p99 us', 'failures',
+                   'paper (iterations / time)'], rows)
+
+
+def network_section(geometry: Geometry, count: int, seed: int) -> str:
+    """Measure the network on its own: onnxruntime time per call, batched guesses, success rate."""
+    guess, note = load_initial_guess('', geometry)
+    if guess is None:
+        return f'Network: {note}\n'
+    rng = np.random.default_rng(seed + 1)
+    poses = geometry.random_poses(count, rng)
+    inputs = inverse_kinematics(geometry, poses)
+    clock = time.perf_counter_ns
+    per_call = []
+    for row in inputs[:2000].tolist():
+        start = clock()
+        guess(row)
+        per_call.append(clock() - start)
+    start = clock()
+    batch = guess.predict(inputs)
+    batch_ns = clock() - start
+    err = np.abs(batch - poses)
+    solver = FKSolver(geometry, warm_start=False, initial_guess=guess)
+    its = []
+    ok = 0
+    for row in inputs.tolist():
+        result = solver.solve(row)
+        ok += result.success and result.guess == 'network'
+        its.append(result.iterations)
+    t = _us(per_call)
+    rows = [['onnxruntime, one guess per call', f'{np.median(t):.1f} us (p99 '
+             f'{np.percentile(t, 99):.1f} us)'],
+            [f'onnxruntime, {count} guesses in one batch', f'{batch_ns / 1e3 / count:.3f} us '
+             'per guess'],
+            ['guess error, RMS angle / position',
+             f'{np.degrees(np.sqrt(np.mean(err[:, :3] ** 2))):.3f} deg / '
+             f'{1e3 * np.sqrt(np.mean(err[:, 3:] ** 2)):.2f} mm'],
+            ['solves converged from the guess (no fallback)', f'{ok} / {count} '
+             f'({100.0 * ok / count:.2f} %)'],
+            ['mean iterations from the guess', f'{np.mean(its):.3f}']]
+    return _table(f'Initial-guess network (bundled model, {count} random poses)',
+                  ['measure', 'value'], rows)
+
+
+def _motion(geometry: Geometry, name: str, seconds: float) -> np.ndarray:
+    times = np.arange(0.0, seconds, 1.0 / RATE_HZ)
+    return sample(name, geometry, times)[0]
+
+
+def table4_section(geometry: Geometry, seconds: float, rounds: int) -> str:
+    """Table 4 analog: thresholds on the Section IV.B motion (actuators 1 and 3)."""
+    inputs = _motion(geometry, 'actuators_1_3', seconds)
+    makers = {f'{th:g}': (lambda th=th: FKSolver(geometry, threshold_m=th)) for th in THRESHOLDS_M}
+    makers.update({f'{th:g} (paper)':
+                   (lambda th=th: FKSolver(geometry, threshold_m=th, **PAPER_OPTIONS))
+                   for th in THRESHOLDS_M})
+    stats = compare_stream(geometry, inputs, makers, rounds)
+    # The paper's thresholds 0.001 ... 0.1 are in cm.
+    paper = {'1e-05': '1.830/0.845, 1.352 ms', '5e-05': '1.895/0.979, 1.297 ms',
+             '0.0001': '1.997/1.169, 1.273 ms', '0.0005': '3.643/3.642, 1.557 ms',
+             '0.001': '3.643/3.642, 1.557 ms'}
+    rows = [[name, f"{s['iterations']:.3f} / {s['simplified']:.3f}", f"{s['median_us']:.1f}",
+             f"{s['p99_us']:.1f}", s['failures'], paper.get(name, '')]
+            for name, s in stats.items()]
+    return _table(f'Table 4 analog: Section IV.B motion, {len(inputs)} cycles at '
+                  f'{RATE_HZ:g} Hz x {rounds} rounds, tolerance {TOLERANCE_M:g} m '
+                  '(the "paper" rows: the method of the paper exactly)',
+                  ['threshold m', 'iterations total / simplified', 'median us', 'p99 us',
+                   'failures', 'paper'], rows)
+
+
+def table5_section(geometry: Geometry, trajectory: str, seconds: float, rounds: int,
+                   with_scipy: bool) -> str:
+    """Table 5 analog: peer methods on the same stream, same run, ratios to ours."""
+    inputs = _motion(geometry, trajectory, seconds)
+    start = np.array([0.0, 0.0, 0.0, 0.0, 0.0, START_HEAVE_M])
+    makers: Dict[str, Callable[[], object]] = {
+        'ours (threshold 1e-3 m)': lambda: FKSolver(geometry, threshold_m=1e-3),
+        'ours (default threshold 1e-4 m)': lambda: FKSolver(geometry),
+        "the paper's deviation-driven method (1e-3 m)":
+            lambda: FKSolver(geometry, threshold_m=1e-3, **PAPER_OPTIONS),
+        'NR from previous pose': lambda: FKSolver(geometry, method=Method.NEWTON),
+        'GNRMD from [0 0 0 0 0 0.2304]': lambda: FKSolver(
+            geometry, method=Method.GNRMD, warm_start=False, start_pose=start),
+        'third order (two-step Newton)': lambda: FKSolver(geometry, method=Method.THIRD_ORDER),
+    }
+    if with_scipy:
+        makers['scipy.optimize.root hybr'] = lambda: _Scipy(geometry, TOLERANCE_M)
+    stats = compare_stream(geometry, inputs, makers, rounds)
+    ours = stats['ours (threshold 1e-3 m)']['median_us']
+    paper = {'NR from previous pose': '1.930, 1.847 ms',
+             'GNRMD from [0 0 0 0 0 0.2304]': '2.565, 2.503 ms',
+             'third order (two-step Newton)': '1.452, 2.197 ms'}
+    rows = [[name, f"{s['iterations']:.3f}", f"{s['median_us']:.1f}", f"{s['p99_us']:.1f}",
+             f"{s['median_us'] / ours:.2f}x", s['failures'], paper.get(name, '')]
+            for name, s in stats.items()]
+    return _table(f'Table 5 analog on {trajectory}: {len(inputs)} cycles at {RATE_HZ:g} Hz x '
+                  f'{rounds} rounds, tolerance {TOLERANCE_M:g} m (scipy: function '
+                  'evaluations)',
+                  ['method', 'mean iterations', 'median us', 'p99 us', 'median vs ours',
+                   'failures', 'paper (iterations, time)'], rows)
+
+
+def machine_line() -> str:
+    """Where and how the figures were made."""
+    import os
+    return (f'machine: {platform.machine()} {platform.processor() or ""} '
+            f'{os.cpu_count()} cores, Python {platform.python_version()}, '
+            f'numpy {np.__version__}; {time.strftime("%Y-%m-%d %H:%M")}')
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog='stewart_fk_bench',
+        description="Reproduce the paper's tables (Section IV) and compare solvers on this "
+                    'machine, printing markdown tables.')
+    parser.add_argument('--quick', action='store_true',
+                        help='short runs (under 30 s) for a smoke check')
+    parser.add_argument('--rounds', type=int, default=None,
+                        help='interleaved rounds per stream comparison (default 3, quick 1)')
+    parser.add_argument('--seed', type=int, default=0, help='seed of the random poses')
+    parser.add_argument('--no-scipy', action='store_true',
+                        help='leave scipy.optimize.root out of Table 5')
+    args = parser.parse_args(argv)
+    rounds = args.rounds or (1 if args.quick else 3)
+    if rounds < 1:
+        parser.error('--rounds must be >= 1')
+    seconds = 2.0 if args.quick else 10.0
+    count = 100 if args.quick else 400
+    with_scipy = not args.no_scipy
+    if with_scipy:
+        try:
+            import scipy  # noqa: F401
+        except ImportError:
+            print('scipy is not installed: Table 5 runs without it', file=sys.stderr)
+            with_scipy = False
+    geometry = paper_preset()
+    print(machine_line() + '\n')
+    print(accuracy_section(geometry, count, args.seed))
+    print(table3_section(geometry, count, args.seed, rounds))
+    print(network_section(geometry, 10_000 if args.quick else 100_000, args.seed))
+    print(table4_section(geometry, seconds, rounds))
+    for trajectory in ('actuators_1_3', 'eq23'):
+        print(table5_section(geometry, trajectory, seconds, rounds, with_scipy))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
