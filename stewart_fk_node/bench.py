@@ -286,7 +286,23 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument('--seed', type=int, default=0, help='seed of the random poses')
     parser.add_argument('--no-scipy', action='store_true',
                         help='leave scipy.optimize.root out of Table 5')
+    parser.add_argument('--node', action='store_true',
+                        help='instead: the node under load from another process, beside a '
+                             'bare rclpy relay (driver, system and listener in separate '
+                             'processes)')
+    parser.add_argument('--node-rate', type=float, default=500.0,
+                        help='--node: JointState rate, Hz (default %(default)s)')
+    parser.add_argument('--node-seconds', type=float, default=None,
+                        help='--node: seconds per run (default 10, quick 3)')
     args = parser.parse_args(argv)
+    if args.node:
+        from .load_bench import node_section
+        seconds = args.node_seconds or (3.0 if args.quick else 10.0)
+        if not seconds > 0 or not args.node_rate > 0:
+            parser.error('--node-seconds and --node-rate must be > 0')
+        print(machine_line() + '\n')
+        print(node_section(args.node_rate, seconds, args.rounds or 1))
+        return 0
     rounds = args.rounds or (1 if args.quick else 3)
     if rounds < 1:
         parser.error('--rounds must be >= 1')

@@ -7,7 +7,9 @@ publish. Parameters come from :data:`stewart_fk_node.params.PARAMS`.
 
 from __future__ import annotations
 
+import gc
 import sys
+import time
 from typing import Any, Dict, List, Optional, Sequence
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -167,7 +169,7 @@ class StewartFKNode(Node):
                          history=qos_profile_sensor_data.history)
         self.create_subscription(JointState, 'joint_states', self._on_joint_state, qos)
         self._last_input_ns: Optional[int] = None
-        self._period_start_ns = self.get_clock().now().nanoseconds
+        self._period_start_ns = time.monotonic_ns()
         self._diag_timer = self.create_timer(self._values['diagnostics.period'],
                                              self._publish_diagnostics)
         # Messages reused every cycle: publish() serialises at once.
@@ -179,6 +181,10 @@ class StewartFKNode(Node):
                                               hardware_id=self._hardware_id,
                                               values=self._stats_values)
         self._stats_msg.status = [self._stats_status]
+        # Every object made so far (modules, onnxruntime, numpy) lives as long as the node:
+        # keep the garbage collector from rescanning them, which stalled cycles by ~20 ms.
+        gc.collect()
+        gc.freeze()
         geometry = self.pipeline.geometry
         self.get_logger().info(
             f'{geometry.n_legs} legs (fingerprint {geometry.fingerprint()}), joints '
@@ -208,7 +214,7 @@ class StewartFKNode(Node):
 
     def _on_joint_state(self, msg: JointState) -> None:
         cycle = self.pipeline.process(msg.name, msg.position)
-        self._last_input_ns = self.get_clock().now().nanoseconds
+        self._last_input_ns = time.monotonic_ns()
         stamp = msg.header.stamp
         if cycle.success:
             roll, pitch, yaw, x, y, z = cycle.result.pose
@@ -222,6 +228,8 @@ class StewartFKNode(Node):
         self._publish_stats(stamp, cycle)
 
     def _publish_stats(self, stamp, cycle: Cycle) -> None:
+        if not self._stats_pub.get_subscription_count():
+            return  # nobody records the stats: skip formatting and serialising them
         ok, message, fields = stats_fields(cycle, self.pipeline.solver.threshold_m)
         status = self._stats_status
         status.level = LEVEL_OK if ok else LEVEL_ERROR
@@ -232,7 +240,7 @@ class StewartFKNode(Node):
         self._stats_pub.publish(self._stats_msg)
 
     def _publish_diagnostics(self) -> None:
-        now_ns = self.get_clock().now().nanoseconds
+        now_ns = time.monotonic_ns()
         period_s = max((now_ns - self._period_start_ns) * 1e-9, 1e-9)
         self._period_start_ns = now_ns
         since = None if self._last_input_ns is None else (now_ns - self._last_input_ns) * 1e-9
@@ -255,7 +263,7 @@ def main(args: Optional[Sequence[str]] = None) -> int:
         'Forward kinematics of a Stewart platform: subscribes joint_states '
         '(sensor_msgs/JointState), publishes platform_pose (PoseStamped), ~/solver_stats '
         'and /diagnostics. Parameters: see README or config/stewart_fk.yaml; pass them '
-        'with --ros-args --params-file F.', StewartFKNode, args)
+        'with --ros-args --params-file F.', StewartFKNode, args, default_executor='events')
 
 
 if __name__ == '__main__':

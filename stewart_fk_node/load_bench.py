@@ -1,0 +1,246 @@
+"""
+The node under load from other processes (``stewart_fk_bench --node``).
+
+Three processes per run, as in a real system: a driver publishing JointState at a fixed rate
+(stamped with the send time), the system under test (our node, or a bare rclpy relay that
+republishes each input as a PoseStamped without solving), and a listener that records the
+latency from stamp to arrival of every pose. Node CPU and resident memory come from /proc.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from typing import Dict, List, Optional, Sequence
+
+import numpy as np
+
+from .ros_main import make_executor
+
+ROLES = ('driver', 'relay', 'listener')
+
+
+def _spin(executor, seconds: float) -> None:
+    from rclpy.executors import ExternalShutdownException
+    deadline = time.monotonic() + seconds
+    try:
+        while time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+    except (ExternalShutdownException, KeyboardInterrupt):
+        pass  # terminated by the bench
+
+
+def run_driver(rate: float, seconds: float, settle: float) -> None:
+    """Publish eq. (23) JointStates at ``rate`` Hz once subscribed; print the count."""
+    import rclpy
+    from sensor_msgs.msg import JointState
+    from .core import paper_preset
+    from .core.trajectories import sample
+
+    rclpy.init()
+    node = rclpy.create_node('load_driver')
+    pub = node.create_publisher(JointState, 'joint_states', 100)
+    count = int(round(rate * seconds))
+    block = min(count, int(rate * 20))
+    disp, _ = sample('eq23', paper_preset(), np.arange(block) / rate)
+    rows = disp.tolist()
+    names = [f'leg_{i + 1}' for i in range(6)]
+    deadline = time.monotonic() + 60.0
+    while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
+        time.sleep(0.05)  # the system under test is still starting (imports, model)
+    time.sleep(settle)  # then let its publisher match the listener too
+    print(json.dumps({'start': True}), flush=True)
+    period = 1.0 / rate
+    start = time.perf_counter()
+    clock = node.get_clock()
+    for k in range(count):
+        target = start + k * period
+        delay = target - time.perf_counter()
+        if delay > 0:
+            time.sleep(delay)  # timer-paced: no busy loop
+        msg = JointState(name=names, position=rows[k % block])
+        msg.header.stamp = clock.now().to_msg()
+        pub.publish(msg)
+    print(json.dumps({'sent': count, 'seconds': time.perf_counter() - start}), flush=True)
+    time.sleep(0.5)
+    node.destroy_node()
+    rclpy.try_shutdown()
+
+
+def run_relay(seconds: float, executor_kind: str) -> None:
+    """Republish each JointState as a PoseStamped with its stamp, no solving."""
+    import rclpy
+    from geometry_msgs.msg import PoseStamped
+    from rclpy.qos import qos_profile_sensor_data, QoSProfile
+    from sensor_msgs.msg import JointState
+
+    rclpy.init()
+    node = rclpy.create_node('load_relay')
+    pub = node.create_publisher(PoseStamped, 'platform_pose', 10)
+    out = PoseStamped()
+
+    def relay(msg):
+        out.header.stamp = msg.header.stamp
+        pub.publish(out)
+
+    qos = QoSProfile(depth=10, reliability=qos_profile_sensor_data.reliability,
+                     history=qos_profile_sensor_data.history)
+    node.create_subscription(JointState, 'joint_states', relay, qos)
+    executor = make_executor(executor_kind)
+    executor.add_node(node)
+    _spin(executor, seconds)
+    node.destroy_node()
+    rclpy.try_shutdown()
+
+
+def run_listener(seconds: float, expected: int) -> None:
+    """Record stamp-to-arrival latency of each pose; print the figures as JSON."""
+    import rclpy
+    from geometry_msgs.msg import PoseStamped
+
+    rclpy.init()
+    node = rclpy.create_node('load_listener')
+    latencies = np.zeros(expected + 1000)
+    stamps = np.zeros(expected + 1000, dtype=np.int64)
+    received = [0]
+
+    def on_pose(msg):
+        now = time.time_ns()  # the driver stamps with the system clock
+        k = received[0]
+        if k < latencies.size:
+            stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+            latencies[k] = (now - stamp) * 1e-6
+            stamps[k] = stamp
+        received[0] = k + 1
+
+    node.create_subscription(PoseStamped, 'platform_pose', on_pose, 1000)
+    executor = make_executor('events')  # the measuring side must not be the bottleneck
+    executor.add_node(node)
+    _spin(executor, seconds)  # until SIGINT from measure()
+    n = min(received[0], latencies.size)
+    lat = latencies[:n]
+    print(json.dumps({
+        'received': received[0], 'unique': int(np.unique(stamps[:n]).size),
+        'p50_ms': float(np.median(lat)) if n else None,
+        'p99_ms': float(np.percentile(lat, 99)) if n else None,
+        'max_ms': float(lat.max()) if n else None}), flush=True)
+    rclpy.try_shutdown()
+
+
+def _proc_cpu_rss(pid: int):
+    with open(f'/proc/{pid}/stat') as handle:
+        fields = handle.read().rsplit(')', 1)[1].split()
+    ticks = int(fields[11]) + int(fields[12])  # utime + stime
+    rss_kb = 0
+    with open(f'/proc/{pid}/status') as handle:
+        for line in handle:
+            if line.startswith('VmRSS:'):
+                rss_kb = int(line.split()[1])
+    return ticks / os.sysconf('SC_CLK_TCK'), rss_kb / 1024.0
+
+
+def measure(system: str, rate: float, seconds: float, executor_kind: str = 'single',
+            settle: float = 3.0) -> Dict[str, float]:
+    """One run: driver + system under test + listener; returns the figures."""
+    env = dict(os.environ)
+    python = sys.executable
+    total = settle + seconds + 120.0  # upper bounds: the processes are stopped sooner
+    if system == 'relay':
+        sut_cmd = [python, '-m', 'stewart_fk_node.load_bench', 'relay', '--seconds',
+                   str(total + 1.0), '--executor', executor_kind]
+    else:
+        sut_cmd = [python, '-m', 'stewart_fk_node.node', '--executor', executor_kind,
+                   '--ros-args', '--log-level', 'warn']
+    expected = int(round(rate * seconds))
+    sut = subprocess.Popen(sut_cmd, env=env, stdout=subprocess.DEVNULL)
+    listener = subprocess.Popen([python, '-m', 'stewart_fk_node.load_bench', 'listener',
+                                 '--seconds', str(total), '--expected', str(expected)],
+                                env=env, stdout=subprocess.PIPE, text=True)
+    time.sleep(1.0)
+    driver = subprocess.Popen([python, '-m', 'stewart_fk_node.load_bench', 'driver',
+                               '--rate', str(rate), '--seconds', str(seconds), '--settle',
+                               str(settle - 1.0)], env=env, stdout=subprocess.PIPE, text=True)
+    try:
+        driver.stdout.readline()  # the driver starts publishing now
+        cpu0, rss0 = _proc_cpu_rss(sut.pid)
+        t0 = time.monotonic()
+        rss_samples: List[float] = []
+        while driver.poll() is None:
+            time.sleep(0.5)
+            rss_samples.append(_proc_cpu_rss(sut.pid)[1])
+        cpu1, rss1 = _proc_cpu_rss(sut.pid)
+        wall = time.monotonic() - t0
+        sent = json.loads(driver.stdout.read().strip().splitlines()[-1])['sent']
+        time.sleep(1.0)  # poses still in flight
+        listener.send_signal(signal.SIGINT)  # it prints its figures and exits
+        out, _ = listener.communicate(timeout=30)
+        result = json.loads(out.strip().splitlines()[-1])
+    finally:
+        for proc in (driver, listener, sut):
+            if proc.poll() is None:
+                proc.terminate()
+                try:
+                    proc.wait(timeout=10)
+                except subprocess.TimeoutExpired:
+                    proc.kill()
+    result.update({'sent': sent, 'cpu_percent': 100.0 * (cpu1 - cpu0) / wall,
+                   'rss_start_mb': rss0, 'rss_end_mb': rss1,
+                   'rss_max_mb': max(rss_samples) if rss_samples else rss1})
+    return result
+
+
+def node_section(rate: float, seconds: float, rounds: int) -> str:
+    """Tabulate our node (both executors) beside the bare relay, interleaved."""
+    from .bench import _table
+    systems = [('bare relay, default executor', 'relay', 'single'),
+               ('bare relay, EventsExecutor', 'relay', 'events'),
+               ('stewart_fk_node, default executor', 'node', 'single'),
+               ('stewart_fk_node, EventsExecutor', 'node', 'events')]
+    results: Dict[str, List[Dict]] = {label: [] for label, _, _ in systems}
+    for k in range(rounds):
+        order = systems if k % 2 == 0 else list(reversed(systems))
+        for label, system, kind in order:
+            results[label].append(measure(system, rate, seconds, kind))
+    rows = []
+    for label, runs in results.items():
+        def mean(key):
+            values = [r[key] for r in runs if r.get(key) is not None]
+            return float(np.mean(values)) if values else float('nan')
+        sent = sum(r['sent'] for r in runs)
+        got = sum(r['unique'] for r in runs)
+        rows.append([label, f'{got}/{sent}', f"{mean('p50_ms'):.3f}", f"{mean('p99_ms'):.3f}",
+                     f"{max(r['max_ms'] or 0 for r in runs):.2f}", f"{mean('cpu_percent'):.1f}",
+                     f"{mean('rss_end_mb') - mean('rss_start_mb'):+.1f}"])
+    return _table(f'The node under load: {rate:g} Hz for {seconds:g} s x {rounds} rounds '
+                  '(driver, system and listener in separate processes; latency = stamp to '
+                  'arrival at the listener)',
+                  ['system', 'poses / inputs', 'p50 ms', 'p99 ms', 'max ms', 'CPU % of a core',
+                   'RSS growth MB'], rows)
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Run one role (used by ``stewart_fk_bench --node`` to start its processes)."""
+    parser = argparse.ArgumentParser(prog='python -m stewart_fk_node.load_bench')
+    parser.add_argument('role', choices=ROLES)
+    parser.add_argument('--rate', type=float, default=500.0)
+    parser.add_argument('--seconds', type=float, default=10.0)
+    parser.add_argument('--settle', type=float, default=2.0)
+    parser.add_argument('--expected', type=int, default=10000)
+    parser.add_argument('--executor', choices=('single', 'events'), default='single')
+    args = parser.parse_args(argv)
+    if args.role == 'driver':
+        run_driver(args.rate, args.seconds, args.settle)
+    elif args.role == 'relay':
+        run_relay(args.seconds, args.executor)
+    else:
+        run_listener(args.seconds, args.expected)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
