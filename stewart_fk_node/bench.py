@@ -266,6 +266,31 @@ def table5_section(geometry: Geometry, trajectory: str, seconds: float, rounds: 
                    'failures', 'paper (iterations, time)'], rows)
 
 
+def replay_section(seconds: float) -> str:
+    """Offline replay throughput: messages/s through stewart_fk_replay, both storages."""
+    import tempfile
+
+    from .bag_io import write_joint_state_bag
+    from .params import defaults
+    from .replay import replay
+
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for storage in ('sqlite3', 'mcap'):
+            in_bag = f'{tmp}/in_{storage}'
+            write_joint_state_bag(in_bag, 'eq23', seconds, storage=storage)
+            for threshold in (1e-4, 1e-3):
+                values = defaults()
+                values['solver.threshold'] = threshold
+                out = f'{tmp}/out_{storage}_{threshold:g}'
+                summary = replay(in_bag, out, values, storage=storage, progress=False)
+                rows.append([storage, f'{threshold:g}', summary['messages'], summary['poses'],
+                             f"{summary['seconds']:.2f}", f"{summary['rate']:.0f}"])
+    return _table(f'Offline replay (stewart_fk_replay) of eq. (23) at 500 Hz, {seconds:g} s',
+                  ['storage', 'threshold m', 'messages', 'poses', 'seconds', 'messages/s'],
+                  rows)
+
+
 def machine_line() -> str:
     """Where and how the figures were made."""
     import os
@@ -323,6 +348,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     print(table4_section(geometry, seconds, rounds))
     for trajectory in ('actuators_1_3', 'eq23'):
         print(table5_section(geometry, trajectory, seconds, rounds, with_scipy))
+    print(replay_section(4.0 if args.quick else 20.0))
     return 0
 
 

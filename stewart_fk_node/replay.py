@@ -16,6 +16,7 @@ import sys
 import time
 from typing import Dict, Optional, Sequence
 
+from . import cdr
 from .initial_guess import load_initial_guess
 from .params import defaults, load_params_file
 from .pipeline import (FKPipeline, geometry_from_params, rpy_to_quaternion, stats_fields,
@@ -83,14 +84,6 @@ def replay(in_bag: str, out_bag: str, values: Dict, input_topic: str = 'joint_st
         raise ReplayError(f'output {out_bag!r} exists: choose a new path')
     plugin = {'sqlite3': StoragePlugin.SQLITE3, 'mcap': StoragePlugin.MCAP}[storage]
     typestore = get_typestore(Stores.ROS2_JAZZY)
-    PoseStamped = typestore.types[POSE_STAMPED]
-    Header = typestore.types['std_msgs/msg/Header']
-    Pose = typestore.types['geometry_msgs/msg/Pose']
-    Point = typestore.types['geometry_msgs/msg/Point']
-    Quaternion = typestore.types['geometry_msgs/msg/Quaternion']
-    DiagnosticArray = typestore.types[DIAGNOSTIC_ARRAY]
-    DiagnosticStatus = typestore.types['diagnostic_msgs/msg/DiagnosticStatus']
-    KeyValue = typestore.types['diagnostic_msgs/msg/KeyValue']
     frame_id = values['frame_id']
     status_name = 'stewart_fk_node: solver_stats'
     hardware_id = values['diagnostics.hardware_id']
@@ -126,21 +119,18 @@ def replay(in_bag: str, out_bag: str, values: Dict, input_topic: str = 'joint_st
                 for connection, timestamp, raw in reader.messages(connections=connections):
                     msg = typestore.deserialize_cdr(raw, connection.msgtype)
                     cycle = pipeline.process(list(msg.name), msg.position.tolist())
-                    stamp = msg.header.stamp
+                    sec = msg.header.stamp.sec
+                    nanosec = msg.header.stamp.nanosec
                     if cycle.success:
                         roll, pitch, yaw, x, y, z = cycle.result.pose
-                        qx, qy, qz, qw = rpy_to_quaternion(roll, pitch, yaw)
-                        pose = PoseStamped(Header(stamp, frame_id),
-                                           Pose(Point(x, y, z), Quaternion(qx, qy, qz, qw)))
-                        writer.write(pose_conn, timestamp,
-                                     typestore.serialize_cdr(pose, POSE_STAMPED))
+                        writer.write(pose_conn, timestamp, cdr.pose_stamped(
+                            sec, nanosec, frame_id, (x, y, z, *rpy_to_quaternion(roll, pitch,
+                                                                                 yaw))))
                         solved += 1
                     ok, message, fields = stats_fields(cycle, pipeline.solver.threshold_m)
-                    pairs = [KeyValue(k, v) for k, v in zip(STATS_KEYS, fields)]
-                    status = DiagnosticStatus(0 if ok else 2, status_name, message,
-                                              hardware_id, pairs)
-                    writer.write(stats_conn, timestamp, typestore.serialize_cdr(
-                        DiagnosticArray(Header(stamp, ''), [status]), DIAGNOSTIC_ARRAY))
+                    writer.write(stats_conn, timestamp, cdr.diagnostic_array(
+                        sec, nanosec, '', 0 if ok else 2, status_name, message, hardware_id,
+                        tuple(zip(STATS_KEYS, fields))))
                     messages += 1
                     bar.update(messages)
             finally:

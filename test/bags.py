@@ -1,43 +1,10 @@
 """Bags for the tests, written with rosbags from the paper's trajectories (nothing committed)."""
 
-import numpy as np
-from rosbags.rosbag2 import StoragePlugin, Writer
-from rosbags.typesys import get_typestore, Stores
-from stewart_fk_node.core import paper_preset
-from stewart_fk_node.core.trajectories import sample
+from stewart_fk_node.bag_io import DEFAULT_NAMES, typestore, write_joint_state_bag
 
-TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
-JOINT_STATE = 'sensor_msgs/msg/JointState'
-NAMES = [f'leg_{i + 1}' for i in range(6)]
-
-
-def joint_state_msg(names, positions, stamp_ns):
-    types = TYPESTORE.types
-    header = types['std_msgs/msg/Header'](
-        types['builtin_interfaces/msg/Time'](stamp_ns // 10**9, stamp_ns % 10**9), '')
-    return types[JOINT_STATE](header, list(names), np.asarray(positions, dtype=np.float64),
-                              np.zeros(0), np.zeros(0))
-
-
-def write_bag(path, trajectory='eq23', seconds=2.0, rate=500.0, storage='sqlite3',
-              names=NAMES, topic='/joint_states', extra=None, start_ns=1_700_000_000 * 10**9):
-    """Write a JointState bag at ``rate``; return (stamps_ns, displacements, poses)."""
-    times = np.arange(0.0, seconds, 1.0 / rate)
-    disp, poses = sample(trajectory, paper_preset(), times)
-    stamps = start_ns + np.round(times * 1e9).astype(np.int64)
-    plugin = {'sqlite3': StoragePlugin.SQLITE3, 'mcap': StoragePlugin.MCAP}[storage]
-    writer = Writer(str(path), version=9, storage_plugin=plugin)
-    writer.open()
-    try:
-        conn = writer.add_connection(topic, JOINT_STATE, typestore=TYPESTORE)
-        for stamp, row in zip(stamps.tolist(), disp):
-            msg = joint_state_msg(names, row, stamp)
-            writer.write(conn, stamp, TYPESTORE.serialize_cdr(msg, JOINT_STATE))
-        if extra:
-            extra(writer)
-    finally:
-        writer.close()
-    return stamps, disp, poses
+TYPESTORE = typestore()
+NAMES = list(DEFAULT_NAMES)
+write_bag = write_joint_state_bag
 
 
 def read_topic(path, topic):
@@ -49,3 +16,52 @@ def read_topic(path, topic):
         for conn, timestamp, raw in reader.messages(connections=conns):
             out.append((timestamp, TYPESTORE.deserialize_cdr(raw, conn.msgtype)))
     return out
+
+
+def play(path, publisher, topic='/joint_states', rate=1.0):
+    """Publish a bag's JointStates with the bag's own timing, as ``ros2 bag play`` would."""
+    import time
+
+    from rosbags.rosbag2 import Reader
+    from sensor_msgs.msg import JointState
+
+    sent = 0
+    with Reader(str(path)) as reader:
+        conns = [c for c in reader.connections if c.topic == topic]
+        start_wall = None
+        for conn, timestamp, raw in reader.messages(connections=conns):
+            src = TYPESTORE.deserialize_cdr(raw, conn.msgtype)
+            if start_wall is None:
+                start_wall, start_bag = time.perf_counter(), timestamp
+            delay = start_wall + (timestamp - start_bag) * 1e-9 / rate - time.perf_counter()
+            if delay > 0:
+                time.sleep(delay)
+            msg = JointState(name=list(src.name), position=src.position.tolist())
+            msg.header.stamp.sec = src.header.stamp.sec
+            msg.header.stamp.nanosec = src.header.stamp.nanosec
+            publisher.publish(msg)
+            sent += 1
+    return sent
+
+
+class Recorder:
+    """Write every message of one rclpy subscription into a rosbag2 bag (``ros2 bag record``)."""
+
+    def __init__(self, node, path, msg_type, topic, typename):
+        from rclpy.serialization import serialize_message
+        from rosbags.rosbag2 import Writer
+        self._serialize = serialize_message
+        self._writer = Writer(str(path), version=9)
+        self._writer.open()
+        name = node.resolve_topic_name(topic)
+        self._conn = self._writer.add_connection(name, typename, typestore=TYPESTORE)
+        self.count = 0
+        node.create_subscription(msg_type, topic, self._on_message, 1000)
+
+    def _on_message(self, msg):
+        stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+        self._writer.write(self._conn, stamp, self._serialize(msg))
+        self.count += 1
+
+    def close(self):
+        self._writer.close()

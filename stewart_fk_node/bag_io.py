@@ -1,0 +1,55 @@
+"""Write JointState bags from the trajectories (for the benchmarks and the tests)."""
+
+from __future__ import annotations
+
+from typing import Optional, Sequence, Tuple
+
+import numpy as np
+
+from .core import paper_preset
+from .core.trajectories import sample
+
+JOINT_STATE = 'sensor_msgs/msg/JointState'
+DEFAULT_NAMES = tuple(f'leg_{i + 1}' for i in range(6))
+
+
+def typestore():
+    """Return rosbags' Jazzy type store."""
+    from rosbags.typesys import get_typestore, Stores
+    return get_typestore(Stores.ROS2_JAZZY)
+
+
+def write_joint_state_bag(path: str, trajectory: str = 'eq23', seconds: float = 2.0,
+                          rate: float = 500.0, storage: str = 'sqlite3',
+                          names: Sequence[str] = DEFAULT_NAMES, topic: str = '/joint_states',
+                          start_ns: int = 1_700_000_000 * 10**9, extra=None
+                          ) -> Tuple[np.ndarray, np.ndarray, Optional[np.ndarray]]:
+    """
+    Write a rosbag2 bag of JointState displacements at ``rate`` Hz (paper preset).
+
+    :param extra: called with the open writer, to add more connections.
+    :return: (stamps in ns, displacements (m), poses or None).
+    """
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    store = typestore()
+    types = store.types
+    times = np.arange(0.0, seconds, 1.0 / rate)
+    disp, poses = sample(trajectory, paper_preset(), times)
+    stamps = start_ns + np.round(times * 1e9).astype(np.int64)
+    plugin = {'sqlite3': StoragePlugin.SQLITE3, 'mcap': StoragePlugin.MCAP}[storage]
+    writer = Writer(str(path), version=9, storage_plugin=plugin)
+    writer.open()
+    try:
+        conn = writer.add_connection(topic, JOINT_STATE, typestore=store)
+        empty = np.zeros(0)
+        for stamp, row in zip(stamps.tolist(), disp):
+            header = types['std_msgs/msg/Header'](
+                types['builtin_interfaces/msg/Time'](stamp // 10**9, stamp % 10**9), '')
+            msg = types[JOINT_STATE](header, list(names), np.asarray(row, dtype=np.float64),
+                                     empty, empty)
+            writer.write(conn, stamp, store.serialize_cdr(msg, JOINT_STATE))
+        if extra:
+            extra(writer)
+    finally:
+        writer.close()
+    return stamps, disp, poses
