@@ -188,22 +188,30 @@ def measure(system: str, rate: float, seconds: float, executor_kind: str = 'sing
                     proc.wait(timeout=10)
                 except subprocess.TimeoutExpired:
                     proc.kill()
+    # Memory after warm-up: the sample at a tenth of the run (first-call arenas, caches).
+    warm = rss_samples[len(rss_samples) // 10] if rss_samples else rss0
     result.update({'sent': sent, 'cpu_percent': 100.0 * (cpu1 - cpu0) / wall,
-                   'rss_start_mb': rss0, 'rss_end_mb': rss1,
+                   'rss_start_mb': rss0, 'rss_warm_mb': warm, 'rss_end_mb': rss1,
                    'rss_max_mb': max(rss_samples) if rss_samples else rss1})
     return result
 
 
-def node_section(rate: float, seconds: float, rounds: int) -> str:
-    """Tabulate our node (both executors) beside the bare relay, interleaved."""
+SYSTEMS = {
+    'relay_single': ('bare relay, default executor', 'relay', 'single'),
+    'relay_events': ('bare relay, EventsExecutor', 'relay', 'events'),
+    'node_single': ('stewart_fk_node, default executor', 'node', 'single'),
+    'node_events': ('stewart_fk_node, EventsExecutor', 'node', 'events'),
+}
+
+
+def node_section(rate: float, seconds: float, rounds: int,
+                 systems: Sequence[str] = tuple(SYSTEMS)) -> str:
+    """Tabulate the node beside the bare relay at one rate, runs interleaved round by round."""
     from .bench import _table
-    systems = [('bare relay, default executor', 'relay', 'single'),
-               ('bare relay, EventsExecutor', 'relay', 'events'),
-               ('stewart_fk_node, default executor', 'node', 'single'),
-               ('stewart_fk_node, EventsExecutor', 'node', 'events')]
-    results: Dict[str, List[Dict]] = {label: [] for label, _, _ in systems}
+    chosen = [SYSTEMS[key] for key in systems]
+    results: Dict[str, List[Dict]] = {label: [] for label, _, _ in chosen}
     for k in range(rounds):
-        order = systems if k % 2 == 0 else list(reversed(systems))
+        order = chosen if k % 2 == 0 else list(reversed(chosen))
         for label, system, kind in order:
             results[label].append(measure(system, rate, seconds, kind))
     rows = []
@@ -215,12 +223,19 @@ def node_section(rate: float, seconds: float, rounds: int) -> str:
         got = sum(r['unique'] for r in runs)
         rows.append([label, f'{got}/{sent}', f"{mean('p50_ms'):.3f}", f"{mean('p99_ms'):.3f}",
                      f"{max(r['max_ms'] or 0 for r in runs):.2f}", f"{mean('cpu_percent'):.1f}",
-                     f"{mean('rss_end_mb') - mean('rss_start_mb'):+.1f}"])
+                     f"{mean('rss_warm_mb'):.1f}",
+                     f"{mean('rss_end_mb') - mean('rss_warm_mb'):+.1f}"])
     return _table(f'The node under load: {rate:g} Hz for {seconds:g} s x {rounds} rounds '
                   '(driver, system and listener in separate processes; latency = stamp to '
                   'arrival at the listener)',
                   ['system', 'poses / inputs', 'p50 ms', 'p99 ms', 'max ms', 'CPU % of a core',
-                   'RSS growth MB'], rows)
+                   'RSS after warm-up MB', 'RSS growth after warm-up MB'], rows)
+
+
+def soak_sections(scale: float = 1.0) -> List[str]:
+    """Issue 8's load runs: 500 Hz for 10 min and 2 kHz for 2 min (times ``scale``)."""
+    return [node_section(rate, seconds * scale, 1, ('relay_events', 'node_events'))
+            for rate, seconds in ((500.0, 600.0), (2000.0, 120.0))]
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

@@ -1,0 +1,208 @@
+"""Reliability: fuzzing, stamps out of order, driver stops, parameters at full rate, restart."""
+
+import os
+import subprocess
+import sys
+import threading
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+import numpy as np
+import pytest
+from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterType, ParameterValue
+from rcl_interfaces.srv import SetParameters
+from rclpy.parameter import Parameter
+from ros_harness import Harness, joint_state, pose_vector
+from stewart_fk_node.core import inverse_kinematics, paper_preset
+from stewart_fk_node.core.trajectories import sample
+from stewart_fk_node.fuzz import messages
+from stewart_fk_node.initial_guess import load_initial_guess
+from stewart_fk_node.node import StewartFKNode
+from stewart_fk_node.params import defaults
+from stewart_fk_node.pipeline import FKPipeline
+
+NAMES = [f'leg_{i + 1}' for i in range(6)]
+GEOMETRY = paper_preset()
+LO = GEOMETRY.workspace_min - 1e-9
+HI = GEOMETRY.workspace_max + 1e-9
+
+
+def _pipeline():
+    guess, _ = load_initial_guess('', GEOMETRY)
+    return FKPipeline(defaults(), initial_guess=guess)
+
+
+def test_fuzz_10k_messages_through_the_pipeline():
+    pipeline = _pipeline()
+    solved = 0
+    for k, (kind, (names, positions)) in enumerate(messages(GEOMETRY, NAMES, 10_000, 2026)):
+        cycle = pipeline.process(names, positions, k)
+        if cycle.success:
+            pose = np.asarray(cycle.result.pose)
+            assert np.all(np.isfinite(pose)) and np.all(pose >= LO) and np.all(pose <= HI)
+            # whatever came before, a published pose reproduces its input
+            ordered = [positions[names.index(n)] for n in NAMES]
+            np.testing.assert_allclose(inverse_kinematics(GEOMETRY, pose), ordered, atol=1e-8)
+            solved += 1
+        else:
+            assert cycle.message, kind
+        if kind in ('valid', 'shuffled'):
+            assert cycle.success, (k, kind, cycle)
+    assert solved > 3000
+    assert pipeline.stats.total_rejected > 3000
+
+
+@pytest.fixture
+def graph(ros_domain_id):
+    harness = Harness(ros_domain_id)
+    yield harness
+    harness.close()
+
+
+def _start(graph, **params):
+    overrides = [Parameter(k, value=v) for k, v in params.items()]
+    return graph.add(StewartFKNode(context=graph.context, parameter_overrides=overrides))
+
+
+def test_fuzz_through_the_live_node(graph):
+    node = _start(graph, **{'input.queue_depth': 5000})
+    poses = graph.poses()
+    pub = graph.publisher()
+    graph.wait_for_subscriber(pub)
+    expected = 0
+    offline = _pipeline()  # the same sequence offline: how many poses the node must publish
+    stats = node.pipeline.stats
+
+    def handled():
+        return stats.total_solves + stats.total_failures + stats.total_rejected
+
+    for k, (kind, (names, positions)) in enumerate(messages(GEOMETRY, NAMES, 10_000, 7)):
+        expected += offline.process(names, positions, k).success
+        pub.publish(joint_state(names, positions, sec=k))
+        if k % 50 == 49:  # bursts of 50, then let the node catch up (nothing may be dropped)
+            assert graph.spin_until(lambda: handled() == k + 1, timeout=10.0), k
+    assert graph.spin_until(lambda: len(poses) >= expected, timeout=30.0)
+    graph.spin_for(0.3)
+    assert len(poses) == expected
+    for msg in poses:
+        vec = np.asarray(pose_vector(msg))
+        assert np.all(np.isfinite(vec)) and np.all(vec >= LO - 1e-6) and np.all(vec <= HI + 1e-6)
+    assert node.pipeline.stats.total_rejected > 3000  # and the node is still here
+
+
+def _values(status):
+    return {kv.key: kv.value for kv in status.values}
+
+
+def test_stamps_backwards_and_repeated_are_solved_and_counted(graph):
+    _start(graph, **{'diagnostics.period': 0.3})
+    poses = graph.poses()
+    diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
+    pub = graph.publisher()
+    graph.wait_for_subscriber(pub)
+    disp, _ = sample('eq23', GEOMETRY, np.arange(0, 0.02, 0.002))
+    for sec in (10, 11, 9, 9, 12):  # one backwards, one repeated
+        pub.publish(joint_state(NAMES, disp[sec - 9], sec=sec))
+        graph.spin_for(0.01)
+    assert graph.spin_until(lambda: len(poses) == 5)
+    assert [p.header.stamp.sec for p in poses] == [10, 11, 9, 9, 12]
+
+    def warned():
+        return any(_values(d.status[0]).get('stamps_backwards') == '1'
+                   and _values(d.status[0]).get('stamps_repeated') == '1'
+                   and d.status[0].level == DiagnosticStatus.WARN for d in diagnostics)
+    assert graph.spin_until(warned, timeout=5.0)
+
+
+def test_driver_stops_and_comes_back(graph):
+    _start(graph, **{'diagnostics.period': 0.2, 'diagnostics.stale_timeout': 0.3})
+    poses = graph.poses()
+    diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
+    pub = graph.publisher()
+    graph.wait_for_subscriber(pub)
+    disp, truth = sample('all_axes', GEOMETRY, np.arange(0, 1.0, 0.002))
+    for k in range(100):
+        pub.publish(joint_state(NAMES, disp[k], sec=k))
+        graph.spin_for(0.002)
+    assert graph.spin_until(lambda: len(poses) == 100)
+    n = len(diagnostics)
+    assert graph.spin_until(lambda: any(d.status[0].level == DiagnosticStatus.STALE
+                                        for d in diagnostics[n:]), timeout=5.0)
+    for k in range(400, 500):  # the platform moved while the driver was away
+        pub.publish(joint_state(NAMES, disp[k], sec=k))
+        graph.spin_for(0.002)
+    assert graph.spin_until(lambda: len(poses) == 200)
+    np.testing.assert_allclose(pose_vector(poses[-1]), truth[499], atol=1e-7)
+    n = len(diagnostics)
+    assert graph.spin_until(lambda: any(d.status[0].level == DiagnosticStatus.OK
+                                        for d in diagnostics[n:]), timeout=5.0)
+
+
+def test_parameter_changes_at_full_rate(graph):
+    node = _start(graph, **{'input.queue_depth': 1000})
+    poses = graph.poses()
+    pub = graph.publisher()
+    graph.wait_for_subscriber(pub)
+    disp, _ = sample('actuators_1_3', GEOMETRY, np.arange(0, 2.0, 0.002))
+    client = graph.probe.create_client(SetParameters, 'stewart_fk_node/set_parameters')
+    assert client.wait_for_service(timeout_sec=5.0)
+    done = threading.Event()
+
+    def drive():
+        start = time.perf_counter()
+        for k, row in enumerate(disp):
+            delay = start + k * 0.002 - time.perf_counter()
+            if delay > 0:
+                time.sleep(delay)
+            pub.publish(joint_state(NAMES, row, sec=k))
+        done.set()
+
+    thread = threading.Thread(target=drive)
+    thread.start()
+    futures = []
+    k = 0
+    while not done.is_set():
+        value = (1e-5, 1e-3, 1e-4)[k % 3]
+        request = SetParameters.Request(parameters=[ParameterMsg(
+            name='solver.threshold', value=ParameterValue(
+                type=ParameterType.PARAMETER_DOUBLE, double_value=value))])
+        futures.append(client.call_async(request))
+        graph.spin_for(0.05)
+        k += 1
+    thread.join()
+    assert graph.spin_until(lambda: len(poses) == len(disp) and all(f.done() for f in futures),
+                            timeout=20.0)
+    assert all(f.result().results[0].successful for f in futures) and len(futures) > 20
+    # every pose still solves its input
+    for msg in poses[::25]:
+        row = disp[msg.header.stamp.sec]
+        np.testing.assert_allclose(inverse_kinematics(GEOMETRY, np.asarray(pose_vector(msg))),
+                                   row, atol=1e-7)
+    assert node.pipeline.stats.total_failures == 0
+
+
+def test_restart_with_the_same_params_file(ros_domain_id, tmp_path):
+    params = tmp_path / 'p.yaml'
+    params.write_text("stewart_fk_node:\n  ros__parameters:\n    frame_id: 'rig'\n"
+                      '    solver.threshold: 5.0e-4\n')
+    exe = os.path.join(sys.prefix, 'lib', 'stewart_fk_node', 'stewart_fk_node')
+    for _ in range(2):
+        graph = Harness(ros_domain_id)
+        proc = subprocess.Popen([exe, '--ros-args', '--params-file', str(params)],
+                                stderr=subprocess.PIPE, text=True)
+        try:
+            poses = graph.poses()
+            pub = graph.publisher()
+            graph.wait_for_subscriber(pub, timeout=20.0)
+            pose = np.array([0.02, 0.01, -0.03, 0.02, 0.01, 0.2])
+            msg = joint_state(NAMES, inverse_kinematics(GEOMETRY, pose))
+            assert graph.publish_until(pub, msg, lambda: poses, timeout=15.0)
+            assert poses[0].header.frame_id == 'rig'
+            np.testing.assert_allclose(pose_vector(poses[0]), pose, atol=1e-7)
+            proc.terminate()
+            _, err = proc.communicate(timeout=20)
+            assert proc.returncode == 0 and 'Traceback' not in err
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+            graph.close()
