@@ -28,6 +28,8 @@ stewart_fk_node:
     joint_names: ['leg_1', 'leg_2', 'leg_3', 'leg_4', 'leg_5', 'leg_6']
     # 'displacement': JointState.position is L_i (m, the paper's eq. 3); 'length': the absolute leg length (m) (string, read-only)
     input.length_mode: 'displacement'
+    # actuator measurement noise (m), one value for every leg or one per leg: the covariance of platform_pose_cov (double[], read-only)
+    input.length_stddev: [1.0e-05]
     # depth of the joint_states subscription (sensor-data QoS: best effort, connects to reliable and best-effort publishers) (int, read-only, range [1, 10000])
     input.queue_depth: 10
     # epsilon_max (m): GNRMD until max abs(F_i) < this, then simplified Newton (eq. 15); also the deviation test of eq. (22) (double, settable at run time, range [1e-12, 1])
@@ -44,5 +46,7 @@ stewart_fk_node:
     diagnostics.period: 1.0
     # no input for this long (s) makes the status STALE (double, settable at run time, range [0.01, 3600])
     diagnostics.stale_timeout: 1.0
+    # WARN when the condition number of the Jacobian exceeds this (a singularity is near) (double, settable at run time, range [1, 1e+12])
+    diagnostics.condition_warn: 100.0
     # hardware_id of the diagnostic status (string, read-only)
     diagnostics.hardware_id: 'stewart_platform'

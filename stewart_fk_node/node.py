@@ -8,12 +8,13 @@ publish. Parameters come from :data:`stewart_fk_node.params.PARAMS`.
 from __future__ import annotations
 
 import gc
+import math
 import sys
 import time
 from typing import Any, Dict, List, Optional, Sequence
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, TwistStamped
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 ParameterType, SetParametersResult)
 import rclpy
@@ -57,12 +58,14 @@ def _descriptor(spec: ParamSpec) -> ParameterDescriptor:
 
 def diagnostic_status(name: str, hardware_id: str, snapshot: Dict[str, Any], period_s: float,
                       since_input_s: Optional[float], stale_timeout_s: float,
-                      threshold_m: float, tolerance_m: float) -> DiagnosticStatus:
+                      threshold_m: float, tolerance_m: float,
+                      condition_warn: float = math.inf) -> DiagnosticStatus:
     """
     Build the aggregated status of one period, as diagnostic_updater would.
 
     Level: STALE without input for ``stale_timeout_s``; ERROR when inputs came and none was
-    solved; WARN when any failed or was rejected; else OK.
+    solved; WARN when any failed or was rejected, stamps went backwards or repeated, or the
+    Jacobian's condition number exceeded ``condition_warn``; else OK.
     """
     failures = sum(snapshot['failures'].values())
     rejected = sum(snapshot['rejected'].values())
@@ -78,6 +81,14 @@ def diagnostic_status(name: str, hardware_id: str, snapshot: Dict[str, Any], per
         level = LEVEL_WARN
         message = (f'{failures} failed, {rejected} rejected of {inputs} inputs: '
                    f'{snapshot["last_message"]}')
+    elif snapshot['max_condition'] > condition_warn:
+        level = LEVEL_WARN
+        message = (f'condition number {snapshot["max_condition"]:.3g} > {condition_warn:g}: '
+                   'near a singularity')
+    elif snapshot['stamps_backwards'] or snapshot['stamps_repeated']:
+        level = LEVEL_WARN
+        message = (f'{snapshot["stamps_backwards"]} stamps went backwards, '
+                   f'{snapshot["stamps_repeated"]} repeated (solved as usual)')
     else:
         level = LEVEL_OK
         message = f'{snapshot["solves"]} poses solved'
@@ -93,6 +104,10 @@ def diagnostic_status(name: str, hardware_id: str, snapshot: Dict[str, Any], per
         ('gnrmd_iterations_max', snapshot['gnrmd_max']),
         ('simplified_iterations_mean', f'{snapshot["simplified_mean"]:.3f}'),
         ('simplified_iterations_max', snapshot['simplified_max']),
+        ('condition_max', f'{snapshot["max_condition"]:.4g}'),
+        ('bad_velocities', snapshot['bad_velocities']),
+        ('stamps_backwards', snapshot['stamps_backwards']),
+        ('stamps_repeated', snapshot['stamps_repeated']),
         ('network_guesses', snapshot['cold_starts']['network']),
         ('centre_cold_starts', snapshot['cold_starts']['centre']),
         ('solve_time_mean_us', f'{snapshot["time_mean_us"]:.1f}'),
@@ -161,6 +176,9 @@ class StewartFKNode(Node):
         self.add_post_set_parameters_callback(self._apply_parameters)
 
         self._pose_pub = self.create_publisher(PoseStamped, 'platform_pose', 10)
+        self._cov_pub = self.create_publisher(PoseWithCovarianceStamped, 'platform_pose_cov',
+                                              10)
+        self._twist_pub = self.create_publisher(TwistStamped, 'platform_twist', 10)
         self._stats_pub = self.create_publisher(DiagnosticArray, '~/solver_stats', 10)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         qos = QoSProfile(depth=self._values['input.queue_depth'],
@@ -175,6 +193,10 @@ class StewartFKNode(Node):
         # Messages reused every cycle: publish() serialises at once.
         self._pose_msg = PoseStamped()
         self._pose_msg.header.frame_id = self._frame_id
+        self._cov_msg = PoseWithCovarianceStamped()
+        self._cov_msg.header.frame_id = self._frame_id
+        self._twist_msg = TwistStamped()
+        self._twist_msg.header.frame_id = self._frame_id
         self._stats_msg = DiagnosticArray()
         self._stats_values = [KeyValue(key=key) for key in STATS_KEYS]
         self._stats_status = DiagnosticStatus(name=f'{self.get_name()}: solver_stats',
@@ -213,9 +235,10 @@ class StewartFKNode(Node):
     # -- the cycle --------------------------------------------------------------------------
 
     def _on_joint_state(self, msg: JointState) -> None:
-        cycle = self.pipeline.process(msg.name, msg.position)
-        self._last_input_ns = time.monotonic_ns()
         stamp = msg.header.stamp
+        cycle = self.pipeline.process(msg.name, msg.position,
+                                      stamp.sec * 1_000_000_000 + stamp.nanosec)
+        self._last_input_ns = time.monotonic_ns()
         if cycle.success:
             roll, pitch, yaw, x, y, z = cycle.result.pose
             pose = self._pose_msg
@@ -225,7 +248,32 @@ class StewartFKNode(Node):
             q = pose.pose.orientation
             q.x, q.y, q.z, q.w = rpy_to_quaternion(roll, pitch, yaw)
             self._pose_pub.publish(pose)
+            # The estimator outputs cost a Jacobian at the pose: only while subscribed.
+            want_cov = self._cov_pub.get_subscription_count() > 0
+            if want_cov or self._twist_pub.get_subscription_count() > 0:
+                self._publish_estimates(stamp, cycle, msg.velocity, want_cov)
         self._publish_stats(stamp, cycle)
+
+    def _publish_estimates(self, stamp, cycle: Cycle, velocities, want_cov: bool) -> None:
+        pose = cycle.result.pose
+        pinv = None
+        if want_cov:
+            pinv, _ = self.pipeline.sensitivity(pose)
+            cov = self._cov_msg
+            cov.header.stamp = stamp
+            cov.pose.pose = self._pose_msg.pose
+            cov.pose.covariance = self.pipeline.covariance(pose, pinv).ravel()
+            self._cov_pub.publish(cov)
+        if not self._twist_pub.get_subscription_count():
+            return
+        twist = self.pipeline.twist(cycle, velocities, pinv)
+        if twist is not None:
+            linear, angular, _ = twist
+            msg = self._twist_msg
+            msg.header.stamp = stamp
+            msg.twist.linear.x, msg.twist.linear.y, msg.twist.linear.z = linear.tolist()
+            msg.twist.angular.x, msg.twist.angular.y, msg.twist.angular.z = angular.tolist()
+            self._twist_pub.publish(msg)
 
     def _publish_stats(self, stamp, cycle: Cycle) -> None:
         if not self._stats_pub.get_subscription_count():
@@ -247,7 +295,8 @@ class StewartFKNode(Node):
         status = diagnostic_status(
             self._status_name, self._hardware_id, self.pipeline.stats.snapshot(), period_s,
             since, self._values['diagnostics.stale_timeout'],
-            self.pipeline.solver.threshold_m, self.pipeline.solver.tolerance_m)
+            self.pipeline.solver.threshold_m, self.pipeline.solver.tolerance_m,
+            self._values['diagnostics.condition_warn'])
         if self._guess_note and status.level == LEVEL_OK:
             status.level = LEVEL_WARN
             status.message = f'{status.message}; {self._guess_note}'

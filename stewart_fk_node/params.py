@@ -72,6 +72,9 @@ PARAMS: Tuple[ParamSpec, ...] = (
     ParamSpec('input.length_mode', 'string', 'displacement',
               "'displacement': JointState.position is L_i (m, the paper's eq. 3); 'length': "
               'the absolute leg length (m)'),
+    ParamSpec('input.length_stddev', 'double[]', [1e-5],
+              'actuator measurement noise (m), one value for every leg or one per leg: '
+              'the covariance of platform_pose_cov'),
     ParamSpec('input.queue_depth', 'int', 10,
               'depth of the joint_states subscription (sensor-data QoS: best effort, '
               'connects to reliable and best-effort publishers)', limits=(1, 10000)),
@@ -94,6 +97,9 @@ PARAMS: Tuple[ParamSpec, ...] = (
     ParamSpec('diagnostics.stale_timeout', 'double', 1.0,
               'no input for this long (s) makes the status STALE', read_only=False,
               limits=(0.01, 3600.0)),
+    ParamSpec('diagnostics.condition_warn', 'double', 100.0,
+              'WARN when the condition number of the Jacobian exceeds this (a singularity '
+              'is near)', read_only=False, limits=(1.0, 1e12)),
     ParamSpec('diagnostics.hardware_id', 'string', 'stewart_platform',
               'hardware_id of the diagnostic status'),
 )
@@ -124,6 +130,8 @@ def check_value(name: str, value: Any) -> Optional[str]:
         return f'{name} must be finite'
     if spec.kind == 'double[]' and not all(math.isfinite(v) for v in value):
         return f'{name} must hold finite values'
+    if name == 'input.length_stddev' and (not value or min(value) < 0.0):
+        return f'{name} must hold one or n values >= 0 m'
     if spec.limits is not None and spec.kind in ('double', 'int'):
         lo, hi = spec.limits
         if not lo <= value <= hi:

@@ -14,12 +14,19 @@ from typing import Any, Dict, List, Mapping, NamedTuple, Optional, Sequence, Tup
 
 import numpy as np
 
-from .core import FKResult, FKSolver, Geometry, Status, symmetric_geometry
+from .core import FKResult, FKSolver, Geometry, Residual, Status, symmetric_geometry
+from .core.uncertainty import (length_variances, pose_covariance, sensitivity,
+                               twist_from_poses, twist_from_rates)
 from .params import default_joint_names, merged
 
 # Reasons a message is rejected before solving, as counted in the diagnostics.
 REJECT_REASONS = ('wrong_count', 'missing_names', 'unknown_names', 'duplicate_names',
                   'non_finite', 'unreachable')
+# Twist sources.
+TWIST_FROM_VELOCITY = 'velocity'
+TWIST_FROM_POSES = 'poses'
+
+Twist = Tuple[np.ndarray, np.ndarray, str]
 FAILURE_STATUSES = tuple(s.value for s in Status
                          if s not in (Status.CONVERGED, Status.INVALID_INPUT))
 
@@ -104,6 +111,10 @@ class Statistics:
         self.cold_starts = {'network': 0, 'centre': 0}
         self.max_residual_m = 0.0
         self.last_message = ''
+        self.stamps_backwards = 0
+        self.stamps_repeated = 0
+        self.bad_velocities = 0
+        self.max_condition = 0.0
 
     def record(self, cycle: Cycle) -> None:
         """Count one input."""
@@ -124,6 +135,8 @@ class Statistics:
             self.total_solves += 1
             if result.residual_max_m > self.max_residual_m:
                 self.max_residual_m = result.residual_max_m
+            if result.condition > self.max_condition:  # NaN (no factorization) compares False
+                self.max_condition = result.condition
         else:
             self.failures[result.status.value] += 1
             self.total_failures += 1
@@ -147,6 +160,10 @@ class Statistics:
             'time_max_us': float(np.max(times_us)) if times_us.size else 0.0,
             'max_residual_m': self.max_residual_m,
             'last_message': self.last_message,
+            'stamps_backwards': self.stamps_backwards,
+            'stamps_repeated': self.stamps_repeated,
+            'bad_velocities': self.bad_velocities,
+            'max_condition': self.max_condition,
         }
         self._reset()
         return out
@@ -179,9 +196,17 @@ class FKPipeline:
                                tolerance_m=values['solver.tolerance'],
                                max_iterations=values['solver.max_iterations'],
                                initial_guess=initial_guess)
+        try:
+            self._variances = length_variances(values['input.length_stddev'], n)
+        except ValueError as exc:
+            raise ValueError(str(exc).replace('stddev_m', 'input.length_stddev')) from None
+        self._residual = Residual(self.geometry)
         self.stats = Statistics()
+        self._current: Optional[Tuple[Tuple[float, ...], Optional[int]]] = None
+        self._previous: Optional[Tuple[Tuple[float, ...], Optional[int]]] = None
         self._last_names: Optional[List[str]] = None
         self._order: Optional[List[int]] = None
+        self._last_stamp_ns: Optional[int] = None
 
     def _match(self, names: Sequence[str]) -> Tuple[Optional[List[int]], str, str]:
         """Return the message index of each leg, or a reject reason and message."""
@@ -199,16 +224,31 @@ class FKPipeline:
 
     def _reject(self, reason: str, message: str) -> Cycle:
         self.solver.reset()  # the next good input starts cold
+        self._current = self._previous = None
         cycle = Cycle(None, reason, message, 0.0)
         self.stats.record(cycle)
         return cycle
 
-    def process(self, names: Sequence[str], positions: Sequence[float]) -> Cycle:
+    def process(self, names: Sequence[str], positions: Sequence[float],
+                stamp_ns: Optional[int] = None) -> Cycle:
         """
         Solve one JointState (names and positions in its own order).
 
+        A stamp older than or equal to the previous one is counted (``stamps_backwards``,
+        ``stamps_repeated``) but the message is solved as usual: its pose is right for its
+        measurement, and the output keeps the input's stamp.
+
+        :param stamp_ns: the message's header stamp, ns, when known.
         :return: the :class:`Cycle`; publish a pose only when ``cycle.success``.
         """
+        if stamp_ns is not None:
+            last = self._last_stamp_ns
+            if last is not None and stamp_ns <= last:
+                if stamp_ns == last:
+                    self.stats.stamps_repeated += 1
+                else:
+                    self.stats.stamps_backwards += 1
+            self._last_stamp_ns = stamp_ns
         if len(positions) != len(names):
             return self._reject('wrong_count', f'{len(positions)} positions for '
                                 f'{len(names)} names')
@@ -231,7 +271,54 @@ class FKPipeline:
             return self._reject('unreachable', result.message)
         cycle = Cycle(result, '', result.message, elapsed)
         self.stats.record(cycle)
+        if result.status is Status.CONVERGED:
+            self._previous = self._current
+            self._current = (result.pose, stamp_ns)
+        else:
+            self._current = self._previous = None
         return cycle
+
+    def sensitivity(self, pose: Sequence[float]) -> Tuple[np.ndarray, float]:
+        """Return J+ at ``pose`` (6, n) and the 2-norm condition number of J (eq. 8)."""
+        return sensitivity(np.array(self._residual.jacobian_rows(pose)))
+
+    def covariance(self, pose: Sequence[float], pinv: np.ndarray) -> np.ndarray:
+        """Pose covariance, ROS order (x, y, z, rot X, rot Y, rot Z), from the leg noise."""
+        return pose_covariance(pinv, pose, self._variances)
+
+    def twist(self, cycle: Cycle, velocities: Sequence[float],
+              pinv: Optional[np.ndarray] = None) -> Optional[Twist]:
+        """
+        Return (linear m/s, angular rad/s, source) of a solved cycle, base axes, or None.
+
+        From the message's velocities (P_dot = J+ L_dot) when it has one finite value per
+        name, else from this pose and the previous one over their stamps; None after a cold
+        start or when the stamps do not increase.
+
+        :param pinv: J+ at the pose when already computed.
+        """
+        if not cycle.success:
+            return None
+        pose = cycle.result.pose
+        if len(velocities):
+            rates = None
+            if len(velocities) == len(self._last_names or ()):
+                rates = [velocities[k] for k in self._order]
+                if not math.isfinite(sum(rates)):
+                    rates = None
+            if rates is not None:
+                if pinv is None:
+                    pinv = self.sensitivity(pose)[0]
+                linear, angular = twist_from_rates(pinv, pose, rates)
+                return linear, angular, TWIST_FROM_VELOCITY
+            self.stats.bad_velocities += 1
+        previous = self._previous
+        if previous is None or previous[1] is None or self._current[1] is None:
+            return None
+        found = twist_from_poses(previous[0], pose, (self._current[1] - previous[1]) * 1e-9)
+        if found is None:
+            return None
+        return found[0], found[1], TWIST_FROM_POSES
 
     def configure(self, name: str, value: Any) -> None:
         """Apply a run-time parameter (solver.*); validated by the solver's setters."""
@@ -246,7 +333,8 @@ class FKPipeline:
 # The per-cycle solver stats (~/solver_stats, and the replay's output bag): the values of one
 # diagnostic_msgs/DiagnosticStatus, in this order.
 STATS_KEYS = ('iterations', 'gnrmd_iterations', 'simplified_iterations', 'factorizations',
-              'solve_time_us', 'residual_max_m', 'cold_start', 'guess', 'threshold_m')
+              'solve_time_us', 'residual_max_m', 'cold_start', 'guess', 'threshold_m',
+              'condition')
 
 
 def stats_fields(cycle: Cycle, threshold_m: float) -> Tuple[bool, str, Tuple[str, ...]]:
@@ -264,7 +352,7 @@ def stats_fields(cycle: Cycle, threshold_m: float) -> Tuple[bool, str, Tuple[str
         str(result.iterations), str(result.gnrmd_iterations),
         str(result.simplified_iterations), str(result.factorizations),
         f'{cycle.solve_time_s * 1e6:.1f}', f'{result.residual_max_m:.3g}',
-        str(result.cold_start), result.guess, f'{threshold_m:g}')
+        str(result.cold_start), result.guess, f'{threshold_m:g}', f'{result.condition:.4g}')
 
 
 def rpy_to_quaternion(roll: float, pitch: float,

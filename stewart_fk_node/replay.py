@@ -118,9 +118,10 @@ def replay(in_bag: str, out_bag: str, values: Dict, input_topic: str = 'joint_st
                                                    typestore=typestore)
                 for connection, timestamp, raw in reader.messages(connections=connections):
                     msg = typestore.deserialize_cdr(raw, connection.msgtype)
-                    cycle = pipeline.process(list(msg.name), msg.position.tolist())
                     sec = msg.header.stamp.sec
                     nanosec = msg.header.stamp.nanosec
+                    cycle = pipeline.process(list(msg.name), msg.position.tolist(),
+                                             sec * 1_000_000_000 + nanosec)
                     if cycle.success:
                         roll, pitch, yaw, x, y, z = cycle.result.pose
                         writer.write(pose_conn, timestamp, cdr.pose_stamped(

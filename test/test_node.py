@@ -255,3 +255,77 @@ def test_model_for_another_geometry_warns_and_falls_back_to_the_centre(graph):
                                         for d in diagnostics))
     warn = [d.status[0] for d in diagnostics if d.status[0].level == DiagnosticStatus.WARN][0]
     assert 'trained for geometry' in warn.message
+
+
+def test_pose_with_covariance_from_the_leg_noise(graph):
+    from geometry_msgs.msg import PoseWithCovarianceStamped
+    from stewart_fk_node.core.uncertainty import (length_variances, pose_covariance,
+                                                  pose_sensitivity)
+    start_node(graph, **{'input.length_stddev': [1e-4, 2e-4, 1e-4, 2e-4, 1e-4, 3e-4]})
+    covs = graph.collect(PoseWithCovarianceStamped, 'platform_pose_cov')
+    pub = graph.publisher()
+    graph.wait_for_subscriber(pub)
+    geometry = paper_preset()
+    pub.publish(joint_state(NAMES, inverse_kinematics(geometry, POSE), sec=5))
+    assert graph.spin_until(lambda: covs)
+    msg = covs[0]
+    assert msg.header.stamp.sec == 5 and msg.header.frame_id == 'stewart_base'
+    np.testing.assert_allclose(pose_vector(msg.pose), POSE, atol=1e-6)
+    sens, _ = pose_sensitivity(geometry, POSE)
+    expected = pose_covariance(sens, POSE, length_variances(
+        [1e-4, 2e-4, 1e-4, 2e-4, 1e-4, 3e-4], 6))
+    np.testing.assert_allclose(np.reshape(msg.pose.covariance, (6, 6)), expected,
+                               rtol=1e-5, atol=1e-16)
+
+
+def test_twist_from_velocities_and_from_successive_poses(graph):
+    from geometry_msgs.msg import TwistStamped
+    from stewart_fk_node.core.uncertainty import pose_sensitivity, twist_from_rates
+    start_node(graph)
+    twists = graph.collect(TwistStamped, 'platform_twist')
+    pub = graph.publisher()
+    graph.wait_for_subscriber(pub)
+    geometry = paper_preset()
+    rates = np.array([0.01, -0.02, 0.015, 0.0, 0.005, -0.01])
+    msg = joint_state(NAMES, inverse_kinematics(geometry, POSE), sec=1)
+    msg.velocity = rates.tolist()
+    pub.publish(msg)
+    assert graph.spin_until(lambda: twists)
+    sens, _ = pose_sensitivity(geometry, POSE)
+    linear, angular = twist_from_rates(sens, POSE, rates)
+    got = twists[0].twist
+    np.testing.assert_allclose([got.linear.x, got.linear.y, got.linear.z], linear, atol=1e-9)
+    np.testing.assert_allclose([got.angular.x, got.angular.y, got.angular.z], angular,
+                               atol=1e-9)
+    # without velocities: from two successive solutions and their stamps (10 ms apart)
+    velocity = np.array([0.0, 0.0, 0.1, 0.02, 0.0, 0.0])  # yaw rate 0.1 rad/s, x 2 cm/s
+    for k, t in enumerate((2.0, 2.01)):
+        pose = POSE + velocity * (t - 2.0)
+        pub.publish(joint_state(NAMES, inverse_kinematics(geometry, pose), sec=2,
+                                nanosec=int(round((t - 2.0) * 1e9))))
+        graph.spin_for(0.05)
+    # t = 2.0 s pairs with the pose at 1 s (no motion), t = 2.01 s with t = 2.0 s
+    assert graph.spin_until(lambda: len(twists) == 3)
+    assert abs(twists[1].twist.linear.x) < 1e-9
+    got = twists[2].twist
+    np.testing.assert_allclose([got.linear.x, got.linear.y, got.linear.z], [0.02, 0, 0],
+                               atol=1e-6)
+    np.testing.assert_allclose(got.angular.z, 0.1, rtol=1e-3)
+
+
+def test_condition_number_in_stats_and_a_warning(graph):
+    start_node(graph, **{'diagnostics.period': 0.2, 'diagnostics.condition_warn': 1.5})
+    stats = graph.collect(DiagnosticArray, 'stewart_fk_node/solver_stats')
+    diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
+    pub = graph.publisher()
+    graph.wait_for_subscriber(pub)
+    msg = joint_state(NAMES, inverse_kinematics(paper_preset(), POSE))
+    msg.velocity = [0.0] * 3  # a wrong count: ignored, counted
+    pub.publish(msg)
+    assert graph.spin_until(lambda: stats)
+    assert float(values(stats[0].status[0])['condition']) > 1.5
+
+    def warned():
+        return any(d.status[0].level == DiagnosticStatus.WARN
+                   and 'condition number' in d.status[0].message for d in diagnostics)
+    assert graph.spin_until(warned, timeout=5.0)
