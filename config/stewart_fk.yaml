@@ -38,6 +38,8 @@ stewart_fk_node:
     solver.tolerance: 1.0e-08
     # N: at most this many iterations per cycle (eq. 20) (int, settable at run time, range [1, 1000])
     solver.max_iterations: 10
+    # adapt the threshold online to the fastest value (1e-6 ... 1e-2 m); the value in force is in the diagnostics (threshold_m) (bool, settable at run time)
+    solver.auto_threshold: false
     # ONNX initial-guess model; '' = the bundled model when it fits the geometry (string, read-only)
     initial_guess.model_path: ''
     # header.frame_id of the published pose (the base frame {L}) (string, read-only)

@@ -266,6 +266,49 @@ def table5_section(geometry: Geometry, trajectory: str, seconds: float, rounds: 
                    'failures', 'paper (iterations, time)'], rows)
 
 
+def auto_threshold_section(seconds: float) -> str:
+    """Compare the self-tuning threshold with every fixed one, on several motions, same run."""
+    from .core.tuning import calibrate, ThresholdTuner
+
+    geometry = paper_preset()
+    per_step, per_factorization = calibrate(FKSolver(geometry), geometry.workspace_centre)
+    grid = (1e-5, 1e-4, 2.5e-4, 5e-4, 1e-3, 2e-3, 4e-3, 8e-3)
+    clock = time.perf_counter_ns
+    rows = []
+    for trajectory in ('eq23', 'actuators_1_3', 'all_axes', 'steps'):
+        inputs = [tuple(r) for r in _motion(geometry, trajectory, seconds).tolist()]
+        half = len(inputs) // 2
+        fixed = {}
+        for threshold in grid:
+            solver = FKSolver(geometry, threshold_m=threshold)
+            times = []
+            for d in inputs:
+                start = clock()
+                solver.solve(d)
+                times.append(clock() - start)
+            fixed[threshold] = float(np.mean(times[half:])) / 1e3
+        solver = FKSolver(geometry)
+        tuner = ThresholdTuner(solver.threshold_m)
+        times = []
+        for d in inputs:
+            start = clock()
+            solver.threshold_m = tuner.threshold_m
+            result = solver.solve(d)
+            tuner.record(result.iterations * per_step + result.factorizations * per_factorization)
+            times.append(clock() - start)
+        best = min(fixed, key=fixed.get)
+        auto = float(np.mean(times[half:])) / 1e3
+        rows.append([trajectory, f'{best:g}', f'{fixed[best]:.1f}', f'{fixed[1e-4]:.1f}',
+                     f'{tuner.best_m:.3g}', f'{auto:.1f}', f'{auto / fixed[best]:.2f}x',
+                     f'{float(np.mean(times)) / 1e3:.1f}'])
+    return _table(f'Self-tuning threshold (solver.auto_threshold) vs fixed thresholds '
+                  f'{", ".join(f"{g:g}" for g in grid)} m: mean solve time per cycle over the '
+                  f'second half of {seconds:g} s at 500 Hz, starting from 1e-4 m (step '
+                  f'{per_step * 1e6:.1f} us, factorization {per_factorization * 1e6:.1f} us)',
+                  ['motion', 'best fixed m', 'best fixed us', 'default 1e-4 us', 'auto settled m',
+                   'auto us', 'auto / best', 'auto us (whole run)'], rows)
+
+
 def replay_section(seconds: float) -> str:
     """Offline replay throughput: messages/s through stewart_fk_replay, both storages."""
     import tempfile
@@ -357,6 +400,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     print(table4_section(geometry, seconds, rounds))
     for trajectory in ('actuators_1_3', 'eq23'):
         print(table5_section(geometry, trajectory, seconds, rounds, with_scipy))
+    print(auto_threshold_section(6.0 if args.quick else 30.0))
     print(replay_section(4.0 if args.quick else 20.0))
     return 0
 

@@ -59,7 +59,8 @@ def _descriptor(spec: ParamSpec) -> ParameterDescriptor:
 def diagnostic_status(name: str, hardware_id: str, snapshot: Dict[str, Any], period_s: float,
                       since_input_s: Optional[float], stale_timeout_s: float,
                       threshold_m: float, tolerance_m: float,
-                      condition_warn: float = math.inf) -> DiagnosticStatus:
+                      condition_warn: float = math.inf,
+                      auto_threshold: bool = False) -> DiagnosticStatus:
     """
     Build the aggregated status of one period, as diagnostic_updater would.
 
@@ -116,6 +117,7 @@ def diagnostic_status(name: str, hardware_id: str, snapshot: Dict[str, Any], per
         ('max_residual_m', f'{snapshot["max_residual_m"]:.3g}'),
         ('threshold_m', f'{threshold_m:g}'),
         ('tolerance_m', f'{tolerance_m:g}'),
+        ('auto_threshold', str(auto_threshold)),
     ]
     return DiagnosticStatus(level=level, name=name, message=message, hardware_id=hardware_id,
                             values=[KeyValue(key=k, value=str(v)) for k, v in values])
@@ -296,7 +298,7 @@ class StewartFKNode(Node):
             self._status_name, self._hardware_id, self.pipeline.stats.snapshot(), period_s,
             since, self._values['diagnostics.stale_timeout'],
             self.pipeline.solver.threshold_m, self.pipeline.solver.tolerance_m,
-            self._values['diagnostics.condition_warn'])
+            self._values['diagnostics.condition_warn'], self.pipeline.auto_threshold)
         if self._guess_note and status.level == LEVEL_OK:
             status.level = LEVEL_WARN
             status.message = f'{status.message}; {self._guess_note}'

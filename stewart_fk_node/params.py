@@ -88,6 +88,9 @@ PARAMS: Tuple[ParamSpec, ...] = (
     ParamSpec('solver.max_iterations', 'int', 10,
               'N: at most this many iterations per cycle (eq. 20)', read_only=False,
               limits=(1, 1000)),
+    ParamSpec('solver.auto_threshold', 'bool', False,
+              'adapt the threshold online to the fastest value (1e-6 ... 1e-2 m); the value in '
+              'force is in the diagnostics (threshold_m)', read_only=False),
     ParamSpec('initial_guess.model_path', 'string', '',
               "ONNX initial-guess model; '' = the bundled model when it fits the geometry"),
     ParamSpec('frame_id', 'string', 'stewart_base',

@@ -15,6 +15,7 @@ from typing import Any, Dict, List, Mapping, NamedTuple, Optional, Sequence, Tup
 import numpy as np
 
 from .core import FKResult, FKSolver, Geometry, Residual, Status, symmetric_geometry
+from .core.tuning import calibrate, ThresholdTuner
 from .core.uncertainty import (length_variances, pose_covariance, sensitivity,
                                twist_from_poses, twist_from_rates)
 from .params import default_joint_names, merged
@@ -201,7 +202,11 @@ class FKPipeline:
         except ValueError as exc:
             raise ValueError(str(exc).replace('stddev_m', 'input.length_stddev')) from None
         self._residual = Residual(self.geometry)
+        self._tuner: Optional[ThresholdTuner] = None
+        self._step_costs: Optional[Tuple[float, float]] = None
         self.stats = Statistics()
+        if values['solver.auto_threshold']:
+            self.configure('solver.auto_threshold', True)
         self._current: Optional[Tuple[Tuple[float, ...], Optional[int]]] = None
         self._previous: Optional[Tuple[Tuple[float, ...], Optional[int]]] = None
         self._last_names: Optional[List[str]] = None
@@ -267,6 +272,12 @@ class FKPipeline:
         start = time.perf_counter()
         result = self.solver.solve(values)
         elapsed = time.perf_counter() - start
+        tuner = self._tuner
+        if tuner is not None:
+            per_step, per_factorization = self._step_costs
+            tuner.record(result.iterations * per_step
+                         + result.factorizations * per_factorization)
+            self.solver.threshold_m = tuner.threshold_m
         if result.status is Status.INVALID_INPUT:
             return self._reject('unreachable', result.message)
         cycle = Cycle(result, '', result.message, elapsed)
@@ -285,6 +296,11 @@ class FKPipeline:
     def covariance(self, pose: Sequence[float], pinv: np.ndarray) -> np.ndarray:
         """Pose covariance, ROS order (x, y, z, rot X, rot Y, rot Z), from the leg noise."""
         return pose_covariance(pinv, pose, self._variances)
+
+    @property
+    def auto_threshold(self) -> bool:
+        """Whether the threshold is being tuned online."""
+        return self._tuner is not None
 
     def twist(self, cycle: Cycle, velocities: Sequence[float],
               pinv: Optional[np.ndarray] = None) -> Optional[Twist]:
@@ -324,6 +340,15 @@ class FKPipeline:
         """Apply a run-time parameter (solver.*); validated by the solver's setters."""
         if name == 'solver.threshold':
             self.solver.threshold_m = value
+            if self._tuner is not None:  # a new starting point for the tuner
+                self._tuner = ThresholdTuner(value)
+        elif name == 'solver.auto_threshold':
+            if value and self._tuner is None:
+                if self._step_costs is None:  # time a step and a factorization, once
+                    self._step_costs = calibrate(self.solver, self.geometry.workspace_centre)
+                self._tuner = ThresholdTuner(self.solver.threshold_m)
+            elif not value:
+                self._tuner = None
         elif name == 'solver.tolerance':
             self.solver.tolerance_m = value
         elif name == 'solver.max_iterations':

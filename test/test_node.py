@@ -329,3 +329,19 @@ def test_condition_number_in_stats_and_a_warning(graph):
         return any(d.status[0].level == DiagnosticStatus.WARN
                    and 'condition number' in d.status[0].message for d in diagnostics)
     assert graph.spin_until(warned, timeout=5.0)
+
+
+def test_auto_threshold_switched_on_at_run_time(graph):
+    node = start_node(graph, **{'diagnostics.period': 0.2})
+    diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
+    client = graph.probe.create_client(SetParameters, 'stewart_fk_node/set_parameters')
+    assert client.wait_for_service(timeout_sec=5.0)
+    request = SetParameters.Request(parameters=[ParameterMsg(
+        name='solver.auto_threshold', value=ParameterValue(
+            type=ParameterType.PARAMETER_BOOL, bool_value=True))])
+    future = client.call_async(request)
+    assert graph.spin_until(future.done)
+    assert future.result().results[0].successful
+    assert node.pipeline.auto_threshold
+    assert graph.spin_until(lambda: any(values(d.status[0]).get('auto_threshold') == 'True'
+                                        for d in diagnostics))

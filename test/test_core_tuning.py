@@ -1,0 +1,72 @@
+"""The self-tuning threshold settles near the best fixed threshold on several motions."""
+
+import numpy as np
+import pytest
+from stewart_fk_node.core import FKSolver, paper_preset
+from stewart_fk_node.core.trajectories import sample
+from stewart_fk_node.core.tuning import calibrate, GRID_MAX_M, GRID_MIN_M, ThresholdTuner
+from stewart_fk_node.params import defaults
+from stewart_fk_node.pipeline import FKPipeline
+
+GEOMETRY = paper_preset()
+COSTS = (1.0, 4.0)  # a step, a factorization: the ratio measured here (~4 us vs ~16 us)
+
+
+def _cost(result):
+    return result.iterations * COSTS[0] + result.factorizations * COSTS[1]
+
+
+def _fixed(inputs, threshold):
+    solver = FKSolver(GEOMETRY, threshold_m=threshold)
+    return np.mean([_cost(solver.solve(d)) for d in inputs])
+
+
+@pytest.mark.parametrize('trajectory', ['eq23', 'actuators_1_3', 'all_axes'])
+def test_tuner_lands_within_10_percent_of_the_best_fixed_threshold(trajectory):
+    inputs = [tuple(r) for r in sample(trajectory, GEOMETRY,
+                                       np.arange(0.0, 20.0, 0.002))[0].tolist()]
+    best = min(_fixed(inputs, th) for th in (1e-5, 1e-4, 2.5e-4, 5e-4, 1e-3, 2e-3, 4e-3, 8e-3))
+    solver = FKSolver(GEOMETRY)
+    tuner = ThresholdTuner(solver.threshold_m)
+    costs = []
+    for d in inputs:
+        solver.threshold_m = tuner.threshold_m
+        result = solver.solve(d)
+        assert result.success
+        costs.append(_cost(result))
+        tuner.record(costs[-1])
+    settled = np.mean(costs[len(costs) // 2:])
+    assert settled <= 1.10 * best, (settled, best, tuner.best_m)
+    assert GRID_MIN_M <= tuner.best_m <= GRID_MAX_M
+
+
+def test_tuner_arguments_validated():
+    with pytest.raises(ValueError, match='initial_m'):
+        ThresholdTuner(0.0)
+    with pytest.raises(ValueError, match='window'):
+        ThresholdTuner(1e-4, window=2)
+
+
+def test_calibration_times_a_step_and_a_factorization():
+    step, factorization = calibrate(FKSolver(GEOMETRY), GEOMETRY.workspace_centre, 50)
+    assert 0 < step < factorization
+
+
+def test_pipeline_tunes_when_asked_and_stops_when_told():
+    values = defaults()
+    values['solver.auto_threshold'] = True
+    pipeline = FKPipeline(values)
+    assert pipeline.auto_threshold
+    inputs = sample('eq23', GEOMETRY, np.arange(0.0, 6.0, 0.002))[0]
+    names = pipeline.joint_names
+    seen = set()
+    for d in inputs:
+        assert pipeline.process(names, d.tolist()).success
+        seen.add(pipeline.solver.threshold_m)
+    assert len(seen) > 1 and pipeline.solver.threshold_m > 1e-4
+    pipeline.configure('solver.auto_threshold', False)
+    assert not pipeline.auto_threshold
+    fixed = pipeline.solver.threshold_m
+    for d in inputs[:500]:
+        pipeline.process(names, d.tolist())
+    assert pipeline.solver.threshold_m == fixed
