@@ -434,37 +434,47 @@ class FKSolver:
             return self._invalid('displacements: expected numbers')
         if len(measured) != n:
             return self._invalid(f'displacements: expected {n} values, got {len(measured)}')
-        if not math.isfinite(sum(measured)):
-            return self._invalid('displacements: NaN or infinite value')
-        if min(map(float.__add__, measured, self._home)) <= 0.0:
-            return self._invalid('displacements: a leg length L0 + L <= 0 m')
+        model = self._model
+        if model is None:
+            problem = self._check(measured)
+            if problem:
+                return self._invalid(problem)
+        else:
+            # eq. (21): the deviation of the carried model f(P_pre) from the measurement, and
+            # the input checks, in one pass (this is the per-cycle path).
+            f = []
+            worst = 0.0
+            total = 0.0
+            for m, l, h in zip(model, measured, self._home):
+                if not l + h > 0.0:  # NaN, or a leg length L0 + L <= 0
+                    return self._invalid(self._check(measured))
+                v = m - l
+                f.append(v)
+                total += v * v
+                if v < 0.0:
+                    v = -v
+                if v > worst:
+                    worst = v
+            if not total < _INF:  # an infinite value, or squares that overflow
+                return self._invalid(self._check(measured)
+                                     or 'displacements: a value too large to solve')
         budget = self._max_iterations
         tolerance = self._tolerance
         threshold = self._threshold_for_rule()
         engine = self._engine
         used_global = used_simplified = used_factorizations = 0
         failure = None
-        if self._pose is not None:
-            # eq. (21): the deviation of the carried model f(P_pre) from the measurement.
-            f = [m - l for m, l in zip(self._model, measured)]
-            worst = 0.0
-            total = 0.0
-            for v in f:
-                total += v * v
-                if v < 0.0:
-                    v = -v
-                if v > worst:
-                    worst = v
+        if model is not None:
             offset = self._offset if self.predictor and worst < threshold else None  # (22)
             out = engine.iterate(list(self._pose), measured, f, worst, total, self._columns,
                                  self._condition, threshold, tolerance, budget, self._rule,
                                  offset, self.renew_ratio, self.c_at_handover)
             if out.status is Status.CONVERGED and self._in_workspace(out.pose):
-                self._keep(out, measured)
+                pose = self._keep(out, measured)
                 if self.predictor and out.linear is not None and not out.n_factorizations:
                     # What this cycle needed beyond its first step, for the next first step.
-                    self._offset = [p - q for p, q in zip(out.pose, out.linear)]
-                return FKResult(tuple(out.pose), Status.CONVERGED, out.n_global + out.n_simplified,
+                    self._offset = [p - q for p, q in zip(pose, out.linear)]
+                return FKResult(pose, Status.CONVERGED, out.n_global + out.n_simplified,
                                 out.n_global, out.n_simplified, out.worst, out.n_factorizations,
                                 False, 'previous', out.condition, '')
             failure = out
@@ -480,15 +490,26 @@ class FKSolver:
                 return False
         return True
 
-    def _keep(self, out: _Outcome, measured: Tuple[float, ...]) -> None:
+    def _check(self, measured: Tuple[float, ...]) -> str:
+        """Return what is wrong with displacements of the right count, '' if nothing."""
+        if not math.isfinite(sum(measured)):
+            return 'displacements: NaN or infinite value'
+        if min(map(float.__add__, measured, self._home)) <= 0.0:
+            return 'displacements: a leg length L0 + L <= 0 m'
+        return ''
+
+    def _keep(self, out: _Outcome, measured: Tuple[float, ...]) -> Tuple[float, ...]:
+        """Carry the solution into the next cycle (warm start); return the pose as a tuple."""
+        pose = tuple(out.pose)
         if not self.warm_start:
-            return
-        self._pose = tuple(out.pose)
+            return pose
+        self._pose = pose
         self._model = [m + v for m, v in zip(measured, out.f)]
         self._columns = out.columns
         self._condition = out.condition
         if out.n_factorizations or out.n_global:
             self._offset = None
+        return pose
 
     def _cold(self, measured: Tuple[float, ...], failure: Optional[_Outcome],
               used_global: int, used_simplified: int, used_factorizations: int) -> FKResult:
