@@ -266,8 +266,14 @@ def table5_section(geometry: Geometry, trajectory: str, seconds: float, rounds: 
                    'failures', 'paper (iterations, time)'], rows)
 
 
+def _trimmed_mean_us(times_ns: Sequence[int]) -> float:
+    """Mean without the slowest 1 % (preemption on this shared machine), in us."""
+    ordered = np.sort(np.asarray(times_ns, dtype=float))
+    return float(np.mean(ordered[:max(1, int(len(ordered) * 0.99))])) / 1e3
+
+
 def auto_threshold_section(seconds: float) -> str:
-    """Compare the self-tuning threshold with every fixed one, on several motions, same run."""
+    """Compare the self-tuning threshold with every fixed one, on several motions."""
     from .core.tuning import calibrate, ThresholdTuner
 
     geometry = paper_preset()
@@ -275,38 +281,42 @@ def auto_threshold_section(seconds: float) -> str:
     grid = (1e-5, 1e-4, 2.5e-4, 5e-4, 1e-3, 2e-3, 4e-3, 8e-3)
     clock = time.perf_counter_ns
     rows = []
-    for trajectory in ('eq23', 'actuators_1_3', 'all_axes', 'steps'):
-        inputs = [tuple(r) for r in _motion(geometry, trajectory, seconds).tolist()]
-        half = len(inputs) // 2
-        fixed = {}
-        for threshold in grid:
-            solver = FKSolver(geometry, threshold_m=threshold)
-            times = []
-            for d in inputs:
-                start = clock()
-                solver.solve(d)
-                times.append(clock() - start)
-            fixed[threshold] = float(np.mean(times[half:])) / 1e3
-        solver = FKSolver(geometry)
-        tuner = ThresholdTuner(solver.threshold_m)
-        times = []
+
+    def run(solver, inputs, tuner=None):
+        times, costs = [], []
         for d in inputs:
             start = clock()
-            solver.threshold_m = tuner.threshold_m
+            if tuner is not None:
+                threshold = tuner.threshold_m
+                if threshold != solver.threshold_m:
+                    solver.threshold_m = threshold
             result = solver.solve(d)
-            tuner.record(result.iterations * per_step + result.factorizations * per_factorization)
+            cost = result.iterations * per_step + result.factorizations * per_factorization
+            if tuner is not None:
+                tuner.record(cost)
             times.append(clock() - start)
-        best = min(fixed, key=fixed.get)
-        auto = float(np.mean(times[half:])) / 1e3
-        rows.append([trajectory, f'{best:g}', f'{fixed[best]:.1f}', f'{fixed[1e-4]:.1f}',
-                     f'{tuner.best_m:.3g}', f'{auto:.1f}', f'{auto / fixed[best]:.2f}x',
-                     f'{float(np.mean(times)) / 1e3:.1f}'])
-    return _table(f'Self-tuning threshold (solver.auto_threshold) vs fixed thresholds '
-                  f'{", ".join(f"{g:g}" for g in grid)} m: mean solve time per cycle over the '
-                  f'second half of {seconds:g} s at 500 Hz, starting from 1e-4 m (step '
-                  f'{per_step * 1e6:.1f} us, factorization {per_factorization * 1e6:.1f} us)',
-                  ['motion', 'best fixed m', 'best fixed us', 'default 1e-4 us', 'auto settled m',
-                   'auto us', 'auto / best', 'auto us (whole run)'], rows)
+            costs.append(cost)
+        half = len(inputs) // 2
+        return float(np.mean(costs[half:])) * 1e6, _trimmed_mean_us(times[half:])
+
+    for trajectory in ('eq23', 'actuators_1_3', 'all_axes', 'steps'):
+        inputs = [tuple(r) for r in _motion(geometry, trajectory, seconds).tolist()]
+        fixed = {th: run(FKSolver(geometry, threshold_m=th), inputs) for th in grid}
+        tuner = ThresholdTuner(1e-4)
+        auto = run(FKSolver(geometry), inputs, tuner)
+        best = min(fixed, key=lambda th: fixed[th][0])
+        rows.append([trajectory, f'{best:g}', f'{fixed[best][0]:.2f}', f'{fixed[1e-4][0]:.2f}',
+                     f'{tuner.best_m:.3g}', f'{auto[0]:.2f}',
+                     f'{auto[0] / fixed[best][0]:.2f}x', f'{fixed[best][1]:.1f}',
+                     f'{auto[1]:.1f}'])
+    return _table(f'Self-tuning threshold (solver.auto_threshold, from 1e-4 m) vs fixed '
+                  f'thresholds {", ".join(f"{g:g}" for g in grid)} m, second half of '
+                  f'{seconds:g} s at 500 Hz: work per cycle (steps x {per_step * 1e6:.1f} us + '
+                  f'factorizations x {per_factorization * 1e6:.1f} us) and measured time '
+                  '(mean without the slowest 1 %)',
+                  ['motion', 'best fixed m', 'best work us', 'default 1e-4 work us',
+                   'auto settled m', 'auto work us', 'auto / best', 'best time us',
+                   'auto time us'], rows)
 
 
 def replay_section(seconds: float) -> str:

@@ -277,7 +277,9 @@ class FKPipeline:
             per_step, per_factorization = self._step_costs
             tuner.record(result.iterations * per_step
                          + result.factorizations * per_factorization)
-            self.solver.threshold_m = tuner.threshold_m
+            threshold = tuner.threshold_m
+            if threshold != self.solver.threshold_m:
+                self.solver.threshold_m = threshold
         if result.status is Status.INVALID_INPUT:
             return self._reject('unreachable', result.message)
         cycle = Cycle(result, '', result.message, elapsed)
