@@ -41,3 +41,12 @@ def ros_domain_id(monkeypatch):
             handle.close()
         return
     pytest.fail('no free ROS_DOMAIN_ID in 1..100')
+
+
+@pytest.fixture
+def graph(ros_domain_id):
+    """Return a :class:`ros_harness.Harness` on the test's own domain, closed afterwards."""
+    from ros_harness import Harness
+    harness = Harness(ros_domain_id)
+    yield harness
+    harness.close()

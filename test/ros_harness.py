@@ -93,3 +93,16 @@ def pose_vector(msg):
     yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
     p = msg.pose.position
     return [roll, pitch, yaw, p.x, p.y, p.z]
+
+
+def start_node(graph, **params):
+    """Add a StewartFKNode with these parameters (dotted names) to the harness."""
+    from rclpy.parameter import Parameter
+    from stewart_fk_node.node import StewartFKNode
+    overrides = [Parameter(k, value=v) for k, v in params.items()]
+    return graph.add(StewartFKNode(context=graph.context, parameter_overrides=overrides))
+
+
+def values(status):
+    """Return a DiagnosticStatus's key/values as a dict."""
+    return {kv.key: kv.value for kv in status.values}

@@ -9,7 +9,7 @@ import sys
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 import pytest
-from ros_harness import Harness, joint_state, pose_vector
+from ros_harness import joint_state, pose_vector
 from stewart_fk_node.core import inverse_kinematics, paper_preset
 
 
@@ -31,13 +31,6 @@ def test_help(name):
                           timeout=60)
     assert done.returncode == 0, done.stderr
     assert name in done.stdout and 'usage' in done.stdout.lower()
-
-
-@pytest.fixture
-def graph(ros_domain_id):
-    harness = Harness(ros_domain_id)
-    yield harness
-    harness.close()
 
 
 def _params_file(tmp_path, body):
@@ -99,6 +92,7 @@ def test_node_subprocess_sigterm_and_diagnostics(graph, tmp_path):
     ('    joint_names: [a, b]\n', 'joint_names'),
     ('    input.length_mode: inches\n', 'input.length_mode'),
     ('    initial_guess.model_path: /nonexistent/model.onnx\n', 'initial_guess.model_path'),
+    ('    input.length_stddev: [1.0e-5, 2.0e-5]\n', 'input.length_stddev'),
 ])
 def test_bad_configuration_stops_the_node_with_a_clear_error(tmp_path, body, message,
                                                              ros_domain_id):

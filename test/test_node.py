@@ -7,31 +7,13 @@ import numpy as np
 import pytest
 from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
-from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data, ReliabilityPolicy
-from ros_harness import Harness, joint_state, pose_vector
+from ros_harness import joint_state, pose_vector, start_node, values
 from stewart_fk_node.core import inverse_kinematics, paper_preset
-from stewart_fk_node.node import StewartFKNode
 
 
 NAMES = [f'leg_{i + 1}' for i in range(6)]
 POSE = np.array([0.03, -0.02, 0.05, 0.01, -0.02, 0.22])
-
-
-@pytest.fixture
-def graph(ros_domain_id):
-    harness = Harness(ros_domain_id)
-    yield harness
-    harness.close()
-
-
-def start_node(graph, **params):
-    overrides = [Parameter(k, value=v) for k, v in params.items()]
-    return graph.add(StewartFKNode(context=graph.context, parameter_overrides=overrides))
-
-
-def values(status):
-    return {kv.key: kv.value for kv in status.values}
 
 
 def test_pose_out_with_the_input_stamp(graph):

@@ -8,16 +8,13 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import numpy as np
-import pytest
 from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
-from rclpy.parameter import Parameter
-from ros_harness import Harness, joint_state, pose_vector
+from ros_harness import Harness, joint_state, pose_vector, start_node, values
 from stewart_fk_node.core import inverse_kinematics, paper_preset
 from stewart_fk_node.core.trajectories import sample
 from stewart_fk_node.fuzz import messages
 from stewart_fk_node.initial_guess import load_initial_guess
-from stewart_fk_node.node import StewartFKNode
 from stewart_fk_node.params import defaults
 from stewart_fk_node.pipeline import FKPipeline
 
@@ -52,20 +49,8 @@ def test_fuzz_10k_messages_through_the_pipeline():
     assert pipeline.stats.total_rejected > 3000
 
 
-@pytest.fixture
-def graph(ros_domain_id):
-    harness = Harness(ros_domain_id)
-    yield harness
-    harness.close()
-
-
-def _start(graph, **params):
-    overrides = [Parameter(k, value=v) for k, v in params.items()]
-    return graph.add(StewartFKNode(context=graph.context, parameter_overrides=overrides))
-
-
 def test_fuzz_through_the_live_node(graph):
-    node = _start(graph, **{'input.queue_depth': 5000})
+    node = start_node(graph, **{'input.queue_depth': 5000})
     poses = graph.poses()
     pub = graph.publisher()
     graph.wait_for_subscriber(pub)
@@ -90,12 +75,8 @@ def test_fuzz_through_the_live_node(graph):
     assert node.pipeline.stats.total_rejected > 3000  # and the node is still here
 
 
-def _values(status):
-    return {kv.key: kv.value for kv in status.values}
-
-
 def test_stamps_backwards_and_repeated_are_solved_and_counted(graph):
-    _start(graph, **{'diagnostics.period': 0.3})
+    start_node(graph, **{'diagnostics.period': 0.3})
     poses = graph.poses()
     diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
     pub = graph.publisher()
@@ -108,14 +89,14 @@ def test_stamps_backwards_and_repeated_are_solved_and_counted(graph):
     assert [p.header.stamp.sec for p in poses] == [10, 11, 9, 9, 12]
 
     def warned():
-        return any(_values(d.status[0]).get('stamps_backwards') == '1'
-                   and _values(d.status[0]).get('stamps_repeated') == '1'
+        return any(values(d.status[0]).get('stamps_backwards') == '1'
+                   and values(d.status[0]).get('stamps_repeated') == '1'
                    and d.status[0].level == DiagnosticStatus.WARN for d in diagnostics)
     assert graph.spin_until(warned, timeout=5.0)
 
 
 def test_driver_stops_and_comes_back(graph):
-    _start(graph, **{'diagnostics.period': 0.2, 'diagnostics.stale_timeout': 0.3})
+    start_node(graph, **{'diagnostics.period': 0.2, 'diagnostics.stale_timeout': 0.3})
     poses = graph.poses()
     diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
     pub = graph.publisher()
@@ -139,7 +120,7 @@ def test_driver_stops_and_comes_back(graph):
 
 
 def test_parameter_changes_at_full_rate(graph):
-    node = _start(graph, **{'input.queue_depth': 1000})
+    node = start_node(graph, **{'input.queue_depth': 1000})
     poses = graph.poses()
     pub = graph.publisher()
     graph.wait_for_subscriber(pub)
