@@ -9,7 +9,7 @@ rosbags' for many messages.
 from __future__ import annotations
 
 import struct
-from typing import Sequence, Tuple
+from typing import Optional, Sequence, Tuple
 
 _ENCAPSULATION = b'\x00\x01\x00\x00'  # CDR_LE
 _U32 = struct.Struct('<I')
@@ -71,3 +71,58 @@ def diagnostic_array(sec: int, nanosec: int, frame_id: str, level: int, name: st
         _string(out, key)
         _string(out, value)
     return bytes(out)
+
+
+def _align(offset: int, size: int) -> int:
+    return offset + (-(offset - 4) % size)
+
+
+def _read_string(buf: memoryview, offset: int) -> Tuple[str, int]:
+    offset = _align(offset, 4)
+    (size,) = _U32.unpack_from(buf, offset)
+    offset += 4
+    if size == 0 or offset + size > len(buf):
+        raise ValueError('CDR string runs past the end of the message')
+    return bytes(buf[offset:offset + size - 1]).decode(), offset + size
+
+
+def _read_doubles(buf: memoryview, offset: int) -> Tuple[list, int]:
+    offset = _align(offset, 4)
+    (count,) = _U32.unpack_from(buf, offset)
+    offset += 4
+    if count:
+        offset = _align(offset, 8)
+    end = offset + 8 * count
+    if end > len(buf):
+        raise ValueError('CDR sequence runs past the end of the message')
+    return list(struct.unpack_from(f'<{count}d', buf, offset)), end
+
+
+def joint_state(raw: bytes) -> Optional[Tuple[int, int, list, list, list]]:
+    """
+    Decode sensor_msgs/msg/JointState: (sec, nanosec, names, positions, velocities).
+
+    Returns None for a big-endian message (let rosbags decode it).
+
+    :raises ValueError: for a truncated or malformed message.
+    """
+    buf = memoryview(raw)
+    if len(buf) < 12:
+        raise ValueError('CDR message too short for a JointState')
+    if buf[1] != 1:
+        return None
+    try:
+        sec, nanosec = _TIME.unpack_from(buf, 4)
+        _, offset = _read_string(buf, 12)  # frame_id
+        offset = _align(offset, 4)
+        (count,) = _U32.unpack_from(buf, offset)
+        offset += 4
+        names = []
+        for _ in range(count):
+            name, offset = _read_string(buf, offset)
+            names.append(name)
+        positions, offset = _read_doubles(buf, offset)
+        velocities, offset = _read_doubles(buf, offset)
+    except struct.error as exc:
+        raise ValueError(f'CDR message truncated ({exc})') from None
+    return sec, nanosec, names, positions, velocities

@@ -117,11 +117,13 @@ def replay(in_bag: str, out_bag: str, values: Dict, input_topic: str = 'joint_st
                 stats_conn = writer.add_connection(_topic(stats_topic), DIAGNOSTIC_ARRAY,
                                                    typestore=typestore)
                 for connection, timestamp, raw in reader.messages(connections=connections):
-                    msg = typestore.deserialize_cdr(raw, connection.msgtype)
-                    sec = msg.header.stamp.sec
-                    nanosec = msg.header.stamp.nanosec
-                    cycle = pipeline.process(list(msg.name), msg.position.tolist(),
-                                             sec * 1_000_000_000 + nanosec)
+                    decoded = cdr.joint_state(raw)  # fast path: little-endian CDR
+                    if decoded is None:
+                        msg = typestore.deserialize_cdr(raw, connection.msgtype)
+                        decoded = (msg.header.stamp.sec, msg.header.stamp.nanosec,
+                                   list(msg.name), msg.position.tolist(), [])
+                    sec, nanosec, names, positions, _ = decoded
+                    cycle = pipeline.process(names, positions, sec * 1_000_000_000 + nanosec)
                     if cycle.success:
                         roll, pitch, yaw, x, y, z = cycle.result.pose
                         writer.write(pose_conn, timestamp, cdr.pose_stamped(

@@ -44,3 +44,32 @@ def test_diagnostic_array_bytes_equal_rosbags():
         expected = bytes(TS.serialize_cdr(msg, 'diagnostic_msgs/msg/DiagnosticArray'))
         assert cdr.diagnostic_array(sec, nanosec, frame, level, name, message, hw,
                                     values) == expected
+
+
+def test_joint_state_decoding_equals_rosbags():
+    import numpy as np
+    rng = random.Random(3)
+    for _ in range(300):
+        n = rng.randint(0, 8)
+        names = [_text(rng) for _ in range(n)]
+        pos = np.array([rng.uniform(-5, 5) for _ in range(rng.randint(0, 8))])
+        vel = np.array([rng.uniform(-5, 5) for _ in range(rng.randint(0, 8))])
+        eff = np.array([rng.uniform(-5, 5) for _ in range(rng.randint(0, 3))])
+        msg = T['sensor_msgs/msg/JointState'](_header(rng.randint(0, 2**31 - 1),
+                                                      rng.randint(0, 10**9 - 1), _text(rng)),
+                                              names, pos, vel, eff)
+        raw = bytes(TS.serialize_cdr(msg, 'sensor_msgs/msg/JointState'))
+        sec, nanosec, got_names, got_pos, got_vel = cdr.joint_state(raw)
+        assert (sec, nanosec) == (msg.header.stamp.sec, msg.header.stamp.nanosec)
+        assert got_names == names and got_pos == pos.tolist() and got_vel == vel.tolist()
+
+
+def test_truncated_joint_state_is_an_error():
+    import numpy as np
+    import pytest
+    msg = T['sensor_msgs/msg/JointState'](_header(1, 2, 'f'), ['a', 'b'], np.ones(2),
+                                          np.zeros(0), np.zeros(0))
+    raw = bytes(TS.serialize_cdr(msg, 'sensor_msgs/msg/JointState'))
+    for cut in range(0, len(raw) - 8, 3):
+        with pytest.raises(ValueError):
+            cdr.joint_state(raw[:cut])
