@@ -15,8 +15,11 @@ Stopping tests, all on F(P) = f(P) - L_M of eq. (4) in metres:
 - a GNRMD step is accepted when ``||F||_2`` decreases (eq. 14), with lambda halved from 1 and
   ``no_descent`` below :data:`LAMBDA_MIN`;
 - a simplified Newton step is accepted when ``||F||_2`` decreases (the monitor, eq. 18);
-  otherwise C is renewed at the current pose and the step taken again;
-- at most ``max_iterations`` steps (eq. 20) for the whole cycle.
+  otherwise C is renewed at the current pose and the step taken again (if C was already
+  J+ of that pose, a damped GNRMD step is taken instead);
+- an accepted simplified step that shrinks ``||F||_2`` by less than :data:`RENEW_RATIO`
+  marks C for renewal at the new pose (our addition: the monitor alone lets C go stale);
+- at most ``max_iterations`` steps (eq. 20) for the whole cycle; rejected steps count.
 """
 
 from __future__ import annotations
