@@ -22,12 +22,11 @@ def typestore():
 def write_joint_state_bag(path: str, trajectory: str = 'eq23', seconds: float = 2.0,
                           rate: float = 500.0, storage: str = 'sqlite3',
                           names: Sequence[str] = DEFAULT_NAMES, topic: str = '/joint_states',
-                          start_ns: int = 1_700_000_000 * 10**9, extra=None
+                          start_ns: int = 1_700_000_000 * 10**9
                           ) -> Tuple[np.ndarray, np.ndarray, Optional[np.ndarray]]:
     """
     Write a rosbag2 bag of JointState displacements at ``rate`` Hz (paper preset).
 
-    :param extra: called with the open writer, to add more connections.
     :return: (stamps in ns, displacements (m), poses or None).
     """
     from rosbags.rosbag2 import StoragePlugin, Writer
@@ -48,8 +47,6 @@ def write_joint_state_bag(path: str, trajectory: str = 'eq23', seconds: float = 
             msg = types[JOINT_STATE](header, list(names), np.asarray(row, dtype=np.float64),
                                      empty, empty)
             writer.write(conn, stamp, store.serialize_cdr(msg, JOINT_STATE))
-        if extra:
-            extra(writer)
     finally:
         writer.close()
     return stamps, disp, poses

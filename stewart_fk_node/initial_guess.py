@@ -9,7 +9,6 @@ refused for any other geometry. Every guess is refined by the solver, never publ
 from __future__ import annotations
 
 import importlib.resources
-import json
 import os
 from typing import Dict, Optional, Sequence, Tuple
 
@@ -112,8 +111,3 @@ def load_initial_guess(model_path: str, geometry: Geometry
                       f'{guess.fingerprint}, not this one ({geometry.fingerprint()}): cold '
                       'starts from the workspace centre')
     return guess, ''
-
-
-def describe(guess: NetworkGuess) -> str:
-    """Return the model's metadata as one JSON line (for logs and --help output)."""
-    return json.dumps(guess.metadata, sort_keys=True)

@@ -191,8 +191,7 @@ def measure(system: str, rate: float, seconds: float, executor_kind: str = 'sing
     # Memory after warm-up: the sample at a tenth of the run (first-call arenas, caches).
     warm = rss_samples[len(rss_samples) // 10] if rss_samples else rss0
     result.update({'sent': sent, 'cpu_percent': 100.0 * (cpu1 - cpu0) / wall,
-                   'rss_start_mb': rss0, 'rss_warm_mb': warm, 'rss_end_mb': rss1,
-                   'rss_max_mb': max(rss_samples) if rss_samples else rss1})
+                   'rss_start_mb': rss0, 'rss_warm_mb': warm, 'rss_end_mb': rss1})
     return result
 
 

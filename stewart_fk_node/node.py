@@ -252,11 +252,13 @@ class StewartFKNode(Node):
             self._pose_pub.publish(pose)
             # The estimator outputs cost a Jacobian at the pose: only while subscribed.
             want_cov = self._cov_pub.get_subscription_count() > 0
-            if want_cov or self._twist_pub.get_subscription_count() > 0:
-                self._publish_estimates(stamp, cycle, msg.velocity, want_cov)
+            want_twist = self._twist_pub.get_subscription_count() > 0
+            if want_cov or want_twist:
+                self._publish_estimates(stamp, cycle, msg.velocity, want_cov, want_twist)
         self._publish_stats(stamp, cycle)
 
-    def _publish_estimates(self, stamp, cycle: Cycle, velocities, want_cov: bool) -> None:
+    def _publish_estimates(self, stamp, cycle: Cycle, velocities, want_cov: bool,
+                           want_twist: bool) -> None:
         pose = cycle.result.pose
         pinv = None
         if want_cov:
@@ -266,7 +268,7 @@ class StewartFKNode(Node):
             cov.pose.pose = self._pose_msg.pose
             cov.pose.covariance = self.pipeline.covariance(pose, pinv).ravel()
             self._cov_pub.publish(cov)
-        if not self._twist_pub.get_subscription_count():
+        if not want_twist:
             return
         twist = self.pipeline.twist(cycle, velocities, pinv)
         if twist is not None:

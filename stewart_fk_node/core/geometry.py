@@ -103,6 +103,10 @@ class Geometry:
                             ('workspace_max', hi)):
             array.setflags(write=False)
             object.__setattr__(self, name, array)
+        # The bounds widened by the slack, as Python floats: in_workspace runs every cycle
+        # and numpy indexing of 6 elements costs more than the comparisons.
+        object.__setattr__(self, '_bounds', tuple(zip(
+            (float(v) - WORKSPACE_SLACK for v in lo), (float(v) + WORKSPACE_SLACK for v in hi))))
 
     @property
     def n_legs(self) -> int:
@@ -115,11 +119,9 @@ class Geometry:
         return 0.5 * (self.workspace_min + self.workspace_max)
 
     def in_workspace(self, pose: Sequence[float]) -> bool:
-        """Whether the pose lies within the bounds (with WORKSPACE_SLACK)."""
-        lo = self.workspace_min
-        hi = self.workspace_max
-        for k in range(6):
-            if not lo[k] - WORKSPACE_SLACK <= pose[k] <= hi[k] + WORKSPACE_SLACK:
+        """Whether the pose lies within the bounds (with WORKSPACE_SLACK); False for NaN."""
+        for value, (lo, hi) in zip(pose, self._bounds):
+            if not lo <= value <= hi:
                 return False
         return True
 

@@ -30,7 +30,7 @@ from typing import Callable, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .geometry import Geometry, WORKSPACE_SLACK
+from .geometry import Geometry
 from .kinematics import Residual
 
 # Smallest lambda tried by the GNRMD line search (eq. 14) before giving up: 2^-30.
@@ -349,9 +349,6 @@ class FKSolver:
         self._engine = _Engine(geometry)
         self._rule = _RULES[self.method]
         self._home = tuple(float(v) for v in geometry.home_lengths)
-        # Bounds widened by the slack, as Python floats (numpy indexing is slow here).
-        self._bounds = tuple(zip((float(v) - WORKSPACE_SLACK for v in geometry.workspace_min),
-                                 (float(v) + WORKSPACE_SLACK for v in geometry.workspace_max)))
         self.threshold_m = threshold_m
         self.tolerance_m = tolerance_m
         self.max_iterations = max_iterations
@@ -472,7 +469,7 @@ class FKSolver:
             out = engine.iterate(list(self._pose), measured, f, worst, total, self._columns,
                                  self._condition, threshold, tolerance, budget, self._rule,
                                  offset, self.renew_ratio, self.c_at_handover)
-            if out.status is Status.CONVERGED and self._in_workspace(out.pose):
+            if out.status is Status.CONVERGED and self.geometry.in_workspace(out.pose):
                 pose = self._keep(out, measured)
                 if self.predictor and out.linear is not None and not out.n_factorizations:
                     # What this cycle needed beyond its first step, for the next first step.
@@ -486,12 +483,6 @@ class FKSolver:
             used_factorizations = out.n_factorizations
         return self._cold(measured, failure, used_global, used_simplified,
                           used_factorizations)
-
-    def _in_workspace(self, pose: Sequence[float]) -> bool:
-        for value, (lo, hi) in zip(pose, self._bounds):
-            if not lo <= value <= hi:
-                return False
-        return True
 
     def _check(self, measured: Tuple[float, ...]) -> str:
         """Return what is wrong with displacements of the right count, '' if nothing."""
@@ -540,7 +531,7 @@ class FKSolver:
             used_factorizations += out.n_factorizations
             last = out
             if out.status is Status.CONVERGED:
-                if self._in_workspace(out.pose):
+                if self.geometry.in_workspace(out.pose):
                     self._keep(out, measured)
                     return FKResult(tuple(out.pose), Status.CONVERGED,
                                     used_global + used_simplified, used_global,
