@@ -142,7 +142,8 @@ def test_warm_cycles_reuse_c_and_previous_pose():
     second = solver.solve(disp[1])
     assert second.success and not second.cold_start and second.guess == 'previous'
     assert second.factorizations == 0 and second.gnrmd_iterations == 0
-    assert solver.columns is columns  # eqs. (21)-(22): P_pre and C carried
+    # eqs. (21)-(22): P_pre and C carried (bit for bit: no renewal in this cycle)
+    np.testing.assert_array_equal(solver.columns, columns)
     assert solver.previous_pose == second.pose
 
 
@@ -152,7 +153,7 @@ def test_monitor_renews_a_bad_c():
     disp, _ = sample('eq23', geometry, np.arange(0.0, 0.1, 0.002))
     solver.solve(disp[0])
     # Spoil the carried C (x 3): its first simplified step overshoots, eq. (18) fails.
-    solver._columns = tuple(tuple(3.0 * v for v in col) for col in solver.columns)
+    solver._engine.cols *= 3.0
     before = np.array(solver.previous_pose)
     result = solver.solve(disp[5])
     assert result.success

@@ -1,4 +1,4 @@
-"""The numerical core: numpy and the standard library only (no ROS)."""
+"""The numerical core: numpy, numba (the compiled per-cycle kernel) and no ROS."""
 
 from .geometry import (Geometry, paper_preset, POSE_NAMES, POSE_UNITS,  # noqa: F401
                        symmetric_geometry)

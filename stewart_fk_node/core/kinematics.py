@@ -5,22 +5,18 @@ Two forms of the same formulas:
 
 - numpy functions that take any number of poses at once (``poses`` of shape (..., 6)): used for
   the Jacobian, training data, batch checks and anything not on the per-cycle hot path;
-- :class:`Residual`, the per-cycle F(P) = f(P) - L_M of eq. (4) in plain Python floats. For six
-  legs numpy's per-call overhead (about 1 us a call) costs more than the arithmetic, so the hot
-  path does the ~150 float operations directly (measured ~2 us vs ~7 us for the numpy form).
-  Tests hold the two forms to each other.
+- :class:`Residual`, F(P) = f(P) - L_M of eq. (4) and J(P) for one pose, from the compiled
+  per-cycle kernel (:mod:`.kernel`) the solvers run. Tests hold the two forms to each other.
 """
 
 from __future__ import annotations
 
-from math import cos, sin, sqrt
 from typing import List, Sequence, Tuple
 
 import numpy as np
 
+from . import kernel
 from .geometry import Geometry
-
-_INF = float('inf')
 
 
 def rotation_matrix(rpy: np.ndarray) -> np.ndarray:
@@ -113,37 +109,26 @@ def jacobian(geometry: Geometry, poses: np.ndarray) -> np.ndarray:
     return jac
 
 
-def _rotation(q1: float, q2: float, q3: float) -> Tuple[float, ...]:
-    """Eq. (2) in Python floats: the 9 entries of R row by row, then cos and sin of pitch, yaw."""
-    c1 = cos(q1)
-    s1 = sin(q1)
-    c2 = cos(q2)
-    s2 = sin(q2)
-    c3 = cos(q3)
-    s3 = sin(q3)
-    s2c3 = s2 * c3
-    s2s3 = s2 * s3
-    return (c2 * c3, s1 * s2c3 - c1 * s3, c1 * s2c3 + s1 * s3,
-            c2 * s3, c1 * c3 + s1 * s2s3, c1 * s2s3 - s1 * c3,
-            -s2, s1 * c2, c1 * c2, c2, s2, c3, s3)
-
-
 class Residual:
     """
-    F(P) = f(P) - L_M of eq. (4), and J(P) of eq. (8), for one pose in Python floats.
+    F(P) = f(P) - L_M of eq. (4), and J(P) of eq. (8), for one pose (the compiled kernel).
+
+    The per-pose form of the numpy functions above, for callers outside the solvers' loop;
+    tests hold the two forms to each other.
 
     :param geometry: the platform.
     """
 
-    __slots__ = ('_legs', 'n_legs')
+    __slots__ = ('legs', 'n_legs', '_pose', '_measured', '_out', '_jac')
 
     def __init__(self, geometry: Geometry) -> None:
-        # One tuple of Python floats per leg: numpy scalars would make every operation slow.
-        self._legs = tuple(
-            tuple(float(v) for v in (*a, *b, l0))
-            for a, b, l0 in zip(geometry.platform_points, geometry.base_points,
-                                geometry.home_lengths))
-        self.n_legs = len(self._legs)
+        self.legs = kernel.leg_table(geometry.platform_points, geometry.base_points,
+                                     geometry.home_lengths)
+        self.n_legs = geometry.n_legs
+        self._pose = np.zeros(6)
+        self._measured = np.zeros(self.n_legs)
+        self._out = np.zeros(self.n_legs)
+        self._jac = np.zeros((self.n_legs, 6))
 
     def __call__(self, pose: Sequence[float], measured: Sequence[float],
                  out: List[float]) -> Tuple[float, float]:
@@ -154,49 +139,16 @@ class Residual:
 
         :param pose: roll, pitch, yaw (rad), x, y, z (m).
         :param measured: measured displacements L_iM, m.
-        :param out: a list of n floats, overwritten.
+        :param out: n floats (a list or an array), overwritten.
         """
-        q1, q2, q3, x, y, z = pose
-        r00, r01, r02, r10, r11, r12, r20, r21, r22, _, _, _, _ = _rotation(q1, q2, q3)
-        worst = 0.0
-        total = 0.0
-        i = 0
-        for ax, ay, az, bx, by, bz, l0 in self._legs:
-            vx = r00 * ax + r01 * ay + r02 * az + x - bx
-            vy = r10 * ax + r11 * ay + r12 * az + y - by
-            vz = r20 * ax + r21 * ay + r22 * az + z - bz
-            f = sqrt(vx * vx + vy * vy + vz * vz) - l0 - measured[i]  # eq. (3), (4)
-            out[i] = f
-            total += f * f
-            if f < 0.0:
-                f = -f
-            if f > worst:
-                worst = f
-            i += 1
-        if not total < _INF:  # NaN or overflow: never let a NaN pass a `worst < tol` test
-            return _INF, _INF
-        return worst, total
+        self._pose[:] = pose
+        self._measured[:] = measured
+        result = kernel.residual(self.legs, self._pose, self._measured, self._out)
+        out[:] = self._out.tolist()
+        return result
 
-    def jacobian_rows(self, pose: Sequence[float]) -> List[List[float]]:
-        """J(P) of eq. (8) as n rows of 6 floats (same formula as :func:`jacobian`)."""
-        q1, q2, q3, x, y, z = pose
-        r00, r01, r02, r10, r11, r12, r20, r21, r22, c2, s2, c3, s3 = _rotation(q1, q2, q3)
-        w1x = c2 * c3  # the roll axis Rz Ry e_x; pitch axis (-s3, c3, 0); yaw axis e_z
-        w1y = c2 * s3
-        rows = []
-        for ax, ay, az, bx, by, bz, _ in self._legs:
-            px = r00 * ax + r01 * ay + r02 * az
-            py = r10 * ax + r11 * ay + r12 * az
-            pz = r20 * ax + r21 * ay + r22 * az
-            vx = px + x - bx
-            vy = py + y - by
-            vz = pz + z - bz
-            norm = sqrt(vx * vx + vy * vy + vz * vz)
-            ux = vx / norm
-            uy = vy / norm
-            uz = vz / norm
-            mx = py * uz - pz * uy
-            my = pz * ux - px * uz
-            mz = px * uy - py * ux
-            rows.append([mx * w1x + my * w1y - mz * s2, my * c3 - mx * s3, mz, ux, uy, uz])
-        return rows
+    def jacobian_rows(self, pose: Sequence[float]) -> np.ndarray:
+        """J(P) of eq. (8), (n, 6) (same formula as :func:`jacobian`)."""
+        self._pose[:] = pose
+        kernel.jacobian(self.legs, self._pose, self._jac)
+        return self._jac.copy()

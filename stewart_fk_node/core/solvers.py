@@ -26,27 +26,19 @@ from __future__ import annotations
 
 import enum
 import math
-from typing import Callable, List, NamedTuple, Optional, Sequence, Tuple
+from typing import Callable, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
+from . import kernel
 from .geometry import Geometry
-from .kinematics import Residual
-
-# Smallest lambda tried by the GNRMD line search (eq. 14) before giving up: 2^-30.
-LAMBDA_MIN = 2.0 ** -30
-# A Jacobian with a larger condition number ||J||_1 ||J+||_1 is singular: at the default
-# tolerance (1e-8 m) the pose would be uncertain to O(1).
-SINGULAR_CONDITION = 1e8
+from .kernel import LAMBDA_MIN, SINGULAR_CONDITION  # noqa: F401 (part of this API)
 
 # Renew the carried C when a simplified step shrinks ||F||_2 by less than this factor: the
 # paper's monitor (18) alone (factor 1) lets C go stale until steps barely contract.
 RENEW_RATIO = 0.1
 
 _INF = float('inf')
-
-# The pseudoinverse C stored by columns: n tuples of 6 floats (see _Engine.step).
-Columns = Tuple[Tuple[float, ...], ...]
 
 
 class Status(str, enum.Enum):
@@ -118,165 +110,114 @@ def _check_iterations(value: int) -> int:
     return int(value)
 
 
+_RULE_CODES = {StepRule.NEWTON: kernel.RULE_NEWTON, StepRule.DAMPED: kernel.RULE_DAMPED,
+               StepRule.TWO_STEP: kernel.RULE_TWO_STEP}
+
+
 class _Outcome(NamedTuple):
+    """What :meth:`_Engine.iterate` returns; pose, F and C are in the engine's arrays."""
+
     status: Status
-    pose: List[float]
-    f: List[float]
     worst: float
-    columns: Optional[Columns]
-    condition: float
+    total: float
     n_global: int
     n_simplified: int
     n_factorizations: int
     message: str
-    linear: Optional[List[float]]  # the first simplified step before the offset was added
+    linear: bool  # the engine's ``linear`` holds the first simplified step before the offset
 
 
 class _Engine:
-    """The shared iteration loop over one geometry (scratch buffers preallocated)."""
+    """
+    The shared iteration loop over one geometry and its state, all in preallocated arrays.
+
+    ``pose``, ``f`` (F at pose), ``cols`` (C by columns, valid when ``have_cols``) and
+    ``condition`` are what :meth:`iterate` reads and updates in place.
+    """
 
     def __init__(self, geometry: Geometry) -> None:
         self.geometry = geometry
-        self.residual = Residual(geometry)
-        self.n_legs = geometry.n_legs
-        self._buffers = ([0.0] * self.n_legs, [0.0] * self.n_legs)
+        self.n_legs = n = geometry.n_legs
+        self.legs = kernel.leg_table(geometry.platform_points, geometry.base_points,
+                                     geometry.home_lengths)
+        self.home = np.array(geometry.home_lengths, dtype=float)  # writable: numba wants it
+        bounds = np.array(geometry._bounds)
+        self.low = np.ascontiguousarray(bounds[:, 0])
+        self.high = np.ascontiguousarray(bounds[:, 1])
+        self.pose = np.zeros(6)
+        self.measured = np.zeros(n)
+        self.f = np.zeros(n)
+        self.cols = np.zeros((n, 6))
+        self.have_cols = False
+        self.condition = math.nan
+        self.offset = np.zeros(6)
+        self._jac = np.zeros((n, 6))
+        self._work = np.zeros((6, 6 + n))
+        self._scratch = np.zeros((4, max(6, n)))
+        self.linear = self._scratch[3, :6]
 
-    def pseudoinverse(self, pose: Sequence[float]) -> Tuple[Optional[Columns], float]:
-        """
-        C = J+(P) as n column tuples, and cond(J) = ||J||_1 ||J+||_1; (None, cond) if singular.
-
-        For n = 6 J+ = J^-1; for n > 6 J+ = (J^T J)^-1 J^T (full column rank), eq. (10).
-        """
-        rows = self.residual.jacobian_rows(pose)
-        jac = np.array(rows)
+    def set_measured(self, displacements: Sequence[float]) -> str:
+        """Copy the displacements into ``measured``; return what is wrong ('' if nothing)."""
         try:
-            if self.n_legs == 6:
-                pinv = np.linalg.inv(jac)
-            else:
-                pinv = np.linalg.solve(jac.T @ jac, jac.T)
-        except np.linalg.LinAlgError:
-            return None, _INF
-        condition = float(np.abs(jac).sum(axis=0).max() * np.abs(pinv).sum(axis=0).max())
-        if not condition <= SINGULAR_CONDITION:  # also catches NaN
-            return None, condition
-        return tuple(map(tuple, pinv.T.tolist())), condition
+            if len(displacements) != self.n_legs:
+                return f'displacements: expected {self.n_legs} values, got {len(displacements)}'
+            self.measured[:] = displacements
+        except (TypeError, ValueError):
+            return 'displacements: expected numbers'
+        return ''
 
-    @staticmethod
-    def step(pose: Sequence[float], columns: Columns, f: Sequence[float],
-             scale: float = 1.0) -> List[float]:
-        """P - scale * C F, eq. (13)/(16), accumulated leg by leg (n columns of C)."""
-        s0, s1, s2, s3, s4, s5 = pose
-        for fj, (c0, c1, c2, c3, c4, c5) in zip(f, columns):
-            fj *= scale
-            s0 -= c0 * fj
-            s1 -= c1 * fj
-            s2 -= c2 * fj
-            s3 -= c3 * fj
-            s4 -= c4 * fj
-            s5 -= c5 * fj
-        return [s0, s1, s2, s3, s4, s5]
+    def evaluate(self) -> Tuple[float, float]:
+        """F at ``pose`` into ``f``; return max |F_i| and ||F||^2."""
+        return kernel.residual(self.legs, self.pose, self.measured, self.f)
 
-    def evaluate(self, pose: Sequence[float], measured: Sequence[float]
-                 ) -> Tuple[List[float], float, float]:
-        """F(P) in a new list, with max |F_i| and ||F||^2."""
-        f = [0.0] * self.n_legs
-        worst, total = self.residual(pose, measured, f)
-        return f, worst, total
+    def pseudoinverse(self) -> float:
+        """C = J+(pose) into ``cols`` (eq. 10); return cond(J) (above the limit: singular)."""
+        return kernel.pseudoinverse(self.legs, self.pose, self._jac, self.cols, self._work)
 
-    def iterate(self, pose: List[float], measured: Sequence[float], f: List[float],
-                worst: float, total: float, columns: Optional[Columns], condition: float,
-                threshold: float, tolerance: float, budget: int, rule: StepRule,
-                offset: Optional[Sequence[float]] = None, renew_ratio: float = 1.0,
-                c_at_handover: bool = True) -> _Outcome:
+    def step(self, out: np.ndarray) -> None:
+        """``out`` = pose - C F (eq. 16), with the engine's C and F."""
+        kernel.step(self.pose, self.cols, self.f, 1.0, out)
+
+    def in_workspace(self) -> bool:
+        """Whether ``pose`` lies within the geometry's workspace bounds."""
+        return kernel.in_bounds(self.pose, self.low, self.high)
+
+    def iterate(self, worst: float, total: float, threshold: float, tolerance: float,
+                budget: int, rule: StepRule, use_offset: bool = False,
+                renew_ratio: float = 1.0, c_at_handover: bool = True) -> _Outcome:
         """
         Iterate from ``pose`` (where F = ``f``) until converged or a failure.
 
         Full-Jacobian steps by ``rule`` while max |F| >= ``threshold``, simplified Newton with
-        the fixed ``columns`` below it. ``offset`` is added to the first simplified step only
-        (the warm-start predictor). A simplified step that shrinks ||F|| by less than the factor
-        ``renew_ratio`` (1 = only the paper's monitor) marks C for renewal. ``c_at_handover``
-        computes C = J+(P_eps) when GNRMD hands over (eq. 17); otherwise simplified Newton
-        keeps the J+ of the last GNRMD step. The returned ``f`` is a scratch buffer: copy it
-        before the next call.
+        the fixed C below it. ``offset`` is added to the first simplified step when
+        ``use_offset`` (the warm-start predictor). A simplified step that shrinks ||F|| by less
+        than the factor ``renew_ratio`` (1 = only the paper's monitor) marks C for renewal.
+        ``c_at_handover`` computes C = J+(P_eps) when GNRMD hands over (eq. 17); otherwise
+        simplified Newton keeps the J+ of the last GNRMD step.
         """
-        residual = self.residual
-        step = self.step
-        spare = self._buffers[0] if f is not self._buffers[0] else self._buffers[1]
-        n_global = n_simplified = n_factorizations = 0
-        c_at_pose = False     # columns == J+(pose)
-        after_global = False  # the last step was a full-Jacobian one: C = J+(P_eps) if asked
-        force_damped = False  # a full simplified step failed the monitor: take a damped one
-        linear = None
-        first_simplified = True
-        renew_total = renew_ratio * renew_ratio
-
-        def outcome(status: Status, message: str = '') -> _Outcome:
-            return _Outcome(status, pose, f, worst, columns, condition, n_global,
-                            n_simplified, n_factorizations, message, linear)
-
-        while True:
-            if worst < tolerance:  # eq. (19)
-                return outcome(Status.CONVERGED)
-            if n_global + n_simplified >= budget:  # eq. (20)
-                return outcome(Status.MAX_ITERATIONS,
-                               f'no convergence in {budget} iterations '
-                               f'(max residual {worst:.3g} m)')
-            if not c_at_pose and (worst >= threshold or force_damped or columns is None
-                                  or (after_global and c_at_handover)):
-                columns, condition = self.pseudoinverse(pose)  # eq. (10), (17)
-                n_factorizations += 1
-                if columns is None:
-                    return outcome(Status.SINGULAR,
-                                   f'singular Jacobian (condition {condition:.3g})')
-                c_at_pose = True
-            if worst >= threshold or force_damped:
-                this_rule = StepRule.DAMPED if force_damped else rule
-                force_damped = False
-                if this_rule is StepRule.TWO_STEP:
-                    middle = step(pose, columns, f)
-                    residual(middle, measured, spare)
-                    candidate = step(middle, columns, spare)
-                else:
-                    candidate = step(pose, columns, f)
-                new_worst, new_total = residual(candidate, measured, spare)
-                if this_rule is StepRule.DAMPED:
-                    scale = 1.0
-                    while not new_total < total:  # eq. (14), lambda halved from 1
-                        scale *= 0.5
-                        if scale < LAMBDA_MIN:
-                            return outcome(Status.NO_DESCENT,
-                                           f'no descent (lambda below {LAMBDA_MIN:.3g}, '
-                                           f'max residual {worst:.3g} m)')
-                        candidate = step(pose, columns, f, scale)
-                        new_worst, new_total = residual(candidate, measured, spare)
-                elif not new_total < _INF:
-                    return outcome(Status.NO_DESCENT,
-                                   'the iteration diverged (non-finite residual)')
-                n_global += 1
-                after_global = True
-            else:
-                candidate = step(pose, columns, f)  # eq. (16)
-                if first_simplified:
-                    first_simplified = False
-                    linear = candidate
-                    if offset is not None:
-                        candidate = [c + o for c, o in zip(candidate, offset)]
-                new_worst, new_total = residual(candidate, measured, spare)
-                n_simplified += 1
-                after_global = False
-                if not new_total < total:  # the monitor, eq. (18)
-                    # Renew C at P_k and step again; if C was J+(P_k) already, damp instead.
-                    if c_at_pose:
-                        force_damped = True
-                    else:
-                        columns = None
-                    continue
-                if new_total > renew_total * total and not c_at_pose:
-                    columns = None  # C has gone stale: renew it at the new pose if needed
-            pose = candidate
-            f, spare = spare, f
-            worst, total = new_worst, new_total
-            c_at_pose = False
+        (code, worst, total, self.have_cols, self.condition, n_global, n_simplified,
+         n_factorizations, linear) = kernel.iterate(
+            self.legs, self.pose, self.measured, self.f, worst, total, self.cols,
+            self.have_cols, self.condition, threshold, tolerance, budget, _RULE_CODES[rule],
+            self.offset, use_offset, renew_ratio, c_at_handover, self._jac, self._work,
+            self._scratch)
+        if code == kernel.CONVERGED:
+            status, message = Status.CONVERGED, ''
+        elif code == kernel.MAX_ITERATIONS:
+            status = Status.MAX_ITERATIONS
+            message = f'no convergence in {budget} iterations (max residual {worst:.3g} m)'
+        elif code == kernel.SINGULAR:
+            status = Status.SINGULAR
+            message = f'singular Jacobian (condition {self.condition:.3g})'
+        elif code == kernel.NO_DESCENT:
+            status = Status.NO_DESCENT
+            message = (f'no descent (lambda below {kernel.LAMBDA_MIN:.3g}, '
+                       f'max residual {worst:.3g} m)')
+        else:
+            status = Status.NO_DESCENT
+            message = 'the iteration diverged (non-finite residual)'
+        return _Outcome(status, worst, total, n_global, n_simplified, n_factorizations,
+                        message, linear)
 
 
 class Method(str, enum.Enum):
@@ -399,17 +340,20 @@ class FKSolver:
         return self._pose
 
     @property
-    def columns(self) -> Optional[Columns]:
-        """Return the carried C (n columns of 6), or None."""
-        return self._columns
+    def columns(self) -> Optional[np.ndarray]:
+        """Return a copy of the carried C as an (n, 6) array of its columns; None without one."""
+        engine = self._engine
+        if self._pose is None or not engine.have_cols:
+            return None
+        return engine.cols.copy()
 
     def reset(self) -> None:
         """Forget P_pre and C: the next solve is a cold start."""
         self._pose: Optional[Tuple[float, ...]] = None
-        self._model: Optional[List[float]] = None  # f(P_pre): the displacements at P_pre
-        self._columns: Optional[Columns] = None
-        self._condition = math.nan
-        self._offset: Optional[List[float]] = None
+        self._model = np.zeros(self._engine.n_legs)  # f(P_pre): the displacements at P_pre
+        self._engine.have_cols = False
+        self._engine.condition = math.nan
+        self._have_offset = False
 
     def _threshold_for_rule(self) -> float:
         # Only the deviation-driven method hands over to simplified Newton.
@@ -427,122 +371,105 @@ class FKSolver:
         :param displacements: n actuator displacements, m (eq. 3's L_i).
         :return: the result; on any failure P_pre and C are dropped (next cycle is cold).
         """
-        n = self._engine.n_legs
-        try:
-            measured = tuple(map(float, displacements))
-        except (TypeError, ValueError):
-            return self._invalid('displacements: expected numbers')
-        if len(measured) != n:
-            return self._invalid(f'displacements: expected {n} values, got {len(measured)}')
-        model = self._model
-        if model is None:
-            problem = self._check(measured)
-            if problem:
-                return self._invalid(problem)
-        else:
+        engine = self._engine
+        problem = engine.set_measured(displacements)
+        if problem:
+            return self._invalid(problem)
+        warm = self._pose is not None
+        if warm:
             # eq. (21): the deviation of the carried model f(P_pre) from the measurement, and
             # the input checks, in one pass (this is the per-cycle path).
-            f = []
-            worst = 0.0
-            total = 0.0
-            for m, l, h in zip(model, measured, self._home):
-                if not l + h > 0.0:  # NaN, or a leg length L0 + L <= 0
-                    return self._invalid(self._check(measured))
-                v = m - l
-                f.append(v)
-                total += v * v
-                if v < 0.0:
-                    v = -v
-                if v > worst:
-                    worst = v
-            if not total < _INF:  # an infinite value, or squares that overflow
-                return self._invalid(self._check(measured)
+            code, worst, total = kernel.deviation(self._model, engine.measured, engine.home,
+                                                  engine.f)
+            if code:
+                return self._invalid(self._check()
                                      or 'displacements: a value too large to solve')
-        budget = self._max_iterations
-        tolerance = self._tolerance
-        threshold = self._threshold_for_rule()
-        engine = self._engine
+        else:
+            problem = self._check()
+            if problem:
+                return self._invalid(problem)
         used_global = used_simplified = used_factorizations = 0
         failure = None
-        if model is not None:
-            offset = self._offset if self.predictor and worst < threshold else None  # (22)
-            out = engine.iterate(list(self._pose), measured, f, worst, total, self._columns,
-                                 self._condition, threshold, tolerance, budget, self._rule,
-                                 offset, self.renew_ratio, self.c_at_handover)
-            if out.status is Status.CONVERGED and self.geometry.in_workspace(out.pose):
-                pose = self._keep(out, measured)
-                if self.predictor and out.linear is not None and not out.n_factorizations:
+        if warm:
+            threshold = self._threshold_for_rule()
+            use_offset = self._have_offset and self.predictor and worst < threshold  # (22)
+            out = engine.iterate(worst, total, threshold, self._tolerance,
+                                 self._max_iterations, self._rule, use_offset,
+                                 self.renew_ratio, self.c_at_handover)
+            if out.status is Status.CONVERGED and engine.in_workspace():
+                pose = self._keep(out)
+                if self.predictor and out.linear and not out.n_factorizations:
                     # What this cycle needed beyond its first step, for the next first step.
-                    self._offset = [p - q for p, q in zip(pose, out.linear)]
+                    np.subtract(engine.pose, engine.linear, out=engine.offset)
+                    self._have_offset = True
                 return FKResult(pose, Status.CONVERGED, out.n_global + out.n_simplified,
                                 out.n_global, out.n_simplified, out.worst, out.n_factorizations,
-                                False, 'previous', out.condition, '')
+                                False, 'previous', engine.condition, '')
             failure = out
             used_global = out.n_global
             used_simplified = out.n_simplified
             used_factorizations = out.n_factorizations
-        return self._cold(measured, failure, used_global, used_simplified,
-                          used_factorizations)
+        return self._cold(failure, used_global, used_simplified, used_factorizations)
 
-    def _check(self, measured: Tuple[float, ...]) -> str:
-        """Return what is wrong with displacements of the right count, '' if nothing."""
-        if not math.isfinite(sum(measured)):
+    def _check(self) -> str:
+        """Return what is wrong with the engine's displacements, '' if nothing."""
+        measured = self._engine.measured
+        if not np.all(np.isfinite(measured)):
             return 'displacements: NaN or infinite value'
-        if min(map(float.__add__, measured, self._home)) <= 0.0:
+        if np.min(measured + self._engine.home) <= 0.0:
             return 'displacements: a leg length L0 + L <= 0 m'
         return ''
 
-    def _keep(self, out: _Outcome, measured: Tuple[float, ...]) -> Tuple[float, ...]:
+    def _keep(self, out: _Outcome) -> Tuple[float, ...]:
         """Carry the solution into the next cycle (warm start); return the pose as a tuple."""
-        pose = tuple(out.pose)
+        engine = self._engine
+        pose = tuple(engine.pose.tolist())
         if not self.warm_start:
             return pose
         self._pose = pose
-        self._model = [m + v for m, v in zip(measured, out.f)]
-        self._columns = out.columns
-        self._condition = out.condition
+        np.add(engine.measured, engine.f, out=self._model)
         if out.n_factorizations or out.n_global:
-            self._offset = None
+            self._have_offset = False
         return pose
 
-    def _cold(self, measured: Tuple[float, ...], failure: Optional[_Outcome],
-              used_global: int, used_simplified: int, used_factorizations: int) -> FKResult:
+    def _cold(self, failure: Optional[_Outcome], used_global: int, used_simplified: int,
+              used_factorizations: int) -> FKResult:
+        engine = self._engine
         self.reset()
         guesses = []
         if self.initial_guess is not None:
-            guess = self.initial_guess(measured)
+            guess = self.initial_guess(tuple(engine.measured.tolist()))
             if guess is not None:
                 guesses.append(('network', guess))
         guesses.append(('centre', self._start))
-        engine = self._engine
         last = failure
         source = 'previous'
         for source, guess in guesses:
             budget = self._max_iterations - used_global - used_simplified
             if budget <= 0:
                 break
-            pose = [float(v) for v in guess]
-            f, worst, total = engine.evaluate(pose, measured)
-            out = engine.iterate(pose, measured, f, worst, total, None, math.nan,
-                                 self._threshold_for_rule(), self._tolerance, budget,
-                                 self._rule, None, self.renew_ratio, True)
+            engine.pose[:] = guess
+            engine.have_cols = False
+            worst, total = engine.evaluate()
+            out = engine.iterate(worst, total, self._threshold_for_rule(), self._tolerance,
+                                 budget, self._rule, False, self.renew_ratio, True)
             used_global += out.n_global
             used_simplified += out.n_simplified
             used_factorizations += out.n_factorizations
             last = out
             if out.status is Status.CONVERGED:
-                if self.geometry.in_workspace(out.pose):
-                    self._keep(out, measured)
-                    return FKResult(tuple(out.pose), Status.CONVERGED,
-                                    used_global + used_simplified, used_global,
-                                    used_simplified, out.worst, used_factorizations, True,
-                                    source, out.condition, '')
+                if engine.in_workspace():
+                    pose = self._keep(out)
+                    return FKResult(pose, Status.CONVERGED, used_global + used_simplified,
+                                    used_global, used_simplified, out.worst,
+                                    used_factorizations, True, source, engine.condition, '')
                 last = out._replace(status=Status.OUTSIDE_WORKSPACE,
                                     message='converged outside the workspace bounds '
                                     '(another assembly mode)')
-        return FKResult(tuple(last.pose), last.status, used_global + used_simplified,
-                        used_global, used_simplified, last.worst, used_factorizations, True,
-                        source, last.condition, last.message)
+        return FKResult(tuple(engine.pose.tolist()), last.status,
+                        used_global + used_simplified, used_global, used_simplified,
+                        last.worst, used_factorizations, True, source, engine.condition,
+                        last.message)
 
 
 def solve_once(geometry: Geometry, displacements: Sequence[float],

@@ -19,6 +19,10 @@ import statistics
 import time
 from typing import List, Optional, Sequence, Tuple
 
+import numpy as np
+
+from .solvers import _Engine
+
 # The grid: 1e-6 m ... 1e-2 m in factors of two (a threshold below the tolerance would make
 # every step a GNRMD step; above 1 cm GNRMD would hardly ever run).
 GRID_MIN_M = 1e-6
@@ -34,28 +38,41 @@ def _mean(values: List[float]) -> float:
     return sum(values) / len(values)
 
 
-def calibrate(solver, pose: Sequence[float], repeats: int = 200) -> Tuple[float, float]:
+def calibrate(solver, pose: Sequence[float], repeats: int = 21,
+              batch: int = 100) -> Tuple[float, float]:
     """
     Return (seconds per step, seconds per factorization) of ``solver``, medians of timings.
 
     A step is a residual evaluation plus an update (eq. 16); a factorization computes J+
-    (eq. 10).
+    (eq. 10). Each is timed over ``batch`` calls into the compiled kernel, less the time of a
+    call that does almost nothing (the dispatch from Python, which the solver's loop does not
+    pay per step).
     """
-    engine = solver._engine
-    measured = [0.0] * engine.n_legs
-    out = [0.0] * engine.n_legs
-    columns, _ = engine.pseudoinverse(pose)
+    engine = _Engine(solver.geometry)  # its own state: the solver's carried C is untouched
+    engine.pose[:] = pose
+    engine.pseudoinverse()
+    candidate = np.zeros(6)
     clock = time.perf_counter
+    calls = 1.0 / batch
     steps = []
     factorizations = []
     for _ in range(repeats):
         start = clock()
-        engine.residual(engine.step(pose, columns, out), measured, out)
-        steps.append(clock() - start)
+        for _ in range(batch):
+            engine.in_workspace()
+        empty = clock() - start
         start = clock()
-        engine.pseudoinverse(pose)
-        factorizations.append(clock() - start)
-    return statistics.median(steps), statistics.median(factorizations)
+        for _ in range(batch):
+            engine.step(candidate)
+            engine.evaluate()
+        steps.append((clock() - start - 2.0 * empty) * calls)
+        start = clock()
+        for _ in range(batch):
+            engine.pseudoinverse()
+        factorizations.append((clock() - start - empty) * calls)
+    floor = 1e-9  # a cost is never zero, even when the subtraction of noise says so
+    return (max(statistics.median(steps), floor),
+            max(statistics.median(factorizations), floor))
 
 
 class ThresholdTuner:

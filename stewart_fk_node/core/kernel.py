@@ -1,0 +1,354 @@
+"""
+The per-cycle arithmetic of the solvers: F(P), J(P), C = J+, the step and the iteration loop.
+
+Compiled with numba (machine code from this Python source, no second copy in another
+language): at six legs a warm cycle is a few hundred floating-point operations, which plain
+CPython spends ~15 us on and numpy's per-call overhead makes worse. Every function works on
+float64 arrays the caller preallocates, so a cycle allocates nothing.
+
+Array layouts:
+
+- ``legs`` (n, 7): platform point A_i (x, y, z in {U}), base point B_i (x, y, z in {L}), home
+  length L0_i, m;
+- ``pose`` (6,): roll, pitch, yaw (rad), x, y, z (m);
+- ``cols`` (n, 6): C = J+ stored by columns, ``cols[j]`` = column j (the weights of F_j);
+- ``work`` (6, 6 + n): Gauss-Jordan scratch; ``jac`` (n, 6) the Jacobian rows.
+
+Compiled once per installation: ``cache=True`` keeps the machine code beside this file (or in
+numba's user cache dir when that is read-only), eager signatures compile at import, never in
+the first cycle.
+"""
+
+import math
+
+from numba import njit
+import numpy as np
+
+# Status codes of iterate(), mapped to solvers.Status by the caller.
+CONVERGED = 0
+MAX_ITERATIONS = 1
+SINGULAR = 2
+NO_DESCENT = 3
+DIVERGED = 4
+
+# Step rules of iterate(), mapped from solvers.StepRule.
+RULE_NEWTON = 0
+RULE_DAMPED = 1
+RULE_TWO_STEP = 2
+
+# Smallest lambda tried by the GNRMD line search (eq. 14) before giving up: 2^-30.
+LAMBDA_MIN = 2.0 ** -30
+# A Jacobian with a larger condition number ||J||_1 ||J+||_1 is singular: at the default
+# tolerance (1e-8 m) the pose would be uncertain to O(1).
+SINGULAR_CONDITION = 1e8
+
+_INF = math.inf
+
+_A1 = 'float64[::1]'
+_A2 = 'float64[:, ::1]'
+
+
+@njit(f'UniTuple(float64, 13)({_A1})', cache=True, nogil=True, inline='always')
+def _rotation(pose):
+    """Eq. (2), R = Rz(q3) Ry(q2) Rx(q1): its 9 entries row by row, then cos, sin of q2, q3."""
+    c1 = math.cos(pose[0])
+    s1 = math.sin(pose[0])
+    c2 = math.cos(pose[1])
+    s2 = math.sin(pose[1])
+    c3 = math.cos(pose[2])
+    s3 = math.sin(pose[2])
+    return (c2 * c3, s1 * s2 * c3 - c1 * s3, c1 * s2 * c3 + s1 * s3,
+            c2 * s3, c1 * c3 + s1 * s2 * s3, c1 * s2 * s3 - s1 * c3,
+            -s2, s1 * c2, c1 * c2, c2, s2, c3, s3)
+
+
+@njit(f'UniTuple(float64, 2)({_A2}, {_A1}, {_A1}, {_A1})', cache=True, nogil=True)
+def residual(legs, pose, measured, out):
+    """
+    Write F_i(P) = |R A_i + Q - B_i| - L0_i - L_iM into ``out`` (eqs. 3-4); (max |F|, ||F||^2).
+
+    Both are inf when any F_i is NaN or infinite, so a NaN never passes a ``worst < tol`` test.
+    """
+    r00, r01, r02, r10, r11, r12, r20, r21, r22, _, _, _, _ = _rotation(pose)
+    x = pose[3]
+    y = pose[4]
+    z = pose[5]
+    worst = 0.0
+    total = 0.0
+    for i in range(legs.shape[0]):
+        ax = legs[i, 0]
+        ay = legs[i, 1]
+        az = legs[i, 2]
+        vx = r00 * ax + r01 * ay + r02 * az + x - legs[i, 3]
+        vy = r10 * ax + r11 * ay + r12 * az + y - legs[i, 4]
+        vz = r20 * ax + r21 * ay + r22 * az + z - legs[i, 5]
+        f = math.sqrt(vx * vx + vy * vy + vz * vz) - legs[i, 6] - measured[i]
+        out[i] = f
+        total += f * f
+        if abs(f) > worst:
+            worst = abs(f)
+    if not total < _INF:
+        return _INF, _INF
+    return worst, total
+
+
+@njit(f'void({_A2}, {_A1}, {_A2})', cache=True, nogil=True)
+def jacobian(legs, pose, jac):
+    """
+    Write J(P) of eq. (8) into ``jac`` (n, 6): dF_i/dP.
+
+    Row i: (R A_i) x u_i projected on the roll, pitch, yaw axes (E(q) of the Euler rates), then
+    u_i, the unit vector of leg i.
+    """
+    r00, r01, r02, r10, r11, r12, r20, r21, r22, c2, s2, c3, s3 = _rotation(pose)
+    w1x = c2 * c3  # the roll axis Rz Ry e_x; pitch axis (-s3, c3, 0); yaw axis e_z
+    w1y = c2 * s3
+    for i in range(legs.shape[0]):
+        ax = legs[i, 0]
+        ay = legs[i, 1]
+        az = legs[i, 2]
+        px = r00 * ax + r01 * ay + r02 * az
+        py = r10 * ax + r11 * ay + r12 * az
+        pz = r20 * ax + r21 * ay + r22 * az
+        vx = px + pose[3] - legs[i, 3]
+        vy = py + pose[4] - legs[i, 4]
+        vz = pz + pose[5] - legs[i, 5]
+        norm = math.sqrt(vx * vx + vy * vy + vz * vz)
+        ux = vx / norm
+        uy = vy / norm
+        uz = vz / norm
+        mx = py * uz - pz * uy
+        my = pz * ux - px * uz
+        mz = px * uy - py * ux
+        jac[i, 0] = mx * w1x + my * w1y - mz * s2
+        jac[i, 1] = my * c3 - mx * s3
+        jac[i, 2] = mz
+        jac[i, 3] = ux
+        jac[i, 4] = uy
+        jac[i, 5] = uz
+
+
+@njit(f'float64({_A2}, {_A1}, {_A2}, {_A2}, {_A2})', cache=True, nogil=True)
+def pseudoinverse(legs, pose, jac, cols, work):
+    """
+    Write C = J+(P) into ``cols`` (by columns); return cond(J) = ||J||_1 ||J+||_1.
+
+    For n = 6, J+ = J^-1; for n > 6, J+ = (J^T J)^-1 J^T (full column rank), eq. (10). Solved
+    by Gauss-Jordan elimination with partial pivoting on [A | B] in ``work``. Returns inf
+    (``cols`` undefined) for a zero pivot or a non-finite J; the caller treats a condition
+    above :data:`SINGULAR_CONDITION` as singular.
+    """
+    jacobian(legs, pose, jac)
+    n = legs.shape[0]
+    # [A | B] = [J | I] for six legs, [J^T J | J^T] for more.
+    for r in range(6):
+        for c in range(6 + n):
+            work[r, c] = 0.0
+    if n == 6:
+        for r in range(6):
+            for c in range(6):
+                work[r, c] = jac[r, c]
+            work[r, 6 + r] = 1.0
+    else:
+        for r in range(6):
+            for c in range(6):
+                acc = 0.0
+                for i in range(n):
+                    acc += jac[i, r] * jac[i, c]
+                work[r, c] = acc
+            for i in range(n):
+                work[r, 6 + i] = jac[i, r]
+    for k in range(6):
+        pivot = k
+        best = abs(work[k, k])
+        for r in range(k + 1, 6):
+            if abs(work[r, k]) > best:
+                best = abs(work[r, k])
+                pivot = r
+        if not best > 0.0:  # also NaN
+            return _INF
+        if pivot != k:
+            for c in range(6 + n):
+                tmp = work[k, c]
+                work[k, c] = work[pivot, c]
+                work[pivot, c] = tmp
+        inv_pivot = 1.0 / work[k, k]
+        for c in range(6 + n):
+            work[k, c] *= inv_pivot
+        for r in range(6):
+            if r != k:
+                factor = work[r, k]
+                if factor != 0.0:
+                    for c in range(6 + n):
+                        work[r, c] -= factor * work[k, c]
+    norm_jac = 0.0
+    for c in range(6):
+        acc = 0.0
+        for i in range(n):
+            acc += abs(jac[i, c])
+        norm_jac = max(norm_jac, acc)
+    norm_pinv = 0.0
+    for j in range(n):
+        acc = 0.0
+        for k in range(6):
+            value = work[k, 6 + j]
+            cols[j, k] = value
+            acc += abs(value)
+        norm_pinv = max(norm_pinv, acc)
+    condition = norm_jac * norm_pinv
+    if not condition < _INF:
+        return _INF
+    return condition
+
+
+@njit(f'void({_A1}, {_A2}, {_A1}, float64, {_A1})', cache=True, nogil=True)
+def step(pose, cols, f, scale, out):
+    """Write P - scale * C F into ``out``, eq. (13)/(16)."""
+    for k in range(6):
+        out[k] = pose[k]
+    for j in range(cols.shape[0]):
+        fj = scale * f[j]
+        for k in range(6):
+            out[k] -= cols[j, k] * fj
+
+
+@njit(f'boolean({_A1}, {_A1}, {_A1})', cache=True, nogil=True)
+def in_bounds(pose, low, high):
+    """Whether every coordinate lies in [low, high] (NaN is outside)."""
+    for k in range(6):
+        if not low[k] <= pose[k] <= high[k]:
+            return False
+    return True
+
+
+@njit('Tuple((int64, float64, float64, boolean, float64, int64, int64, int64, boolean))('
+      f'{_A2}, {_A1}, {_A1}, {_A1}, float64, float64, {_A2}, boolean, float64, float64, '
+      f'float64, int64, int64, {_A1}, boolean, float64, boolean, {_A2}, {_A2}, {_A2})',
+      cache=True, nogil=True)
+def iterate(legs, pose, measured, f, worst, total, cols, have_cols, condition, threshold,
+            tolerance, budget, rule, offset, use_offset, renew_ratio, c_at_handover,
+            jac, work, scratch):
+    """
+    Iterate from ``pose`` (where F = ``f``) until converged or a failure; update in place.
+
+    Full-Jacobian steps by ``rule`` while max |F| >= ``threshold``, simplified Newton with the
+    fixed C in ``cols`` below it (see the stopping tests in :mod:`.solvers`). ``offset`` is
+    added to the first simplified step when ``use_offset`` (the warm-start predictor); the step
+    before the offset is left in ``scratch[3]``. ``scratch`` (4, max(6, n)): candidate pose,
+    middle pose, spare F, linear step.
+
+    :return: (status, worst, total, have_cols, condition, n_global, n_simplified,
+        n_factorizations, has_linear); ``pose`` and ``f`` hold the last iterate and its F.
+    """
+    n = legs.shape[0]
+    candidate = scratch[0, :6]
+    middle = scratch[1, :6]
+    spare = scratch[2, :n]
+    linear = scratch[3, :6]
+    n_global = 0
+    n_simplified = 0
+    n_factorizations = 0
+    c_at_pose = False     # cols == J+(pose)
+    after_global = False  # the last step was a full-Jacobian one: C = J+(P_eps) if asked
+    force_damped = False  # a full simplified step failed the monitor: take a damped one
+    has_linear = False
+    first_simplified = True
+    renew_total = renew_ratio * renew_ratio
+    while True:
+        if worst < tolerance:  # eq. (19)
+            return (CONVERGED, worst, total, have_cols, condition, n_global, n_simplified,
+                    n_factorizations, has_linear)
+        if n_global + n_simplified >= budget:  # eq. (20)
+            return (MAX_ITERATIONS, worst, total, have_cols, condition, n_global,
+                    n_simplified, n_factorizations, has_linear)
+        if not c_at_pose and (worst >= threshold or force_damped or not have_cols
+                              or (after_global and c_at_handover)):
+            condition = pseudoinverse(legs, pose, jac, cols, work)  # eq. (10), (17)
+            n_factorizations += 1
+            if not condition <= SINGULAR_CONDITION:
+                return (SINGULAR, worst, total, False, condition, n_global, n_simplified,
+                        n_factorizations, has_linear)
+            have_cols = True
+            c_at_pose = True
+        if worst >= threshold or force_damped:
+            this_rule = RULE_DAMPED if force_damped else rule
+            force_damped = False
+            if this_rule == RULE_TWO_STEP:
+                step(pose, cols, f, 1.0, middle)
+                residual(legs, middle, measured, spare)
+                step(middle, cols, spare, 1.0, candidate)
+            else:
+                step(pose, cols, f, 1.0, candidate)
+            new_worst, new_total = residual(legs, candidate, measured, spare)
+            if this_rule == RULE_DAMPED:
+                scale = 1.0
+                while not new_total < total:  # eq. (14), lambda halved from 1
+                    scale *= 0.5
+                    if scale < LAMBDA_MIN:
+                        return (NO_DESCENT, worst, total, have_cols, condition, n_global,
+                                n_simplified, n_factorizations, has_linear)
+                    step(pose, cols, f, scale, candidate)
+                    new_worst, new_total = residual(legs, candidate, measured, spare)
+            elif not new_total < _INF:
+                return (DIVERGED, worst, total, have_cols, condition, n_global, n_simplified,
+                        n_factorizations, has_linear)
+            n_global += 1
+            after_global = True
+        else:
+            step(pose, cols, f, 1.0, candidate)  # eq. (16)
+            if first_simplified:
+                first_simplified = False
+                has_linear = True
+                linear[:] = candidate
+                if use_offset:
+                    for k in range(6):
+                        candidate[k] += offset[k]
+            new_worst, new_total = residual(legs, candidate, measured, spare)
+            n_simplified += 1
+            after_global = False
+            if not new_total < total:  # the monitor, eq. (18)
+                # Renew C at P_k and step again; if C was J+(P_k) already, damp instead.
+                if c_at_pose:
+                    force_damped = True
+                else:
+                    have_cols = False
+                continue
+            if new_total > renew_total * total and not c_at_pose:
+                have_cols = False  # C has gone stale: renew it at the new pose if needed
+        pose[:] = candidate
+        f[:] = spare
+        worst = new_worst
+        total = new_total
+        c_at_pose = False
+
+
+@njit(f'Tuple((int64, float64, float64))({_A1}, {_A1}, {_A1}, {_A1})', cache=True,
+      nogil=True)
+def deviation(model, measured, home, f):
+    """
+    Eq. (21): F = f(P_pre) - L_M from the carried model f(P_pre), and the input checks.
+
+    :return: (code, max |F|, ||F||^2); code 0 for good input, 1 for a NaN or a leg length
+        L0 + L <= 0, 2 for an infinite value or squares that overflow.
+    """
+    worst = 0.0
+    total = 0.0
+    for i in range(model.shape[0]):
+        length = measured[i] + home[i]
+        if not length > 0.0:
+            return 1, _INF, _INF
+        value = model[i] - measured[i]
+        f[i] = value
+        total += value * value
+        if abs(value) > worst:
+            worst = abs(value)
+    if not total < _INF:
+        return 2, _INF, _INF
+    return 0, worst, total
+
+
+def leg_table(platform_points, base_points, home_lengths) -> np.ndarray:
+    """Return the ``legs`` array (n, 7) of this module from the geometry's arrays."""
+    return np.ascontiguousarray(np.column_stack(
+        [np.asarray(platform_points, dtype=float), np.asarray(base_points, dtype=float),
+         np.asarray(home_lengths, dtype=float)]))
