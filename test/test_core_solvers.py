@@ -213,3 +213,20 @@ def test_constructor_arguments_validated():
         FKSolver(paper_preset(), method='bisection')
     with pytest.raises(ValueError, match='start_pose'):
         FKSolver(paper_preset(), start_pose=[0.0] * 5)
+
+
+@pytest.mark.parametrize('budget', range(1, 11))
+def test_a_warm_solve_outside_the_workspace_is_never_converged(budget):
+    # Heave 1 cm above the bound: the warm solve converges there, outside the workspace. Some
+    # budget is used up exactly by that warm attempt, leaving the cold retry nothing (before
+    # the compiled kernel, budget 4 returned that pose as converged).
+    geometry = paper_preset()
+    inside = geometry.workspace_centre
+    outside = inside.copy()
+    outside[5] = geometry.workspace_max[5] + 0.01
+    solver = FKSolver(geometry)
+    assert solver.solve(inverse_kinematics(geometry, inside)).success
+    solver.max_iterations = budget
+    result = solver.solve(inverse_kinematics(geometry, outside))
+    assert result.status in (Status.OUTSIDE_WORKSPACE, Status.MAX_ITERATIONS)
+    assert solver.previous_pose is None

@@ -30,6 +30,9 @@ MAX_ITERATIONS = 1
 SINGULAR = 2
 NO_DESCENT = 3
 DIVERGED = 4
+# More codes of warm_cycle(): a converged pose outside the bounds, bad input.
+OUTSIDE_WORKSPACE = 5
+BAD_INPUT = 6
 
 # Step rules of iterate(), mapped from solvers.StepRule.
 RULE_NEWTON = 0
@@ -322,29 +325,57 @@ def iterate(legs, pose, measured, f, worst, total, cols, have_cols, condition, t
         c_at_pose = False
 
 
-@njit(f'Tuple((int64, float64, float64))({_A1}, {_A1}, {_A1}, {_A1})', cache=True,
-      nogil=True)
-def deviation(model, measured, home, f):
+@njit('Tuple((int64, float64, float64, boolean, float64, int64, int64, int64, boolean))('
+      f'{_A2}, {_A1}, {_A1}, {_A1}, {_A1}, {_A1}, {_A2}, boolean, float64, {_A1}, boolean, '
+      f'boolean, {_A1}, {_A1}, float64, float64, int64, int64, float64, boolean, {_A2}, '
+      f'{_A2}, {_A2})', cache=True, nogil=True)
+def warm_cycle(legs, model, home, pose, measured, f, cols, have_cols, condition, offset,
+               have_offset, predictor, low, high, threshold, tolerance, budget, rule,
+               renew_ratio, c_at_handover, jac, work, scratch):
     """
-    Eq. (21): F = f(P_pre) - L_M from the carried model f(P_pre), and the input checks.
+    One warm cycle of the deviation-driven solver from P_pre (``pose``), eqs. (21)-(22).
 
-    :return: (code, max |F|, ||F||^2); code 0 for good input, 1 for a NaN or a leg length
-        L0 + L <= 0, 2 for an infinite value or squares that overflow.
+    The deviation of the carried model f(P_pre) from the measurement (and the input checks) in
+    one pass, then :func:`iterate` (with the predictor ``offset`` when the deviation is below
+    the threshold), then the workspace test; on success ``model`` becomes f(P) and the offset
+    what this cycle needed beyond its first step.
+
+    :return: (code, worst, total, have_cols, condition, n_global, n_simplified,
+        n_factorizations, have_offset); code :data:`BAD_INPUT` for a NaN, an infinite value or a
+        leg length L0 + L <= 0 (nothing else done), :data:`OUTSIDE_WORKSPACE` for a converged
+        pose outside [low, high].
     """
     worst = 0.0
     total = 0.0
-    for i in range(model.shape[0]):
-        length = measured[i] + home[i]
-        if not length > 0.0:
-            return 1, _INF, _INF
+    for i in range(model.shape[0]):  # eq. (21)
+        if not measured[i] + home[i] > 0.0:
+            return (BAD_INPUT, _INF, _INF, have_cols, condition, 0, 0, 0, have_offset)
         value = model[i] - measured[i]
         f[i] = value
         total += value * value
         if abs(value) > worst:
             worst = abs(value)
-    if not total < _INF:
-        return 2, _INF, _INF
-    return 0, worst, total
+    if not total < _INF:  # an infinite value, or squares that overflow
+        return (BAD_INPUT, _INF, _INF, have_cols, condition, 0, 0, 0, have_offset)
+    use_offset = have_offset and predictor and worst < threshold  # eq. (22)
+    (code, worst, total, have_cols, condition, n_global, n_simplified, n_factorizations,
+     has_linear) = iterate(legs, pose, measured, f, worst, total, cols, have_cols, condition,
+                           threshold, tolerance, budget, rule, offset, use_offset,
+                           renew_ratio, c_at_handover, jac, work, scratch)
+    if code == CONVERGED:
+        if not in_bounds(pose, low, high):
+            code = OUTSIDE_WORKSPACE
+        else:
+            for i in range(model.shape[0]):
+                model[i] = measured[i] + f[i]
+            if n_factorizations or n_global:
+                have_offset = False  # a new C: the old correction no longer applies
+            if predictor and has_linear and n_factorizations == 0:
+                for k in range(6):
+                    offset[k] = pose[k] - scratch[3, k]
+                have_offset = True
+    return (code, worst, total, have_cols, condition, n_global, n_simplified,
+            n_factorizations, have_offset)
 
 
 def leg_table(platform_points, base_points, home_lengths) -> np.ndarray:

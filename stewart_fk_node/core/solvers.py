@@ -114,6 +114,20 @@ _RULE_CODES = {StepRule.NEWTON: kernel.RULE_NEWTON, StepRule.DAMPED: kernel.RULE
                StepRule.TWO_STEP: kernel.RULE_TWO_STEP}
 
 
+_STATUS_CODES = {
+    kernel.CONVERGED: (Status.CONVERGED, ''),
+    kernel.MAX_ITERATIONS: (Status.MAX_ITERATIONS,
+                            'no convergence in {budget} iterations (max residual {worst:.3g} m)'),
+    kernel.SINGULAR: (Status.SINGULAR, 'singular Jacobian (condition {condition:.3g})'),
+    kernel.NO_DESCENT: (Status.NO_DESCENT,
+                        'no descent (lambda below {lambda_min:.3g}, max residual {worst:.3g} m)'),
+    kernel.DIVERGED: (Status.NO_DESCENT, 'the iteration diverged (non-finite residual)'),
+    kernel.OUTSIDE_WORKSPACE: (Status.OUTSIDE_WORKSPACE,
+                               'converged outside the workspace bounds (another assembly mode)'),
+    kernel.BAD_INPUT: (Status.INVALID_INPUT, ''),
+}
+
+
 class _Outcome(NamedTuple):
     """What :meth:`_Engine.iterate` returns; pose, F and C are in the engine's arrays."""
 
@@ -195,27 +209,37 @@ class _Engine:
         ``c_at_handover`` computes C = J+(P_eps) when GNRMD hands over (eq. 17); otherwise
         simplified Newton keeps the J+ of the last GNRMD step.
         """
-        (code, worst, total, self.have_cols, self.condition, n_global, n_simplified,
-         n_factorizations, linear) = kernel.iterate(
+        return self._outcome(budget, *kernel.iterate(
             self.legs, self.pose, self.measured, self.f, worst, total, self.cols,
             self.have_cols, self.condition, threshold, tolerance, budget, _RULE_CODES[rule],
             self.offset, use_offset, renew_ratio, c_at_handover, self._jac, self._work,
-            self._scratch)
-        if code == kernel.CONVERGED:
-            status, message = Status.CONVERGED, ''
-        elif code == kernel.MAX_ITERATIONS:
-            status = Status.MAX_ITERATIONS
-            message = f'no convergence in {budget} iterations (max residual {worst:.3g} m)'
-        elif code == kernel.SINGULAR:
-            status = Status.SINGULAR
-            message = f'singular Jacobian (condition {self.condition:.3g})'
-        elif code == kernel.NO_DESCENT:
-            status = Status.NO_DESCENT
-            message = (f'no descent (lambda below {kernel.LAMBDA_MIN:.3g}, '
-                       f'max residual {worst:.3g} m)')
-        else:
-            status = Status.NO_DESCENT
-            message = 'the iteration diverged (non-finite residual)'
+            self._scratch))
+
+    def warm_cycle(self, model: np.ndarray, have_offset: bool, predictor: bool,
+                   threshold: float, tolerance: float, budget: int, rule: StepRule,
+                   renew_ratio: float, c_at_handover: bool) -> _Outcome:
+        """
+        One cycle from P_pre in ``pose`` with the carried ``model`` f(P_pre), eqs. (21)-(22).
+
+        See :func:`.kernel.warm_cycle`; on success ``model`` and ``offset`` are updated and
+        the outcome's ``linear`` says whether ``offset`` holds a correction for the next cycle.
+        """
+        return self._outcome(budget, *kernel.warm_cycle(
+            self.legs, model, self.home, self.pose, self.measured, self.f, self.cols,
+            self.have_cols, self.condition, self.offset, have_offset, predictor, self.low,
+            self.high, threshold, tolerance, budget, _RULE_CODES[rule], renew_ratio,
+            c_at_handover, self._jac, self._work, self._scratch))
+
+    def _outcome(self, budget: int, code: int, worst: float, total: float, have_cols: bool,
+                 condition: float, n_global: int, n_simplified: int, n_factorizations: int,
+                 linear: bool) -> _Outcome:
+        """Store the kernel's C state; turn its code into a status and a message."""
+        self.have_cols = have_cols
+        self.condition = condition
+        status, message = _STATUS_CODES[code]
+        if message:
+            message = message.format(budget=budget, worst=worst, condition=condition,
+                                     lambda_min=kernel.LAMBDA_MIN)
         return _Outcome(status, worst, total, n_global, n_simplified, n_factorizations,
                         message, linear)
 
@@ -375,41 +399,24 @@ class FKSolver:
         problem = engine.set_measured(displacements)
         if problem:
             return self._invalid(problem)
-        warm = self._pose is not None
-        if warm:
-            # eq. (21): the deviation of the carried model f(P_pre) from the measurement, and
-            # the input checks, in one pass (this is the per-cycle path).
-            code, worst, total = kernel.deviation(self._model, engine.measured, engine.home,
-                                                  engine.f)
-            if code:
-                return self._invalid(self._check()
-                                     or 'displacements: a value too large to solve')
-        else:
+        if self._pose is None:
             problem = self._check()
             if problem:
                 return self._invalid(problem)
-        used_global = used_simplified = used_factorizations = 0
-        failure = None
-        if warm:
-            threshold = self._threshold_for_rule()
-            use_offset = self._have_offset and self.predictor and worst < threshold  # (22)
-            out = engine.iterate(worst, total, threshold, self._tolerance,
-                                 self._max_iterations, self._rule, use_offset,
-                                 self.renew_ratio, self.c_at_handover)
-            if out.status is Status.CONVERGED and engine.in_workspace():
-                pose = self._keep(out)
-                if self.predictor and out.linear and not out.n_factorizations:
-                    # What this cycle needed beyond its first step, for the next first step.
-                    np.subtract(engine.pose, engine.linear, out=engine.offset)
-                    self._have_offset = True
-                return FKResult(pose, Status.CONVERGED, out.n_global + out.n_simplified,
-                                out.n_global, out.n_simplified, out.worst, out.n_factorizations,
-                                False, 'previous', engine.condition, '')
-            failure = out
-            used_global = out.n_global
-            used_simplified = out.n_simplified
-            used_factorizations = out.n_factorizations
-        return self._cold(failure, used_global, used_simplified, used_factorizations)
+            return self._cold(None, 0, 0, 0)
+        out = engine.warm_cycle(self._model, self._have_offset, self.predictor,
+                                self._threshold_for_rule(), self._tolerance,
+                                self._max_iterations, self._rule, self.renew_ratio,
+                                self.c_at_handover)
+        if out.status is Status.INVALID_INPUT:
+            return self._invalid(self._check() or 'displacements: a value too large to solve')
+        if out.status is Status.CONVERGED:
+            self._have_offset = out.linear
+            pose = self._pose = tuple(engine.pose.tolist())
+            return FKResult(pose, Status.CONVERGED, out.n_global + out.n_simplified,
+                            out.n_global, out.n_simplified, out.worst, out.n_factorizations,
+                            False, 'previous', engine.condition, '')
+        return self._cold(out, out.n_global, out.n_simplified, out.n_factorizations)
 
     def _check(self) -> str:
         """Return what is wrong with the engine's displacements, '' if nothing."""
@@ -420,16 +427,13 @@ class FKSolver:
             return 'displacements: a leg length L0 + L <= 0 m'
         return ''
 
-    def _keep(self, out: _Outcome) -> Tuple[float, ...]:
-        """Carry the solution into the next cycle (warm start); return the pose as a tuple."""
+    def _keep(self) -> Tuple[float, ...]:
+        """Carry a cold solution into the next cycle (warm start); return the pose."""
         engine = self._engine
         pose = tuple(engine.pose.tolist())
-        if not self.warm_start:
-            return pose
-        self._pose = pose
-        np.add(engine.measured, engine.f, out=self._model)
-        if out.n_factorizations or out.n_global:
-            self._have_offset = False
+        if self.warm_start:
+            self._pose = pose
+            np.add(engine.measured, engine.f, out=self._model)
         return pose
 
     def _cold(self, failure: Optional[_Outcome], used_global: int, used_simplified: int,
@@ -459,13 +463,13 @@ class FKSolver:
             last = out
             if out.status is Status.CONVERGED:
                 if engine.in_workspace():
-                    pose = self._keep(out)
+                    pose = self._keep()
                     return FKResult(pose, Status.CONVERGED, used_global + used_simplified,
                                     used_global, used_simplified, out.worst,
                                     used_factorizations, True, source, engine.condition, '')
-                last = out._replace(status=Status.OUTSIDE_WORKSPACE,
-                                    message='converged outside the workspace bounds '
-                                    '(another assembly mode)')
+                last = out._replace(
+                    status=Status.OUTSIDE_WORKSPACE,
+                    message=_STATUS_CODES[kernel.OUTSIDE_WORKSPACE][1])
         return FKResult(tuple(engine.pose.tolist()), last.status,
                         used_global + used_simplified, used_global, used_simplified,
                         last.worst, used_factorizations, True, source, engine.condition,
