@@ -38,6 +38,10 @@ stewart_fk_node:
     solver.tolerance: 1.0e-08
     # N: at most this many iterations per cycle (eq. 20) (int, settable at run time, range [1, 1000])
     solver.max_iterations: 10
+    # an input change above this in one cycle (m, max over the legs) is a jump: solved from a cold start (network guess) instead of the previous pose; 0 = never (double, settable at run time, range [0, 10])
+    solver.jump_threshold: 0.01
+    # branch guard: a warm solution that moved more than this times the change the input explains (|P - P_pre| > ratio |J+ dL| + 1e-5) is another assembly mode and is solved again from a cold start; 0 = off (double, settable at run time, range [0, 1e+06])
+    solver.branch_guard_ratio: 5.0
     # adapt the threshold online to the fastest value (1e-6 ... 1e-2 m); the value in force is in the diagnostics (threshold_m) (bool, settable at run time)
     solver.auto_threshold: false
     # ONNX initial-guess model; '' = the bundled model when it fits the geometry (string, read-only)

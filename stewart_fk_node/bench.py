@@ -319,6 +319,64 @@ def auto_threshold_section(seconds: float) -> str:
                    'auto time us'], rows)
 
 
+def branch_section(trials: int, seed: int) -> str:
+    """
+    Measure how often a warm solve of a jump lands in another assembly mode.
+
+    Jumps between random poses with the bounds widened, and whether the branch guard's ratio or
+    a cold start would tell the modes apart.
+    """
+    paper = paper_preset()
+    wide = Geometry(paper.base_points, paper.platform_points, paper.home_lengths,
+                    np.array([-3.0, -1.5, -3.0, -3.0, -3.0, -3.0]),
+                    np.array([3.0, 1.5, 3.0, 3.0, 3.0, 3.0]))
+    beyond = np.array([0.7, 0.7, 0.9, 0.5, 0.5, 0.3])  # rad, m: up to ~40 deg, 0.5 m
+    rows = []
+    for label, far in (('both poses in the paper workspace', False),
+                       ('target up to 40 deg / 0.5 m beyond it', True)):
+        results = {}
+        for mode, options in (('warm', {'jump_threshold_m': 0.0, 'branch_guard_ratio': 0.0}),
+                              ('cold', {})):
+            rng = np.random.default_rng(seed)
+            wrong = outside = solved = 0
+            ratios = {True: [], False: []}
+            for _ in range(trials):
+                start = paper.random_poses(1, rng)[0]
+                if far:
+                    target = paper.workspace_centre + rng.uniform(-1.0, 1.0, 6) * beyond
+                else:
+                    target = paper.random_poses(1, rng)[0]
+                solver = FKSolver(wide, max_iterations=30, start_pose=paper.workspace_centre,
+                                  **options)
+                before = inverse_kinematics(wide, start)
+                if not solver.solve(before).success:
+                    continue
+                after = inverse_kinematics(wide, target)
+                result = solver.solve(after)
+                if not result.success:
+                    continue
+                solved += 1
+                is_wrong = not np.allclose(result.pose, target, atol=1e-6)
+                wrong += is_wrong
+                outside += is_wrong and not paper.in_workspace(result.pose)
+                explained = np.linalg.pinv(jacobian(wide, start)) @ (after - before)
+                ratios[is_wrong].append(np.linalg.norm(np.array(result.pose) - start)
+                                        / np.linalg.norm(explained))
+            results[mode] = (solved, wrong, outside, ratios)
+        solved, wrong, outside, ratios = results['warm']
+
+        def span(values):
+            return f'{min(values):.2f}-{max(values):.2f}' if values else '-'
+
+        rows.append([label, solved, wrong, outside, span(ratios[False]), span(ratios[True]),
+                     results['cold'][1]])
+    return _table(f'Branch guard: {trials} warm solves of a jump between random poses, bounds '
+                  'widened to +-3 rad / +-3 m (only the guards can catch a wrong mode)',
+                  ['jump', 'solved', 'landed in another mode', 'of those outside the paper '
+                   'workspace', 'norm dP / norm J+dL, right mode', 'same, wrong mode',
+                   'another mode from a cold start instead'], rows)
+
+
 def replay_section(seconds: float) -> str:
     """Offline replay throughput: messages/s through stewart_fk_replay, both storages."""
     import tempfile
@@ -411,6 +469,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     for trajectory in ('actuators_1_3', 'eq23'):
         print(table5_section(geometry, trajectory, seconds, rounds, with_scipy))
     print(auto_threshold_section(6.0 if args.quick else 30.0))
+    print(branch_section(300 if args.quick else 1500, args.seed))
     print(replay_section(4.0 if args.quick else 20.0))
     return 0
 

@@ -65,8 +65,9 @@ def diagnostic_status(name: str, hardware_id: str, snapshot: Dict[str, Any], per
     Build the aggregated status of one period, as diagnostic_updater would.
 
     Level: STALE without input for ``stale_timeout_s``; ERROR when inputs came and none was
-    solved; WARN when any failed or was rejected, stamps went backwards or repeated, or the
-    Jacobian's condition number exceeded ``condition_warn``; else OK.
+    solved; WARN when any failed or was rejected, the branch guard fired, stamps went
+    backwards or repeated, or the Jacobian's condition number exceeded ``condition_warn``;
+    else OK.
     """
     failures = sum(snapshot['failures'].values())
     rejected = sum(snapshot['rejected'].values())
@@ -82,6 +83,10 @@ def diagnostic_status(name: str, hardware_id: str, snapshot: Dict[str, Any], per
         level = LEVEL_WARN
         message = (f'{failures} failed, {rejected} rejected of {inputs} inputs: '
                    f'{snapshot["last_message"]}')
+    elif snapshot['jumps']['branch']:
+        level = LEVEL_WARN
+        message = (f'{snapshot["jumps"]["branch"]} branch jumps: warm solutions that moved '
+                   'further than the input explains, solved again from a cold start')
     elif snapshot['max_condition'] > condition_warn:
         level = LEVEL_WARN
         message = (f'condition number {snapshot["max_condition"]:.3g} > {condition_warn:g}: '
@@ -111,6 +116,8 @@ def diagnostic_status(name: str, hardware_id: str, snapshot: Dict[str, Any], per
         ('stamps_repeated', snapshot['stamps_repeated']),
         ('network_guesses', snapshot['cold_starts']['network']),
         ('centre_cold_starts', snapshot['cold_starts']['centre']),
+        ('input_jumps', snapshot['jumps']['input']),
+        ('branch_jumps', snapshot['jumps']['branch']),
         ('solve_time_mean_us', f'{snapshot["time_mean_us"]:.1f}'),
         ('solve_time_p99_us', f'{snapshot["time_p99_us"]:.1f}'),
         ('solve_time_max_us', f'{snapshot["time_max_us"]:.1f}'),

@@ -88,6 +88,15 @@ PARAMS: Tuple[ParamSpec, ...] = (
     ParamSpec('solver.max_iterations', 'int', 10,
               'N: at most this many iterations per cycle (eq. 20)', read_only=False,
               limits=(1, 1000)),
+    ParamSpec('solver.jump_threshold', 'double', 0.01,
+              'an input change above this in one cycle (m, max over the legs) is a jump: '
+              'solved from a cold start (network guess) instead of the previous pose; '
+              '0 = never', read_only=False, limits=(0.0, 10.0)),
+    ParamSpec('solver.branch_guard_ratio', 'double', 5.0,
+              'branch guard: a warm solution that moved more than this times the change the '
+              'input explains (|P - P_pre| > ratio |J+ dL| + 1e-5) is another assembly mode '
+              'and is solved again from a cold start; 0 = off', read_only=False,
+              limits=(0.0, 1e6)),
     ParamSpec('solver.auto_threshold', 'bool', False,
               'adapt the threshold online to the fastest value (1e-6 ... 1e-2 m); the value in '
               'force is in the diagnostics (threshold_m)', read_only=False),

@@ -110,6 +110,7 @@ class Statistics:
         self.simplified = []
         self.times_s = []
         self.cold_starts = {'network': 0, 'centre': 0}
+        self.jumps = {'input': 0, 'branch': 0}  # warm cycles solved cold instead (FKResult.jump)
         self.max_residual_m = 0.0
         self.last_message = ''
         self.stamps_backwards = 0
@@ -131,6 +132,8 @@ class Statistics:
         self.simplified.append(result.simplified_iterations)
         if result.cold_start and result.guess in self.cold_starts:
             self.cold_starts[result.guess] += 1
+        if result.jump:
+            self.jumps[result.jump] += 1
         if result.status is Status.CONVERGED:
             self.solves += 1
             self.total_solves += 1
@@ -156,6 +159,7 @@ class Statistics:
             'simplified_mean': float(np.mean(self.simplified)) if self.simplified else 0.0,
             'simplified_max': int(max(self.simplified)) if self.simplified else 0,
             'cold_starts': dict(self.cold_starts),
+            'jumps': dict(self.jumps),
             'time_mean_us': float(np.mean(times_us)) if times_us.size else 0.0,
             'time_p99_us': float(np.percentile(times_us, 99)) if times_us.size else 0.0,
             'time_max_us': float(np.max(times_us)) if times_us.size else 0.0,
@@ -196,7 +200,9 @@ class FKPipeline:
         self.solver = FKSolver(self.geometry, threshold_m=values['solver.threshold'],
                                tolerance_m=values['solver.tolerance'],
                                max_iterations=values['solver.max_iterations'],
-                               initial_guess=initial_guess)
+                               initial_guess=initial_guess,
+                               jump_threshold_m=values['solver.jump_threshold'],
+                               branch_guard_ratio=values['solver.branch_guard_ratio'])
         try:
             self._variances = length_variances(values['input.length_stddev'], n)
         except ValueError as exc:
@@ -355,13 +361,17 @@ class FKPipeline:
             self.solver.tolerance_m = value
         elif name == 'solver.max_iterations':
             self.solver.max_iterations = value
+        elif name == 'solver.jump_threshold':
+            self.solver.jump_threshold_m = value
+        elif name == 'solver.branch_guard_ratio':
+            self.solver.branch_guard_ratio = value
 
 
 # The per-cycle solver stats (~/solver_stats, and the replay's output bag): the values of one
 # diagnostic_msgs/DiagnosticStatus, in this order.
 STATS_KEYS = ('iterations', 'gnrmd_iterations', 'simplified_iterations', 'factorizations',
               'solve_time_us', 'residual_max_m', 'cold_start', 'guess', 'threshold_m',
-              'condition')
+              'condition', 'jump')
 
 
 def stats_fields(cycle: Cycle, threshold_m: float) -> Tuple[bool, str, Tuple[str, ...]]:
@@ -379,7 +389,8 @@ def stats_fields(cycle: Cycle, threshold_m: float) -> Tuple[bool, str, Tuple[str
         str(result.iterations), str(result.gnrmd_iterations),
         str(result.simplified_iterations), str(result.factorizations),
         f'{cycle.solve_time_s * 1e6:.1f}', f'{result.residual_max_m:.3g}',
-        str(result.cold_start), result.guess, f'{threshold_m:g}', f'{result.condition:.4g}')
+        str(result.cold_start), result.guess, f'{threshold_m:g}', f'{result.condition:.4g}',
+        result.jump)
 
 
 def rpy_to_quaternion(roll: float, pitch: float,

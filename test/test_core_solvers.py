@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from stewart_fk_node.core import (FKSolver, inverse_kinematics, jacobian, Method,
                                   paper_preset, solve_once, Status)
+from stewart_fk_node.core import kernel
 from stewart_fk_node.core.geometry import Geometry
 from stewart_fk_node.core.trajectories import sample
 
@@ -169,7 +170,7 @@ def test_large_deviation_goes_through_gnrmd():
     geometry = paper_preset()
     solver = FKSolver(geometry, threshold_m=1e-4)
     assert solver.solve(np.full(6, 0.10)).success
-    result = solver.solve(np.full(6, 0.12))  # 2 cm > threshold: eq. (22) fails
+    result = solver.solve(np.full(6, 0.105))  # 5 mm > threshold: eq. (22) fails
     assert result.success and result.gnrmd_iterations >= 1 and not result.cold_start
 
 
@@ -230,3 +231,69 @@ def test_a_warm_solve_outside_the_workspace_is_never_converged(budget):
     result = solver.solve(inverse_kinematics(geometry, outside))
     assert result.status in (Status.OUTSIDE_WORKSPACE, Status.MAX_ITERATIONS)
     assert solver.previous_pose is None
+
+
+def test_an_input_jump_is_solved_from_a_cold_start():
+    geometry = paper_preset()
+    solver = FKSolver(geometry)  # jump_threshold_m = 0.01
+    assert solver.solve(np.full(6, 0.10)).success
+    result = solver.solve(np.full(6, 0.13))  # 3 cm in one cycle
+    assert result.success and result.cold_start and result.jump == 'input'
+    assert result.guess == 'centre'
+    np.testing.assert_allclose(inverse_kinematics(geometry, np.array(result.pose)),
+                               np.full(6, 0.13), atol=1e-8)
+    small = solver.solve(np.full(6, 0.135))  # 5 mm: warm, as eq. (22) says
+    assert small.success and not small.cold_start and small.jump == ''
+    solver.jump_threshold_m = 0.0  # never
+    assert solver.solve(np.full(6, 0.17)).jump == ''
+
+
+def test_the_branch_guard_solves_a_suspicious_pose_again_cold():
+    # A ratio below 1 makes every real motion look like a jump: the guard's re-solve from a
+    # cold start must find the very pose the warm solve found.
+    geometry = paper_preset()
+    disp, _ = sample('eq23', geometry, np.arange(0.0, 0.1, 0.002))
+    guarded = FKSolver(geometry, branch_guard_ratio=0.5)
+    plain = FKSolver(geometry, branch_guard_ratio=0.0)
+    for row in disp[:2]:
+        guarded.solve(row)
+        plain.solve(row)
+    for row in disp[2:]:
+        got = guarded.solve(row)
+        want = plain.solve(row)
+        assert got.success and got.cold_start and got.jump == 'branch'
+        assert not want.cold_start and want.jump == ''
+        np.testing.assert_allclose(got.pose, want.pose, atol=1e-9)
+
+
+def test_the_branch_guard_rule():
+    cols = np.ascontiguousarray(np.eye(6))  # C = I: the input change explains dP = -F0
+    previous = np.zeros(6)
+    f0 = np.full(6, -1e-3)  # explains dP = +1e-3 on every axis
+    explained = np.full(6, 1e-3)
+    assert not kernel.branch_jump(explained, previous, cols, f0, 5.0)
+    assert not kernel.branch_jump(4.9 * explained, previous, cols, f0, 5.0)
+    assert kernel.branch_jump(5.1 * explained + 1e-5, previous, cols, f0, 5.0)
+    assert kernel.branch_jump(-3.0 * explained, previous, cols, f0, 1.0)  # the wrong way
+    # Standing still: the floor keeps solver noise from counting as a jump.
+    assert not kernel.branch_jump(np.full(6, 1e-6), previous, cols, np.zeros(6), 5.0)
+    assert kernel.branch_jump(np.full(6, 1e-4), previous, cols, np.zeros(6), 5.0)
+
+
+@pytest.mark.parametrize('name', ['eq23', 'actuators_1_3', 'all_axes', 'steps'])
+def test_no_jump_is_seen_in_smooth_motion_and_every_step_is_one(name):
+    geometry = paper_preset()
+    disp, _ = sample(name, geometry, np.arange(0.0, 3.0, 0.002))
+    solver = FKSolver(geometry)
+    jumps = [solver.solve(row).jump for row in disp][1:]
+    assert 'branch' not in jumps
+    steps = int(np.sum(np.max(np.abs(np.diff(disp, axis=0)), axis=1) > 0.01))
+    assert jumps.count('input') == steps
+    assert (steps > 0) == (name == 'steps')
+
+
+@pytest.mark.parametrize('name, value', [('jump_threshold_m', -1.0),
+                                         ('branch_guard_ratio', math.nan)])
+def test_jump_settings_are_checked(name, value):
+    with pytest.raises(ValueError, match=name):
+        FKSolver(paper_preset(), **{name: value})

@@ -327,3 +327,28 @@ def test_auto_threshold_switched_on_at_run_time(graph):
     assert node.pipeline.auto_threshold
     assert graph.spin_until(lambda: any(values(d.status[0]).get('auto_threshold') == 'True'
                                         for d in diagnostics))
+
+
+def test_jumps_counted_in_stats_and_diagnostics(graph):
+    # A ratio below 1 makes the branch guard fire on any motion (the core tests show it never
+    # does at the default on the paper's motions); every pose is still published.
+    start_node(graph, **{'diagnostics.period': 0.2, 'solver.branch_guard_ratio': 0.5})
+    stats = graph.collect(DiagnosticArray, 'stewart_fk_node/solver_stats')
+    diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
+    poses = graph.poses()
+    pub = graph.publisher()
+    graph.wait_for_subscriber(pub)
+    heave = np.array([0, 0, 0, 0, 0, 1.0])
+    for k, pose in enumerate([POSE, POSE + 0.05 * heave, POSE + 0.051 * heave]):
+        pub.publish(joint_state(NAMES, inverse_kinematics(paper_preset(), pose), sec=k))
+        assert graph.spin_until(lambda: len(stats) > k)
+    assert [values(s.status[0])['jump'] for s in stats] == ['', 'input', 'branch']
+    assert graph.spin_until(lambda: len(poses) == 3)
+    np.testing.assert_allclose(pose_vector(poses[2]), POSE + 0.051 * heave, atol=1e-6)
+
+    def counted():
+        return any(d.status[0].level == DiagnosticStatus.WARN
+                   and 'branch jumps' in d.status[0].message
+                   and values(d.status[0])['input_jumps'] == '1'
+                   and values(d.status[0])['branch_jumps'] == '1' for d in diagnostics)
+    assert graph.spin_until(counted, timeout=5.0)

@@ -30,9 +30,16 @@ MAX_ITERATIONS = 1
 SINGULAR = 2
 NO_DESCENT = 3
 DIVERGED = 4
-# More codes of warm_cycle(): a converged pose outside the bounds, bad input.
+# More codes of warm_cycle(): a converged pose outside the bounds, bad input, an input change
+# above the jump threshold (not solved), a pose change the input change cannot explain.
 OUTSIDE_WORKSPACE = 5
 BAD_INPUT = 6
+INPUT_JUMP = 7
+BRANCH_JUMP = 8
+
+# The branch guard's allowance beyond ratio x |J+ dL| (rad or m): below it a pose change is
+# solver noise; other assembly modes lie a platform's size away.
+BRANCH_FLOOR = 1e-5
 
 # Step rules of iterate(), mapped from solvers.StepRule.
 RULE_NEWTON = 0
@@ -325,25 +332,52 @@ def iterate(legs, pose, measured, f, worst, total, cols, have_cols, condition, t
         c_at_pose = False
 
 
+@njit(f'boolean({_A1}, {_A1}, {_A2}, {_A1}, float64)', cache=True, nogil=True)
+def branch_jump(pose, previous, cols, f0, ratio):
+    """
+    Tell whether |P - P_pre| > ratio |J+ dL| + :data:`BRANCH_FLOOR` (2-norms): the guard.
+
+    ``f0`` = f(P_pre) - L_M, so -C f0 is the pose change the input change explains to first
+    order (the first simplified step, eq. 16). A converged pose much farther away is another
+    assembly mode the iteration wandered into.
+    """
+    moved = 0.0
+    explained = 0.0
+    for k in range(6):
+        predicted = 0.0
+        for j in range(cols.shape[0]):
+            predicted -= cols[j, k] * f0[j]
+        explained += predicted * predicted
+        delta = pose[k] - previous[k]
+        moved += delta * delta
+    limit = ratio * math.sqrt(explained) + BRANCH_FLOOR
+    return moved > limit * limit
+
+
 @njit('Tuple((int64, float64, float64, boolean, float64, int64, int64, int64, boolean))('
       f'{_A2}, {_A1}, {_A1}, {_A1}, {_A1}, {_A1}, {_A2}, boolean, float64, {_A1}, boolean, '
-      f'boolean, {_A1}, {_A1}, float64, float64, int64, int64, float64, boolean, {_A2}, '
-      f'{_A2}, {_A2})', cache=True, nogil=True)
+      f'boolean, {_A1}, {_A1}, float64, float64, int64, int64, float64, boolean, float64, '
+      f'float64, {_A2}, {_A2}, {_A2})', cache=True, nogil=True)
 def warm_cycle(legs, model, home, pose, measured, f, cols, have_cols, condition, offset,
                have_offset, predictor, low, high, threshold, tolerance, budget, rule,
-               renew_ratio, c_at_handover, jac, work, scratch):
+               renew_ratio, c_at_handover, jump_m, guard_ratio, jac, work, scratch):
     """
     One warm cycle of the deviation-driven solver from P_pre (``pose``), eqs. (21)-(22).
 
     The deviation of the carried model f(P_pre) from the measurement (and the input checks) in
     one pass, then :func:`iterate` (with the predictor ``offset`` when the deviation is below
-    the threshold), then the workspace test; on success ``model`` becomes f(P) and the offset
-    what this cycle needed beyond its first step.
+    the threshold), then the workspace test and the branch guard; on success ``model``
+    becomes f(P) and the offset what this cycle needed beyond its first step. ``scratch`` has
+    6 rows: iterate's 4, F at P_pre, P_pre.
 
+    :param jump_m: an input change max |f(P_pre) - L_M| above this (m) is a jump: nothing is
+        solved (0: never).
+    :param guard_ratio: the :func:`branch_jump` ratio (0: no guard).
     :return: (code, worst, total, have_cols, condition, n_global, n_simplified,
         n_factorizations, have_offset); code :data:`BAD_INPUT` for a NaN, an infinite value or a
-        leg length L0 + L <= 0 (nothing else done), :data:`OUTSIDE_WORKSPACE` for a converged
-        pose outside [low, high].
+        leg length L0 + L <= 0 and :data:`INPUT_JUMP` (nothing solved for either),
+        :data:`OUTSIDE_WORKSPACE` for a converged pose outside [low, high],
+        :data:`BRANCH_JUMP` when the guard rejects it.
     """
     worst = 0.0
     total = 0.0
@@ -357,6 +391,12 @@ def warm_cycle(legs, model, home, pose, measured, f, cols, have_cols, condition,
             worst = abs(value)
     if not total < _INF:  # an infinite value, or squares that overflow
         return (BAD_INPUT, _INF, _INF, have_cols, condition, 0, 0, 0, have_offset)
+    if jump_m > 0.0 and worst > jump_m:
+        return (INPUT_JUMP, worst, total, have_cols, condition, 0, 0, 0, have_offset)
+    n = model.shape[0]
+    if guard_ratio > 0.0:
+        scratch[4, :n] = f
+        scratch[5, :6] = pose
     use_offset = have_offset and predictor and worst < threshold  # eq. (22)
     (code, worst, total, have_cols, condition, n_global, n_simplified, n_factorizations,
      has_linear) = iterate(legs, pose, measured, f, worst, total, cols, have_cols, condition,
@@ -365,6 +405,9 @@ def warm_cycle(legs, model, home, pose, measured, f, cols, have_cols, condition,
     if code == CONVERGED:
         if not in_bounds(pose, low, high):
             code = OUTSIDE_WORKSPACE
+        elif guard_ratio > 0.0 and branch_jump(pose, scratch[5, :6], cols, scratch[4, :n],
+                                               guard_ratio):
+            code = BRANCH_JUMP
         else:
             for i in range(model.shape[0]):
                 model[i] = measured[i] + f[i]

@@ -38,6 +38,12 @@ from .kernel import LAMBDA_MIN, SINGULAR_CONDITION  # noqa: F401 (part of this A
 # paper's monitor (18) alone (factor 1) lets C go stale until steps barely contract.
 RENEW_RATIO = 0.1
 
+# Defaults of the jump tests (our addition; 0 turns either off): an input change above
+# JUMP_THRESHOLD_M in one cycle (5 m/s at 500 Hz) is solved cold from the network's guess; a
+# warm solution that moved more than BRANCH_GUARD_RATIO x |J+ dL| is solved again cold.
+JUMP_THRESHOLD_M = 0.01
+BRANCH_GUARD_RATIO = 5.0
+
 _INF = float('inf')
 
 
@@ -77,6 +83,9 @@ class FKResult(NamedTuple):
     :ivar guess: where the first iterate came from: 'previous', 'network', 'centre', 'given'.
     :ivar condition: 2-norm condition number of the Jacobian of the C in use (nan if none).
     :ivar message: why it failed ('' on success).
+    :ivar jump: why a cycle that had a previous pose was solved from a cold start: 'input'
+        (the input changed by more than ``jump_threshold_m``), 'branch' (the branch guard: the
+        warm solution moved further than the input change explains), '' otherwise.
     """
 
     pose: Tuple[float, ...]
@@ -90,6 +99,7 @@ class FKResult(NamedTuple):
     guess: str
     condition: float
     message: str
+    jump: str = ''
 
     @property
     def success(self) -> bool:
@@ -104,6 +114,13 @@ def _check_positive(name: str, value: float) -> float:
     return value
 
 
+def _check_non_negative(name: str, value: float) -> float:
+    value = float(value)
+    if not math.isfinite(value) or value < 0.0:
+        raise ValueError(f'{name}: must be a finite value >= 0, got {value!r}')
+    return value
+
+
 def _check_iterations(value: int) -> int:
     if isinstance(value, bool) or int(value) != value or value < 1:
         raise ValueError(f'max_iterations: must be an integer >= 1, got {value!r}')
@@ -114,17 +131,26 @@ _RULE_CODES = {StepRule.NEWTON: kernel.RULE_NEWTON, StepRule.DAMPED: kernel.RULE
                StepRule.TWO_STEP: kernel.RULE_TWO_STEP}
 
 
+# Kernel code -> (status, message template, jump). A jump code is not a final status: the
+# cycle is solved again from a cold start; the status stands only when no budget is left.
 _STATUS_CODES = {
-    kernel.CONVERGED: (Status.CONVERGED, ''),
+    kernel.CONVERGED: (Status.CONVERGED, '', ''),
     kernel.MAX_ITERATIONS: (Status.MAX_ITERATIONS,
-                            'no convergence in {budget} iterations (max residual {worst:.3g} m)'),
-    kernel.SINGULAR: (Status.SINGULAR, 'singular Jacobian (condition {condition:.3g})'),
+                            'no convergence in {budget} iterations (max residual {worst:.3g} m)',
+                            ''),
+    kernel.SINGULAR: (Status.SINGULAR, 'singular Jacobian (condition {condition:.3g})', ''),
     kernel.NO_DESCENT: (Status.NO_DESCENT,
-                        'no descent (lambda below {lambda_min:.3g}, max residual {worst:.3g} m)'),
-    kernel.DIVERGED: (Status.NO_DESCENT, 'the iteration diverged (non-finite residual)'),
+                        'no descent (lambda below {lambda_min:.3g}, max residual {worst:.3g} m)',
+                        ''),
+    kernel.DIVERGED: (Status.NO_DESCENT, 'the iteration diverged (non-finite residual)', ''),
     kernel.OUTSIDE_WORKSPACE: (Status.OUTSIDE_WORKSPACE,
-                               'converged outside the workspace bounds (another assembly mode)'),
-    kernel.BAD_INPUT: (Status.INVALID_INPUT, ''),
+                               'converged outside the workspace bounds (another assembly mode)',
+                               ''),
+    kernel.BAD_INPUT: (Status.INVALID_INPUT, '', ''),
+    kernel.INPUT_JUMP: (Status.MAX_ITERATIONS, 'input jump of {worst:.3g} m', 'input'),
+    kernel.BRANCH_JUMP: (Status.MAX_ITERATIONS,
+                         'the pose jumped further than the input change explains (branch '
+                         'guard) and no iterations were left to solve it again', 'branch'),
 }
 
 
@@ -139,6 +165,7 @@ class _Outcome(NamedTuple):
     n_factorizations: int
     message: str
     linear: bool  # the engine's ``linear`` holds the first simplified step before the offset
+    jump: str     # 'input' or 'branch' for a warm cycle to solve again cold, else ''
 
 
 class _Engine:
@@ -167,7 +194,7 @@ class _Engine:
         self.offset = np.zeros(6)
         self._jac = np.zeros((n, 6))
         self._work = np.zeros((6, 6 + n))
-        self._scratch = np.zeros((4, max(6, n)))
+        self._scratch = np.zeros((6, max(6, n)))  # see kernel.warm_cycle
         self.linear = self._scratch[3, :6]
 
     def set_measured(self, displacements: Sequence[float]) -> str:
@@ -217,7 +244,8 @@ class _Engine:
 
     def warm_cycle(self, model: np.ndarray, have_offset: bool, predictor: bool,
                    threshold: float, tolerance: float, budget: int, rule: StepRule,
-                   renew_ratio: float, c_at_handover: bool) -> _Outcome:
+                   renew_ratio: float, c_at_handover: bool, jump_m: float,
+                   guard_ratio: float) -> _Outcome:
         """
         One cycle from P_pre in ``pose`` with the carried ``model`` f(P_pre), eqs. (21)-(22).
 
@@ -228,7 +256,7 @@ class _Engine:
             self.legs, model, self.home, self.pose, self.measured, self.f, self.cols,
             self.have_cols, self.condition, self.offset, have_offset, predictor, self.low,
             self.high, threshold, tolerance, budget, _RULE_CODES[rule], renew_ratio,
-            c_at_handover, self._jac, self._work, self._scratch))
+            c_at_handover, jump_m, guard_ratio, self._jac, self._work, self._scratch))
 
     def _outcome(self, budget: int, code: int, worst: float, total: float, have_cols: bool,
                  condition: float, n_global: int, n_simplified: int, n_factorizations: int,
@@ -236,12 +264,12 @@ class _Engine:
         """Store the kernel's C state; turn its code into a status and a message."""
         self.have_cols = have_cols
         self.condition = condition
-        status, message = _STATUS_CODES[code]
+        status, message, jump = _STATUS_CODES[code]
         if message:
             message = message.format(budget=budget, worst=worst, condition=condition,
                                      lambda_min=kernel.LAMBDA_MIN)
         return _Outcome(status, worst, total, n_global, n_simplified, n_factorizations,
-                        message, linear)
+                        message, linear, jump)
 
 
 class Method(str, enum.Enum):
@@ -296,6 +324,11 @@ class FKSolver:
         the paper); by default a warm cycle keeps the J+ of its GNRMD step from P_pre, one
         factorization less (P_eps is one small step away; the monitor still guards). Cold
         starts always follow eq. (17): their last GNRMD step can be long.
+    :param jump_threshold_m: an input change max |f(P_pre) - L_M| above this (m) is a jump:
+        P_pre says nothing about the new pose, so the cycle is a cold start (0: never).
+    :param branch_guard_ratio: a warm solution P with |P - P_pre| > ratio |J+ dL| + 1e-5
+        (2-norms; J+ dL the change the input explains) is another assembly mode: the cycle is
+        solved again from a cold start (0: no guard).
     :raises ValueError: naming the argument.
     """
 
@@ -304,7 +337,9 @@ class FKSolver:
                  max_iterations: int = 10, warm_start: bool = True, predictor: bool = True,
                  start_pose: Optional[Sequence[float]] = None,
                  initial_guess: Optional[InitialGuess] = None,
-                 renew_ratio: float = RENEW_RATIO, c_at_handover: bool = False) -> None:
+                 renew_ratio: float = RENEW_RATIO, c_at_handover: bool = False,
+                 jump_threshold_m: float = JUMP_THRESHOLD_M,
+                 branch_guard_ratio: float = BRANCH_GUARD_RATIO) -> None:
         try:
             self.method = Method(method)
         except ValueError as exc:
@@ -328,6 +363,8 @@ class FKSolver:
         self.initial_guess = initial_guess
         self.renew_ratio = _check_positive('renew_ratio', renew_ratio)
         self.c_at_handover = bool(c_at_handover)
+        self.jump_threshold_m = jump_threshold_m
+        self.branch_guard_ratio = branch_guard_ratio
         self.reset()
 
     # Settable at run time (the node's parameters); validated here so every caller is.
@@ -357,6 +394,24 @@ class FKSolver:
     @max_iterations.setter
     def max_iterations(self, value: int) -> None:
         self._max_iterations = _check_iterations(value)
+
+    @property
+    def jump_threshold_m(self) -> float:
+        """Input change (m) above which a cycle is a cold start; 0 = never."""
+        return self._jump_m
+
+    @jump_threshold_m.setter
+    def jump_threshold_m(self, value: float) -> None:
+        self._jump_m = _check_non_negative('jump_threshold_m', value)
+
+    @property
+    def branch_guard_ratio(self) -> float:
+        """Return the branch guard's ratio |P - P_pre| / |J+ dL|; 0 = no guard."""
+        return self._guard_ratio
+
+    @branch_guard_ratio.setter
+    def branch_guard_ratio(self, value: float) -> None:
+        self._guard_ratio = _check_non_negative('branch_guard_ratio', value)
 
     @property
     def previous_pose(self) -> Optional[Tuple[float, ...]]:
@@ -407,7 +462,7 @@ class FKSolver:
         out = engine.warm_cycle(self._model, self._have_offset, self.predictor,
                                 self._threshold_for_rule(), self._tolerance,
                                 self._max_iterations, self._rule, self.renew_ratio,
-                                self.c_at_handover)
+                                self.c_at_handover, self._jump_m, self._guard_ratio)
         if out.status is Status.INVALID_INPUT:
             return self._invalid(self._check() or 'displacements: a value too large to solve')
         if out.status is Status.CONVERGED:
@@ -439,6 +494,7 @@ class FKSolver:
     def _cold(self, failure: Optional[_Outcome], used_global: int, used_simplified: int,
               used_factorizations: int) -> FKResult:
         engine = self._engine
+        jump = failure.jump if failure is not None else ''
         self.reset()
         guesses = []
         if self.initial_guess is not None:
@@ -466,14 +522,15 @@ class FKSolver:
                     pose = self._keep()
                     return FKResult(pose, Status.CONVERGED, used_global + used_simplified,
                                     used_global, used_simplified, out.worst,
-                                    used_factorizations, True, source, engine.condition, '')
+                                    used_factorizations, True, source, engine.condition, '',
+                                    jump)
                 last = out._replace(
                     status=Status.OUTSIDE_WORKSPACE,
                     message=_STATUS_CODES[kernel.OUTSIDE_WORKSPACE][1])
         return FKResult(tuple(engine.pose.tolist()), last.status,
                         used_global + used_simplified, used_global, used_simplified,
                         last.worst, used_factorizations, True, source, engine.condition,
-                        last.message)
+                        last.message, jump)
 
 
 def solve_once(geometry: Geometry, displacements: Sequence[float],
