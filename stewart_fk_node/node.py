@@ -18,6 +18,7 @@ from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, TwistStamp
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 ParameterType, SetParametersResult)
 import rclpy
+from rclpy.event_handler import PublisherEventCallbacks, QoSPublisherMatchedInfo
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data, QoSProfile
@@ -185,10 +186,14 @@ class StewartFKNode(Node):
         self.add_post_set_parameters_callback(self._apply_parameters)
 
         self._pose_pub = self.create_publisher(PoseStamped, 'platform_pose', 10)
-        self._cov_pub = self.create_publisher(PoseWithCovarianceStamped, 'platform_pose_cov',
-                                              10)
-        self._twist_pub = self.create_publisher(TwistStamped, 'platform_twist', 10)
-        self._stats_pub = self.create_publisher(DiagnosticArray, '~/solver_stats', 10)
+        # The optional outputs are computed only while subscribed. Their subscriber counts
+        # follow the publishers' matched events: asking rcl for them every cycle cost more
+        # than the solve.
+        self._subscribed = {'cov': False, 'twist': False, 'stats': False}
+        self._cov_pub = self._optional_publisher('cov', PoseWithCovarianceStamped,
+                                                 'platform_pose_cov')
+        self._twist_pub = self._optional_publisher('twist', TwistStamped, 'platform_twist')
+        self._stats_pub = self._optional_publisher('stats', DiagnosticArray, '~/solver_stats')
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         qos = QoSProfile(depth=self._values['input.queue_depth'],
                          reliability=qos_profile_sensor_data.reliability,
@@ -221,6 +226,15 @@ class StewartFKNode(Node):
             f'{geometry.n_legs} legs (fingerprint {geometry.fingerprint()}), joints '
             f'{self.pipeline.joint_names}, {self.pipeline.length_mode} input, frame '
             f"'{self._frame_id}', initial guess: {'network' if guess else 'workspace centre'}")
+
+    def _optional_publisher(self, key: str, msg_type, topic: str):
+        def matched(info: QoSPublisherMatchedInfo) -> None:
+            self._subscribed[key] = info.current_count > 0
+
+        publisher = self.create_publisher(
+            msg_type, topic, 10, event_callbacks=PublisherEventCallbacks(matched=matched))
+        self._subscribed[key] = publisher.get_subscription_count() > 0
+        return publisher
 
     # -- parameters -------------------------------------------------------------------------
 
@@ -258,8 +272,8 @@ class StewartFKNode(Node):
             q.x, q.y, q.z, q.w = rpy_to_quaternion(roll, pitch, yaw)
             self._pose_pub.publish(pose)
             # The estimator outputs cost a Jacobian at the pose: only while subscribed.
-            want_cov = self._cov_pub.get_subscription_count() > 0
-            want_twist = self._twist_pub.get_subscription_count() > 0
+            want_cov = self._subscribed['cov']
+            want_twist = self._subscribed['twist']
             if want_cov or want_twist:
                 self._publish_estimates(stamp, cycle, msg.velocity, want_cov, want_twist)
         self._publish_stats(stamp, cycle)
@@ -287,7 +301,7 @@ class StewartFKNode(Node):
             self._twist_pub.publish(msg)
 
     def _publish_stats(self, stamp, cycle: Cycle) -> None:
-        if not self._stats_pub.get_subscription_count():
+        if not self._subscribed['stats']:
             return  # nobody records the stats: skip formatting and serialising them
         ok, message, fields = stats_fields(cycle, self.pipeline.solver.threshold_m)
         status = self._stats_status

@@ -192,10 +192,9 @@ class _Engine:
         self.have_cols = False
         self.condition = math.nan
         self.offset = np.zeros(6)
-        self._jac = np.zeros((n, 6))
-        self._work = np.zeros((6, 6 + n))
-        self._scratch = np.zeros((6, max(6, n)))  # see kernel.warm_cycle
-        self.linear = self._scratch[3, :6]
+        self.jac = np.zeros((n, 6))
+        self.work = np.zeros((6, 6 + n))
+        self.scratch = np.zeros((6, max(6, n)))  # see kernel.warm_cycle
 
     def set_measured(self, displacements: Sequence[float]) -> str:
         """Copy the displacements into ``measured``; return what is wrong ('' if nothing)."""
@@ -213,7 +212,7 @@ class _Engine:
 
     def pseudoinverse(self) -> float:
         """C = J+(pose) into ``cols`` (eq. 10); return cond(J) (above the limit: singular)."""
-        return kernel.pseudoinverse(self.legs, self.pose, self._jac, self.cols, self._work)
+        return kernel.pseudoinverse(self.legs, self.pose, self.jac, self.cols, self.work)
 
     def step(self, out: np.ndarray) -> None:
         """``out`` = pose - C F (eq. 16), with the engine's C and F."""
@@ -236,31 +235,15 @@ class _Engine:
         ``c_at_handover`` computes C = J+(P_eps) when GNRMD hands over (eq. 17); otherwise
         simplified Newton keeps the J+ of the last GNRMD step.
         """
-        return self._outcome(budget, *kernel.iterate(
+        return self.outcome(budget, *kernel.iterate(
             self.legs, self.pose, self.measured, self.f, worst, total, self.cols,
             self.have_cols, self.condition, threshold, tolerance, budget, _RULE_CODES[rule],
-            self.offset, use_offset, renew_ratio, c_at_handover, self._jac, self._work,
-            self._scratch))
+            self.offset, use_offset, renew_ratio, c_at_handover, self.jac, self.work,
+            self.scratch))
 
-    def warm_cycle(self, model: np.ndarray, have_offset: bool, predictor: bool,
-                   threshold: float, tolerance: float, budget: int, rule: StepRule,
-                   renew_ratio: float, c_at_handover: bool, jump_m: float,
-                   guard_ratio: float) -> _Outcome:
-        """
-        One cycle from P_pre in ``pose`` with the carried ``model`` f(P_pre), eqs. (21)-(22).
-
-        See :func:`.kernel.warm_cycle`; on success ``model`` and ``offset`` are updated and
-        the outcome's ``linear`` says whether ``offset`` holds a correction for the next cycle.
-        """
-        return self._outcome(budget, *kernel.warm_cycle(
-            self.legs, model, self.home, self.pose, self.measured, self.f, self.cols,
-            self.have_cols, self.condition, self.offset, have_offset, predictor, self.low,
-            self.high, threshold, tolerance, budget, _RULE_CODES[rule], renew_ratio,
-            c_at_handover, jump_m, guard_ratio, self._jac, self._work, self._scratch))
-
-    def _outcome(self, budget: int, code: int, worst: float, total: float, have_cols: bool,
-                 condition: float, n_global: int, n_simplified: int, n_factorizations: int,
-                 linear: bool) -> _Outcome:
+    def outcome(self, budget: int, code: int, worst: float, total: float, have_cols: bool,
+                condition: float, n_global: int, n_simplified: int, n_factorizations: int,
+                linear: bool) -> _Outcome:
         """Store the kernel's C state; turn its code into a status and a message."""
         self.have_cols = have_cols
         self.condition = condition
@@ -348,6 +331,7 @@ class FKSolver:
         self.geometry = geometry
         self._engine = _Engine(geometry)
         self._rule = _RULES[self.method]
+        self._rule_code = _RULE_CODES[self._rule]
         self._home = tuple(float(v) for v in geometry.home_lengths)
         self.threshold_m = threshold_m
         self.tolerance_m = tolerance_m
@@ -459,18 +443,24 @@ class FKSolver:
             if problem:
                 return self._invalid(problem)
             return self._cold(None, 0, 0, 0)
-        out = engine.warm_cycle(self._model, self._have_offset, self.predictor,
-                                self._threshold_for_rule(), self._tolerance,
-                                self._max_iterations, self._rule, self.renew_ratio,
-                                self.c_at_handover, self._jump_m, self._guard_ratio)
+        # The per-cycle path: one kernel call, eqs. (21)-(22) and the loop (kernel.warm_cycle).
+        budget = self._max_iterations
+        result = kernel.warm_cycle(
+            engine.legs, self._model, engine.home, engine.pose, engine.measured, engine.f,
+            engine.cols, engine.have_cols, engine.condition, engine.offset, self._have_offset,
+            self.predictor, engine.low, engine.high, self._threshold_for_rule(),
+            self._tolerance, budget, self._rule_code, self.renew_ratio, self.c_at_handover,
+            self._jump_m, self._guard_ratio, engine.jac, engine.work, engine.scratch)
+        if result[0] == kernel.CONVERGED:
+            (_, worst, _, engine.have_cols, engine.condition, n_global, n_simplified,
+             n_factorizations, self._have_offset) = result
+            pose = self._pose = tuple(engine.pose.tolist())
+            return FKResult(pose, Status.CONVERGED, n_global + n_simplified, n_global,
+                            n_simplified, worst, n_factorizations, False, 'previous',
+                            engine.condition, '')
+        out = engine.outcome(budget, *result)
         if out.status is Status.INVALID_INPUT:
             return self._invalid(self._check() or 'displacements: a value too large to solve')
-        if out.status is Status.CONVERGED:
-            self._have_offset = out.linear
-            pose = self._pose = tuple(engine.pose.tolist())
-            return FKResult(pose, Status.CONVERGED, out.n_global + out.n_simplified,
-                            out.n_global, out.n_simplified, out.worst, out.n_factorizations,
-                            False, 'previous', engine.condition, '')
         return self._cold(out, out.n_global, out.n_simplified, out.n_factorizations)
 
     def _check(self) -> str:
