@@ -263,7 +263,8 @@ def test_the_branch_guard_solves_a_suspicious_pose_again_cold():
         want = plain.solve(row)
         assert got.success and got.cold_start and got.jump == 'branch'
         assert not want.cold_start and want.jump == ''
-        np.testing.assert_allclose(got.pose, want.pose, atol=1e-9)
+        # Both solve F to 1e-8 m, so they agree to about cond(J) x 1e-8.
+        np.testing.assert_allclose(got.pose, want.pose, atol=1e-7)
 
 
 def test_the_branch_guard_rule():

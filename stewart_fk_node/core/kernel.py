@@ -231,53 +231,46 @@ def in_bounds(pose, low, high):
     return True
 
 
-@njit('Tuple((int64, float64, float64, boolean, float64, int64, int64, int64, boolean))('
+@njit('Tuple((int64, float64, float64, boolean, float64, int64, int64, int64))('
       f'{_A2}, {_A1}, {_A1}, {_A1}, float64, float64, {_A2}, boolean, float64, float64, '
-      f'float64, int64, int64, {_A1}, boolean, float64, boolean, {_A2}, {_A2}, {_A2})',
-      cache=True, nogil=True)
+      f'float64, int64, int64, float64, boolean, {_A2}, {_A2}, {_A2})', cache=True, nogil=True)
 def iterate(legs, pose, measured, f, worst, total, cols, have_cols, condition, threshold,
-            tolerance, budget, rule, offset, use_offset, renew_ratio, c_at_handover,
-            jac, work, scratch):
+            tolerance, budget, rule, renew_ratio, c_at_handover, jac, work, scratch):
     """
     Iterate from ``pose`` (where F = ``f``) until converged or a failure; update in place.
 
     Full-Jacobian steps by ``rule`` while max |F| >= ``threshold``, simplified Newton with the
-    fixed C in ``cols`` below it (see the stopping tests in :mod:`.solvers`). ``offset`` is
-    added to the first simplified step when ``use_offset`` (the warm-start predictor); the step
-    before the offset is left in ``scratch[3]``. ``scratch`` (4, max(6, n)): candidate pose,
-    middle pose, spare F, linear step.
+    fixed C in ``cols`` below it (see the stopping tests in :mod:`.solvers`). ``scratch``
+    rows 0-2 (of max(6, n)): candidate pose, middle pose, spare F.
 
     :return: (status, worst, total, have_cols, condition, n_global, n_simplified,
-        n_factorizations, has_linear); ``pose`` and ``f`` hold the last iterate and its F.
+        n_factorizations); ``pose`` and ``f`` hold the last iterate and its F.
     """
     n = legs.shape[0]
     candidate = scratch[0, :6]
     middle = scratch[1, :6]
     spare = scratch[2, :n]
-    linear = scratch[3, :6]
     n_global = 0
     n_simplified = 0
     n_factorizations = 0
     c_at_pose = False     # cols == J+(pose)
     after_global = False  # the last step was a full-Jacobian one: C = J+(P_eps) if asked
     force_damped = False  # a full simplified step failed the monitor: take a damped one
-    has_linear = False
-    first_simplified = True
     renew_total = renew_ratio * renew_ratio
     while True:
         if worst < tolerance:  # eq. (19)
             return (CONVERGED, worst, total, have_cols, condition, n_global, n_simplified,
-                    n_factorizations, has_linear)
+                    n_factorizations)
         if n_global + n_simplified >= budget:  # eq. (20)
             return (MAX_ITERATIONS, worst, total, have_cols, condition, n_global,
-                    n_simplified, n_factorizations, has_linear)
+                    n_simplified, n_factorizations)
         if not c_at_pose and (worst >= threshold or force_damped or not have_cols
                               or (after_global and c_at_handover)):
             condition = pseudoinverse(legs, pose, jac, cols, work)  # eq. (10), (17)
             n_factorizations += 1
             if not condition <= SINGULAR_CONDITION:
                 return (SINGULAR, worst, total, False, condition, n_global, n_simplified,
-                        n_factorizations, has_linear)
+                        n_factorizations)
             have_cols = True
             c_at_pose = True
         if worst >= threshold or force_damped:
@@ -296,23 +289,16 @@ def iterate(legs, pose, measured, f, worst, total, cols, have_cols, condition, t
                     scale *= 0.5
                     if scale < LAMBDA_MIN:
                         return (NO_DESCENT, worst, total, have_cols, condition, n_global,
-                                n_simplified, n_factorizations, has_linear)
+                                n_simplified, n_factorizations)
                     step(pose, cols, f, scale, candidate)
                     new_worst, new_total = residual(legs, candidate, measured, spare)
             elif not new_total < _INF:
                 return (DIVERGED, worst, total, have_cols, condition, n_global, n_simplified,
-                        n_factorizations, has_linear)
+                        n_factorizations)
             n_global += 1
             after_global = True
         else:
             step(pose, cols, f, 1.0, candidate)  # eq. (16)
-            if first_simplified:
-                first_simplified = False
-                has_linear = True
-                linear[:] = candidate
-                if use_offset:
-                    for k in range(6):
-                        candidate[k] += offset[k]
             new_worst, new_total = residual(legs, candidate, measured, spare)
             n_simplified += 1
             after_global = False
@@ -358,23 +344,24 @@ def branch_jump(pose, previous, cols, f0, ratio):
       f'{_A2}, {_A1}, {_A1}, {_A1}, {_A1}, {_A1}, {_A2}, boolean, float64, {_A1}, boolean, '
       f'boolean, {_A1}, {_A1}, float64, float64, int64, int64, float64, boolean, float64, '
       f'float64, {_A2}, {_A2}, {_A2})', cache=True, nogil=True)
-def warm_cycle(legs, model, home, pose, measured, f, cols, have_cols, condition, offset,
-               have_offset, predictor, low, high, threshold, tolerance, budget, rule,
+def warm_cycle(legs, model, home, pose, measured, f, cols, have_cols, condition, last_step,
+               have_step, predictor, low, high, threshold, tolerance, budget, rule,
                renew_ratio, c_at_handover, jump_m, guard_ratio, jac, work, scratch):
     """
     One warm cycle of the deviation-driven solver from P_pre (``pose``), eqs. (21)-(22).
 
     The deviation of the carried model f(P_pre) from the measurement (and the input checks) in
-    one pass, then :func:`iterate` (with the predictor ``offset`` when the deviation is below
-    the threshold), then the workspace test and the branch guard; on success ``model``
-    becomes f(P) and the offset what this cycle needed beyond its first step. ``scratch`` has
-    6 rows: iterate's 4, F at P_pre, P_pre.
+    one pass; with ``predictor``, the start moves to P_pre + ``last_step`` (the previous
+    cycle's pose change) when F is smaller there (one residual evaluation); then
+    :func:`iterate` from the start (eq. 22 decides on its deviation), the workspace test and
+    the branch guard. On success ``model`` becomes f(P) and ``last_step`` P - P_pre.
+    ``scratch`` has 5 rows: iterate's 3, F at P_pre, P_pre.
 
     :param jump_m: an input change max |f(P_pre) - L_M| above this (m) is a jump: nothing is
         solved (0: never).
     :param guard_ratio: the :func:`branch_jump` ratio (0: no guard).
     :return: (code, worst, total, have_cols, condition, n_global, n_simplified,
-        n_factorizations, have_offset); code :data:`BAD_INPUT` for a NaN, an infinite value or a
+        n_factorizations, have_step); code :data:`BAD_INPUT` for a NaN, an infinite value or a
         leg length L0 + L <= 0 and :data:`INPUT_JUMP` (nothing solved for either),
         :data:`OUTSIDE_WORKSPACE` for a converged pose outside [low, high],
         :data:`BRANCH_JUMP` when the guard rejects it.
@@ -383,42 +370,47 @@ def warm_cycle(legs, model, home, pose, measured, f, cols, have_cols, condition,
     total = 0.0
     for i in range(model.shape[0]):  # eq. (21)
         if not measured[i] + home[i] > 0.0:
-            return (BAD_INPUT, _INF, _INF, have_cols, condition, 0, 0, 0, have_offset)
+            return (BAD_INPUT, _INF, _INF, have_cols, condition, 0, 0, 0, have_step)
         value = model[i] - measured[i]
         f[i] = value
         total += value * value
         if abs(value) > worst:
             worst = abs(value)
     if not total < _INF:  # an infinite value, or squares that overflow
-        return (BAD_INPUT, _INF, _INF, have_cols, condition, 0, 0, 0, have_offset)
+        return (BAD_INPUT, _INF, _INF, have_cols, condition, 0, 0, 0, have_step)
     if jump_m > 0.0 and worst > jump_m:
-        return (INPUT_JUMP, worst, total, have_cols, condition, 0, 0, 0, have_offset)
+        return (INPUT_JUMP, worst, total, have_cols, condition, 0, 0, 0, have_step)
     n = model.shape[0]
-    if guard_ratio > 0.0:
-        scratch[4, :n] = f
-        scratch[5, :6] = pose
-    use_offset = have_offset and predictor and worst < threshold  # eq. (22)
-    (code, worst, total, have_cols, condition, n_global, n_simplified, n_factorizations,
-     has_linear) = iterate(legs, pose, measured, f, worst, total, cols, have_cols, condition,
-                           threshold, tolerance, budget, rule, offset, use_offset,
-                           renew_ratio, c_at_handover, jac, work, scratch)
+    scratch[3, :n] = f  # F at P_pre and P_pre, for the branch guard
+    scratch[4, :6] = pose
+    if predictor and have_step:
+        start = scratch[0, :6]
+        for k in range(6):
+            start[k] = pose[k] + last_step[k]
+        start_worst, start_total = residual(legs, start, measured, scratch[2, :n])
+        if start_total < total:
+            pose[:] = start
+            f[:] = scratch[2, :n]
+            worst = start_worst
+            total = start_total
+    (code, worst, total, have_cols, condition, n_global, n_simplified,
+     n_factorizations) = iterate(legs, pose, measured, f, worst, total, cols, have_cols,
+                                 condition, threshold, tolerance, budget, rule, renew_ratio,
+                                 c_at_handover, jac, work, scratch)
     if code == CONVERGED:
         if not in_bounds(pose, low, high):
             code = OUTSIDE_WORKSPACE
-        elif guard_ratio > 0.0 and branch_jump(pose, scratch[5, :6], cols, scratch[4, :n],
+        elif guard_ratio > 0.0 and branch_jump(pose, scratch[4, :6], cols, scratch[3, :n],
                                                guard_ratio):
             code = BRANCH_JUMP
         else:
             for i in range(model.shape[0]):
                 model[i] = measured[i] + f[i]
-            if n_factorizations or n_global:
-                have_offset = False  # a new C: the old correction no longer applies
-            if predictor and has_linear and n_factorizations == 0:
-                for k in range(6):
-                    offset[k] = pose[k] - scratch[3, k]
-                have_offset = True
+            for k in range(6):
+                last_step[k] = pose[k] - scratch[4, k]
+            have_step = True
     return (code, worst, total, have_cols, condition, n_global, n_simplified,
-            n_factorizations, have_offset)
+            n_factorizations, have_step)
 
 
 def leg_table(platform_points, base_points, home_lengths) -> np.ndarray:

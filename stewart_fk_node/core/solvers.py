@@ -164,7 +164,6 @@ class _Outcome(NamedTuple):
     n_simplified: int
     n_factorizations: int
     message: str
-    linear: bool  # the engine's ``linear`` holds the first simplified step before the offset
     jump: str     # 'input' or 'branch' for a warm cycle to solve again cold, else ''
 
 
@@ -191,10 +190,10 @@ class _Engine:
         self.cols = np.zeros((n, 6))
         self.have_cols = False
         self.condition = math.nan
-        self.offset = np.zeros(6)
+        self.last_step = np.zeros(6)  # P - P_pre of the last warm cycle (the predictor)
         self.jac = np.zeros((n, 6))
         self.work = np.zeros((6, 6 + n))
-        self.scratch = np.zeros((6, max(6, n)))  # see kernel.warm_cycle
+        self.scratch = np.zeros((5, max(6, n)))  # see kernel.warm_cycle
 
     def set_measured(self, displacements: Sequence[float]) -> str:
         """Copy the displacements into ``measured``; return what is wrong ('' if nothing)."""
@@ -223,27 +222,25 @@ class _Engine:
         return kernel.in_bounds(self.pose, self.low, self.high)
 
     def iterate(self, worst: float, total: float, threshold: float, tolerance: float,
-                budget: int, rule: StepRule, use_offset: bool = False,
-                renew_ratio: float = 1.0, c_at_handover: bool = True) -> _Outcome:
+                budget: int, rule: StepRule, renew_ratio: float = 1.0,
+                c_at_handover: bool = True) -> _Outcome:
         """
         Iterate from ``pose`` (where F = ``f``) until converged or a failure.
 
         Full-Jacobian steps by ``rule`` while max |F| >= ``threshold``, simplified Newton with
-        the fixed C below it. ``offset`` is added to the first simplified step when
-        ``use_offset`` (the warm-start predictor). A simplified step that shrinks ||F|| by less
-        than the factor ``renew_ratio`` (1 = only the paper's monitor) marks C for renewal.
-        ``c_at_handover`` computes C = J+(P_eps) when GNRMD hands over (eq. 17); otherwise
-        simplified Newton keeps the J+ of the last GNRMD step.
+        the fixed C below it. A simplified step that shrinks ||F|| by less than the factor
+        ``renew_ratio`` (1 = only the paper's monitor) marks C for renewal. ``c_at_handover``
+        computes C = J+(P_eps) when GNRMD hands over (eq. 17); otherwise simplified Newton
+        keeps the J+ of the last GNRMD step.
         """
         return self.outcome(budget, *kernel.iterate(
             self.legs, self.pose, self.measured, self.f, worst, total, self.cols,
             self.have_cols, self.condition, threshold, tolerance, budget, _RULE_CODES[rule],
-            self.offset, use_offset, renew_ratio, c_at_handover, self.jac, self.work,
-            self.scratch))
+            renew_ratio, c_at_handover, self.jac, self.work, self.scratch))
 
     def outcome(self, budget: int, code: int, worst: float, total: float, have_cols: bool,
-                condition: float, n_global: int, n_simplified: int, n_factorizations: int,
-                linear: bool) -> _Outcome:
+                condition: float, n_global: int, n_simplified: int,
+                n_factorizations: int) -> _Outcome:
         """Store the kernel's C state; turn its code into a status and a message."""
         self.have_cols = have_cols
         self.condition = condition
@@ -252,7 +249,7 @@ class _Engine:
             message = message.format(budget=budget, worst=worst, condition=condition,
                                      lambda_min=kernel.LAMBDA_MIN)
         return _Outcome(status, worst, total, n_global, n_simplified, n_factorizations,
-                        message, linear, jump)
+                        message, jump)
 
 
 class Method(str, enum.Enum):
@@ -280,10 +277,11 @@ class FKSolver:
 
     The deviation-driven method carries P_pre and C from cycle to cycle (eqs. 21-22): when
     max |f(P_pre) - L_M| < threshold it goes straight to simplified Newton with the carried C,
-    else GNRMD from P_pre. With ``predictor`` (our addition) the first simplified step also
-    adds the correction the previous cycle needed beyond its first step; every result is still
-    checked against the tolerance, so the predictor changes the iteration count, never the
-    answer's accuracy.
+    else GNRMD from P_pre. With ``predictor`` (our addition) a cycle starts from
+    P_pre + (P_pre - P_pre2), the pose extrapolated from the last two cycles, when F is smaller
+    there than at P_pre (one residual evaluation), and eq. (22) tests the deviation of that
+    start; every result is still checked against the tolerance, so the predictor changes the
+    work, never the answer's accuracy.
 
     A cold start (first cycle, after :meth:`reset` or any failure) starts from
     ``initial_guess(L_M)`` when one is set and returns a pose, else from the workspace centre;
@@ -416,7 +414,7 @@ class FKSolver:
         self._model = np.zeros(self._engine.n_legs)  # f(P_pre): the displacements at P_pre
         self._engine.have_cols = False
         self._engine.condition = math.nan
-        self._have_offset = False
+        self._have_step = False
 
     def _threshold_for_rule(self) -> float:
         # Only the deviation-driven method hands over to simplified Newton.
@@ -447,18 +445,18 @@ class FKSolver:
         budget = self._max_iterations
         result = kernel.warm_cycle(
             engine.legs, self._model, engine.home, engine.pose, engine.measured, engine.f,
-            engine.cols, engine.have_cols, engine.condition, engine.offset, self._have_offset,
+            engine.cols, engine.have_cols, engine.condition, engine.last_step, self._have_step,
             self.predictor, engine.low, engine.high, self._threshold_for_rule(),
             self._tolerance, budget, self._rule_code, self.renew_ratio, self.c_at_handover,
             self._jump_m, self._guard_ratio, engine.jac, engine.work, engine.scratch)
         if result[0] == kernel.CONVERGED:
             (_, worst, _, engine.have_cols, engine.condition, n_global, n_simplified,
-             n_factorizations, self._have_offset) = result
+             n_factorizations, self._have_step) = result
             pose = self._pose = tuple(engine.pose.tolist())
             return FKResult(pose, Status.CONVERGED, n_global + n_simplified, n_global,
                             n_simplified, worst, n_factorizations, False, 'previous',
                             engine.condition, '')
-        out = engine.outcome(budget, *result)
+        out = engine.outcome(budget, *result[:8])
         if out.status is Status.INVALID_INPUT:
             return self._invalid(self._check() or 'displacements: a value too large to solve')
         return self._cold(out, out.n_global, out.n_simplified, out.n_factorizations)
@@ -502,7 +500,7 @@ class FKSolver:
             engine.have_cols = False
             worst, total = engine.evaluate()
             out = engine.iterate(worst, total, self._threshold_for_rule(), self._tolerance,
-                                 budget, self._rule, False, self.renew_ratio, True)
+                                 budget, self._rule, self.renew_ratio, True)
             used_global += out.n_global
             used_simplified += out.n_simplified
             used_factorizations += out.n_factorizations
