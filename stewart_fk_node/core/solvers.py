@@ -35,8 +35,10 @@ from .geometry import Geometry
 from .kernel import LAMBDA_MIN, SINGULAR_CONDITION  # noqa: F401 (part of this API)
 
 # Renew the carried C when a simplified step shrinks ||F||_2 by less than this factor: the
-# paper's monitor (18) alone (factor 1) lets C go stale until steps barely contract.
-RENEW_RATIO = 0.1
+# paper's monitor (18) alone (factor 1) lets C go stale until steps barely contract. In the
+# compiled kernel a factorization costs about ten steps, and a C this fresh saves a step in
+# many cycles at 1e-8 m (eq. 23: 2.0 -> 1.66 steps for 0.03 factorizations per cycle).
+RENEW_RATIO = 0.01
 
 # Defaults of the jump tests (our addition; 0 turns either off): an input change above
 # JUMP_THRESHOLD_M in one cycle (5 m/s at 500 Hz) is solved cold from the network's guess; a
