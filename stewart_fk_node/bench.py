@@ -2,7 +2,7 @@
 stewart_fk_bench: reproduce the paper's tables and compare solvers on this machine.
 
 Every timing is per solve cycle (``time.perf_counter_ns`` around one ``solve`` call), from runs
-made here and now; methods are interleaved round by round so that machine noise hits them alike,
+made here and now; methods are interleaved cycle by cycle so that machine noise hits them alike,
 and reported as medians and p99 with ratios to our solver.
 """
 
@@ -73,37 +73,39 @@ class _ScipyResult(NamedTuple):
     simplified_iterations: int = 0
 
 
-def _run_stream(solve: Callable, inputs: Sequence[Sequence[float]], times_ns: List[int],
-                iterations: List[int], simplified: List[int], failures: List[int]) -> None:
-    clock = time.perf_counter_ns
-    for displacements in inputs:
-        start = clock()
-        result = solve(displacements)
-        times_ns.append(clock() - start)
-        iterations.append(result.iterations)
-        simplified.append(result.simplified_iterations)
-        failures.append(0 if result.success else 1)
-
-
 def compare_stream(geometry: Geometry, inputs: np.ndarray,
                    makers: Dict[str, Callable[[], object]], rounds: int,
                    warmup: int = 5) -> Dict[str, Dict[str, float]]:
     """
-    Run each solver over the whole stream, ``rounds`` times interleaved.
+    Run each solver over the whole stream, ``rounds`` times, interleaved cycle by cycle.
 
-    The first ``warmup`` cycles of each round (the cold start) are not timed.
+    Every method solves cycle k before any solves cycle k + 1 (in an order that rotates from
+    cycle to cycle), so a change in the machine's speed hits all methods alike: run one
+    method's whole stream after another's and the medians differed by 10-15 % between rounds
+    here, more than the methods do. The first ``warmup`` cycles (the cold start) are not
+    timed.
     """
     stream = [tuple(row) for row in np.asarray(inputs).tolist()]
+    names = list(makers)
     stats: Dict[str, Dict[str, list]] = {
-        name: {'t': [], 'it': [], 'simp': [], 'fail': []} for name in makers}
-    for k in range(rounds):
-        order = list(makers) if k % 2 == 0 else list(reversed(list(makers)))
-        for name in order:
-            solver = makers[name]()
+        name: {'t': [], 'it': [], 'simp': [], 'fail': []} for name in names}
+    clock = time.perf_counter_ns
+    for _ in range(rounds):
+        solvers = {name: makers[name]() for name in names}
+        for solver in solvers.values():
             for displacements in stream[:warmup]:
                 solver.solve(displacements)
-            s = stats[name]
-            _run_stream(solver.solve, stream[warmup:], s['t'], s['it'], s['simp'], s['fail'])
+        for k, displacements in enumerate(stream[warmup:]):
+            shift = k % len(names)
+            for name in names[shift:] + names[:shift]:
+                start = clock()
+                result = solvers[name].solve(displacements)
+                elapsed = clock() - start
+                s = stats[name]
+                s['t'].append(elapsed)
+                s['it'].append(result.iterations)
+                s['simp'].append(result.simplified_iterations)
+                s['fail'].append(0 if result.success else 1)
     out = {}
     for name, s in stats.items():
         t = _us(s['t'])

@@ -103,8 +103,8 @@ class Geometry:
                             ('workspace_max', hi)):
             array.setflags(write=False)
             object.__setattr__(self, name, array)
-        # The bounds widened by the slack, as Python floats: in_workspace runs every cycle
-        # and numpy indexing of 6 elements costs more than the comparisons.
+        # The bounds widened by the slack, as Python floats: numpy indexing of 6 elements
+        # costs more than the comparisons (the solvers' own test is in the kernel).
         object.__setattr__(self, '_bounds', tuple(zip(
             (float(v) - WORKSPACE_SLACK for v in lo), (float(v) + WORKSPACE_SLACK for v in hi))))
 

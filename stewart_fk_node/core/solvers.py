@@ -31,7 +31,7 @@ from typing import Callable, NamedTuple, Optional, Sequence, Tuple
 import numpy as np
 
 from . import kernel
-from .geometry import Geometry
+from .geometry import Geometry, WORKSPACE_SLACK
 from .kernel import LAMBDA_MIN, SINGULAR_CONDITION  # noqa: F401 (part of this API)
 
 # Renew the carried C when a simplified step shrinks ||F||_2 by less than this factor: the
@@ -183,9 +183,8 @@ class _Engine:
         self.legs = kernel.leg_table(geometry.platform_points, geometry.base_points,
                                      geometry.home_lengths)
         self.home = np.array(geometry.home_lengths, dtype=float)  # writable: numba wants it
-        bounds = np.array(geometry._bounds)
-        self.low = np.ascontiguousarray(bounds[:, 0])
-        self.high = np.ascontiguousarray(bounds[:, 1])
+        self.low = geometry.workspace_min - WORKSPACE_SLACK  # as Geometry.in_workspace
+        self.high = geometry.workspace_max + WORKSPACE_SLACK
         self.pose = np.zeros(6)
         self.measured = np.zeros(n)
         self.f = np.zeros(n)
@@ -332,7 +331,6 @@ class FKSolver:
         self._engine = _Engine(geometry)
         self._rule = _RULES[self.method]
         self._rule_code = _RULE_CODES[self._rule]
-        self._home = tuple(float(v) for v in geometry.home_lengths)
         self.threshold_m = threshold_m
         self.tolerance_m = tolerance_m
         self.max_iterations = max_iterations
