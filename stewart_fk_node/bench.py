@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import math
 import platform
+import random
 import sys
 import time
 from typing import Callable, Dict, List, NamedTuple, Optional, Sequence
@@ -79,10 +80,11 @@ def compare_stream(geometry: Geometry, inputs: np.ndarray,
     """
     Run each solver over the whole stream, ``rounds`` times, interleaved cycle by cycle.
 
-    Every method solves cycle k before any solves cycle k + 1 (in an order that rotates from
-    cycle to cycle), so a change in the machine's speed hits all methods alike: run one
-    method's whole stream after another's and the medians differed by 10-15 % between rounds
-    here, more than the methods do. The first ``warmup`` cycles (the cold start) are not
+    Every method solves cycle k before any solves cycle k + 1, in a new random order each
+    cycle, so a change in the machine's speed, and the cold caches after a heavier method, hit
+    all methods alike: run one method's whole stream after another's and the medians differed
+    by 10-15 % between rounds here, more than the methods do; a fixed rotation made one method
+    always follow scipy (2x its median). The first ``warmup`` cycles (the cold start) are not
     timed.
     """
     stream = [tuple(row) for row in np.asarray(inputs).tolist()]
@@ -90,14 +92,16 @@ def compare_stream(geometry: Geometry, inputs: np.ndarray,
     stats: Dict[str, Dict[str, list]] = {
         name: {'t': [], 'it': [], 'simp': [], 'fail': []} for name in names}
     clock = time.perf_counter_ns
+    shuffle = random.Random(0).shuffle
     for _ in range(rounds):
         solvers = {name: makers[name]() for name in names}
         for solver in solvers.values():
             for displacements in stream[:warmup]:
                 solver.solve(displacements)
-        for k, displacements in enumerate(stream[warmup:]):
-            shift = k % len(names)
-            for name in names[shift:] + names[:shift]:
+        order = list(names)
+        for displacements in stream[warmup:]:
+            shuffle(order)
+            for name in order:
                 start = clock()
                 result = solvers[name].solve(displacements)
                 elapsed = clock() - start
@@ -251,9 +255,12 @@ def table5_section(geometry: Geometry, trajectory: str, seconds: float, rounds: 
             geometry, method=Method.GNRMD, warm_start=False, start_pose=start),
         'third order (two-step Newton)': lambda: FKSolver(geometry, method=Method.THIRD_ORDER),
     }
-    if with_scipy:
-        makers['scipy.optimize.root hybr'] = lambda: _Scipy(geometry, TOLERANCE_M)
     stats = compare_stream(geometry, inputs, makers, rounds)
+    if with_scipy:
+        # On its own: interleaved, its ~400 us per cycle left the next method's caches cold
+        # (p99 12 -> 29 us); at a 60-70x gap its drift does not matter.
+        stats.update(compare_stream(geometry, inputs, {
+            'scipy.optimize.root hybr': lambda: _Scipy(geometry, TOLERANCE_M)}, rounds))
     ours = stats['ours (threshold 1e-3 m)']['median_us']
     paper = {'NR from previous pose': '1.930, 1.847 ms',
              'GNRMD from [0 0 0 0 0 0.2304]': '2.565, 2.503 ms',
