@@ -51,9 +51,12 @@ def run_driver(rate: float, seconds: float, settle: float) -> None:
     rows = disp.tolist()
     names = [f'leg_{i + 1}' for i in range(6)]
     deadline = time.monotonic() + 60.0
-    while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
-        time.sleep(0.05)  # the system under test is still starting (imports, model)
-    time.sleep(settle)  # then let its publisher match the listener too
+    # The system under test is still starting (imports, model) until it subscribes; the
+    # listener until platform_pose has a subscriber. Then let their endpoints match.
+    while (pub.get_subscription_count() == 0 or node.count_subscribers('platform_pose') == 0
+           or node.count_publishers('platform_pose') == 0) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(settle)
     print(json.dumps({'start': True}), flush=True)
     period = 1.0 / rate
     start = time.perf_counter()

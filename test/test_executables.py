@@ -107,5 +107,6 @@ def test_load_bench_harness_measures_the_node(ros_domain_id):
     from stewart_fk_node.load_bench import measure
     result = measure('node', rate=100.0, seconds=2.0, executor_kind='events', settle=2.0)
     assert result['sent'] == 200
-    assert result['unique'] >= 190  # a smoke test of the harness, not a performance test
+    # A smoke test of the harness, not a performance test.
+    assert result['unique'] >= 190, result
     assert result['p50_ms'] > 0 and result['cpu_percent'] > 0 and result['rss_end_mb'] > 10
