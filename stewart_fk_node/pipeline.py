@@ -299,7 +299,7 @@ class FKPipeline:
 
     def sensitivity(self, pose: Sequence[float]) -> Tuple[np.ndarray, float]:
         """Return J+ at ``pose`` (6, n) and the 2-norm condition number of J (eq. 8)."""
-        return sensitivity(np.array(self._residual.jacobian_rows(pose)))
+        return sensitivity(self._residual.jacobian_rows(pose))
 
     def covariance(self, pose: Sequence[float], pinv: np.ndarray) -> np.ndarray:
         """Pose covariance, ROS order (x, y, z, rot X, rot Y, rot Z), from the leg noise."""
