@@ -75,9 +75,10 @@ PARAMS: Tuple[ParamSpec, ...] = (
     ParamSpec('input.length_stddev', 'double[]', [1e-5],
               'actuator measurement noise (m), one value for every leg or one per leg: '
               'the covariance of platform_pose_cov'),
-    ParamSpec('input.queue_depth', 'int', 10,
+    ParamSpec('input.queue_depth', 'int', 100,
               'depth of the joint_states subscription (sensor-data QoS: best effort, '
-              'connects to reliable and best-effort publishers)', limits=(1, 10000)),
+              'connects to reliable and best-effort publishers); inputs that arrive while the '
+              'node is behind wait here, and are lost only beyond this many', limits=(1, 10000)),
     ParamSpec('solver.threshold', 'double', 1e-4,
               'epsilon_max (m): GNRMD until max abs(F_i) < this, then simplified Newton '
               '(eq. 15); also the deviation test of eq. (22)', read_only=False,
