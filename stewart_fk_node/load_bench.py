@@ -51,10 +51,9 @@ def run_driver(rate: float, seconds: float, settle: float) -> None:
     rows = disp.tolist()
     names = [f'leg_{i + 1}' for i in range(6)]
     deadline = time.monotonic() + 60.0
-    # The system under test is still starting (imports, model) until it subscribes; the
-    # listener until platform_pose has a subscriber. Then let their endpoints match.
-    while (pub.get_subscription_count() == 0 or node.count_subscribers('platform_pose') == 0
-           or node.count_publishers('platform_pose') == 0) and time.monotonic() < deadline:
+    # The system under test is still starting (imports, model) until it subscribes (the
+    # listener reported its own match before this process was started).
+    while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
         time.sleep(0.05)
     time.sleep(settle)
     print(json.dumps({'start': True}), flush=True)
@@ -121,9 +120,15 @@ def run_listener(seconds: float, expected: int) -> None:
             stamps[k] = stamp
         received[0] = k + 1
 
-    node.create_subscription(PoseStamped, 'platform_pose', on_pose, 1000)
+    subscription = node.create_subscription(PoseStamped, 'platform_pose', on_pose, 1000)
     executor = make_executor('events')  # the measuring side must not be the bottleneck
     executor.add_node(node)
+    # Ready once matched with the system's publisher: poses sent before that are lost to a
+    # volatile subscriber, and the driver must not start until then.
+    deadline = time.monotonic() + 60.0
+    while subscription.get_publisher_count() == 0 and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+    print(json.dumps({'ready': subscription.get_publisher_count() > 0}), flush=True)
     _spin(executor, seconds)  # until SIGINT from measure()
     n = min(received[0], latencies.size)
     lat = latencies[:n]
@@ -164,7 +169,7 @@ def measure(system: str, rate: float, seconds: float, executor_kind: str = 'sing
     listener = subprocess.Popen([python, '-m', 'stewart_fk_node.load_bench', 'listener',
                                  '--seconds', str(total), '--expected', str(expected)],
                                 env=env, stdout=subprocess.PIPE, text=True)
-    time.sleep(1.0)
+    listener.stdout.readline()  # matched with the system under test (or gave up after 60 s)
     driver = subprocess.Popen([python, '-m', 'stewart_fk_node.load_bench', 'driver',
                                '--rate', str(rate), '--seconds', str(seconds), '--settle',
                                str(settle - 1.0)], env=env, stdout=subprocess.PIPE, text=True)
