@@ -414,9 +414,12 @@ def replay_section(seconds: float) -> str:
 def machine_line() -> str:
     """Where and how the figures were made."""
     import os
+
+    import numba
     return (f'machine: {platform.machine()} {platform.processor() or ""} '
             f'{os.cpu_count()} cores, Python {platform.python_version()}, '
-            f'numpy {np.__version__}; {time.strftime("%Y-%m-%d %H:%M")}')
+            f'numpy {np.__version__}, numba {numba.__version__}; '
+            f'{time.strftime("%Y-%m-%d %H:%M")}')
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
