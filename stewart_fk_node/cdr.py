@@ -1,9 +1,10 @@
 """
-Little-endian CDR for the two message types the replay tool writes, with struct.
+Little-endian CDR of the node's hot path and the replay tool's messages, with struct.
 
 rosbags' generic serializer takes ~18 us for a PoseStamped and ~25 us for a DiagnosticArray
-here, more than the solve; these fixed layouts take a few us. Tests hold the bytes equal to
-rosbags' for many messages.
+here, more than the solve; these fixed layouts take a few us. The node's raw subscription
+and serialized pose publishing skip rclpy's message objects likewise (see
+:class:`JointStateReader`). Tests hold the bytes equal to rosbags' and rclpy's.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from typing import Optional, Sequence, Tuple
 _ENCAPSULATION = b'\x00\x01\x00\x00'  # CDR_LE
 _U32 = struct.Struct('<I')
 _TIME = struct.Struct('<iI')
+_TIME_LENGTH = struct.Struct('<iII')  # stamp, then the frame_id's length
 _POSE = struct.Struct('<7d')
 
 
@@ -100,29 +102,88 @@ def _read_doubles(buf: memoryview, offset: int) -> Tuple[list, int]:
 
 def joint_state(raw: bytes) -> Optional[Tuple[int, int, list, list, list]]:
     """
-    Decode sensor_msgs/msg/JointState: (sec, nanosec, names, positions, velocities).
+    Decode one sensor_msgs/msg/JointState: (sec, nanosec, names, positions, velocities).
 
-    Returns None for a big-endian message (let rosbags decode it).
+    Returns None when it is not little-endian CDR. A stream is faster through one
+    :class:`JointStateReader`.
 
     :raises ValueError: for a truncated or malformed message.
     """
-    buf = memoryview(raw)
-    if len(buf) < 12:
-        raise ValueError('CDR message too short for a JointState')
-    if buf[1] != 1:
-        return None
-    try:
-        sec, nanosec = _TIME.unpack_from(buf, 4)
-        _, offset = _read_string(buf, 12)  # frame_id
-        offset = _align(offset, 4)
-        (count,) = _U32.unpack_from(buf, offset)
-        offset += 4
-        names = []
-        for _ in range(count):
-            name, offset = _read_string(buf, offset)
-            names.append(name)
-        positions, offset = _read_doubles(buf, offset)
-        velocities, offset = _read_doubles(buf, offset)
-    except struct.error as exc:
-        raise ValueError(f'CDR message truncated ({exc})') from None
-    return sec, nanosec, names, positions, velocities
+    return JointStateReader().read(raw)
+
+
+class JointStateReader:
+    """
+    Decode the sensor_msgs/msg/JointState messages of one stream.
+
+    A driver sends the same names in every message: while the bytes of the names repeat at
+    the same offset, :meth:`read` returns the names decoded before (the same list object; do
+    not modify it) instead of decoding them again. Decoding the same bytes from the same
+    offset gives the same names, so the cache cannot change a result.
+    """
+
+    def __init__(self) -> None:
+        self._names_offset = -1
+        self._names_bytes = b''
+        self._names: list = []
+
+    def read(self, raw: bytes) -> Optional[Tuple[int, int, list, list, list]]:
+        """
+        Return (sec, nanosec, names, positions, velocities) of one serialized message.
+
+        Returns None when it is not little-endian CDR (decode it with a generic
+        deserializer).
+
+        :raises ValueError: for a truncated or malformed message.
+        """
+        if len(raw) < 17:
+            raise ValueError('CDR message too short for a JointState')
+        if raw[0] != 0 or raw[1] != 1:
+            return None
+        try:
+            sec, nanosec, frame_size = _TIME_LENGTH.unpack_from(raw, 4)
+            if frame_size == 0:
+                raise ValueError('CDR string without its terminating NUL')
+            offset = _align(16 + frame_size, 4)
+            if offset == self._names_offset and raw.startswith(self._names_bytes, offset):
+                names = self._names
+                offset += len(self._names_bytes)
+            else:
+                start = offset
+                (count,) = _U32.unpack_from(raw, offset)
+                offset += 4
+                names = []
+                for _ in range(count):
+                    name, offset = _read_string(raw, offset)
+                    names.append(name)
+                self._names_offset, self._names_bytes, self._names = (
+                    start, raw[start:offset], names)
+            positions, offset = _read_doubles(raw, offset)
+            velocities, offset = _read_doubles(raw, offset)
+            # effort: unused, but a message cut inside it is malformed all the same
+            offset = _align(offset, 4)
+            (count,) = _U32.unpack_from(raw, offset)
+            if count and _align(offset + 4, 8) + 8 * count > len(raw):
+                raise ValueError('CDR sequence runs past the end of the message')
+        except struct.error as exc:
+            raise ValueError(f'CDR message truncated ({exc})') from None
+        except UnicodeDecodeError:
+            raise ValueError('CDR string is not UTF-8') from None
+        return sec, nanosec, names, positions, velocities
+
+
+class PoseStampedWriter:
+    """Serialize geometry_msgs/msg/PoseStamped of one frame_id into a reused buffer."""
+
+    def __init__(self, frame_id: str) -> None:
+        template = pose_stamped(0, 0, frame_id, (0.0,) * 7)
+        self._buffer = bytearray(template)
+        self._pose_offset = len(template) - _POSE.size
+
+    def write(self, sec: int, nanosec: int, x: float, y: float, z: float, qx: float,
+              qy: float, qz: float, qw: float) -> bytes:
+        """Return the serialized message: the position (m), then the quaternion x, y, z, w."""
+        buffer = self._buffer
+        _TIME.pack_into(buffer, 4, sec, nanosec)
+        _POSE.pack_into(buffer, self._pose_offset, x, y, z, qx, qy, qz, qw)
+        return bytes(buffer)

@@ -13,6 +13,7 @@ import sys
 import time
 from typing import Any, Dict, List, Optional, Sequence
 
+from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, TwistStamped
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
@@ -22,8 +23,10 @@ from rclpy.event_handler import PublisherEventCallbacks, QoSPublisherMatchedInfo
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data, QoSProfile
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 
+from . import cdr
 from .initial_guess import load_initial_guess
 from .params import check_value, default_joint_names, defaults, PARAMS, ParamSpec
 from .pipeline import (Cycle, FKPipeline, geometry_from_params, rpy_to_quaternion, stats_fields,
@@ -199,14 +202,15 @@ class StewartFKNode(Node):
                          reliability=qos_profile_sensor_data.reliability,
                          durability=qos_profile_sensor_data.durability,
                          history=qos_profile_sensor_data.history)
-        self.create_subscription(JointState, 'joint_states', self._on_joint_state, qos)
+        self._joint_states = cdr.JointStateReader()
+        self.create_subscription(JointState, 'joint_states', self._on_joint_state, qos,
+                                 raw=True)
         self._last_input_ns: Optional[int] = None
         self._period_start_ns = time.monotonic_ns()
         self._diag_timer = self.create_timer(self._values['diagnostics.period'],
                                              self._publish_diagnostics)
         # Messages reused every cycle: publish() serialises at once.
-        self._pose_msg = PoseStamped()
-        self._pose_msg.header.frame_id = self._frame_id
+        self._pose_writer = cdr.PoseStampedWriter(self._frame_id)
         self._cov_msg = PoseWithCovarianceStamped()
         self._cov_msg.header.frame_id = self._frame_id
         self._twist_msg = TwistStamped()
@@ -257,36 +261,62 @@ class StewartFKNode(Node):
 
     # -- the cycle --------------------------------------------------------------------------
 
-    def _on_joint_state(self, msg: JointState) -> None:
-        stamp = msg.header.stamp
-        cycle = self.pipeline.process(msg.name, msg.position,
-                                      stamp.sec * 1_000_000_000 + stamp.nanosec)
+    def _on_joint_state(self, raw: bytes) -> None:
+        # Raw in, serialized out: rclpy's message objects cost more CPU than the solve
+        # (README, "The node under load").
+        try:
+            decoded = self._joint_states.read(raw)
+            problem = 'not little-endian CDR'
+        except ValueError as exc:
+            decoded, problem = None, str(exc)
+        if decoded is None:
+            decoded = self._deserialize(raw, problem)
+            if decoded is None:
+                self._last_input_ns = time.monotonic_ns()
+                return
+        sec, nanosec, names, positions, velocities = decoded
+        cycle = self.pipeline.process(names, positions, sec * 1_000_000_000 + nanosec)
         self._last_input_ns = time.monotonic_ns()
+        stamp = None
         if cycle.success:
             roll, pitch, yaw, x, y, z = cycle.result.pose
-            pose = self._pose_msg
-            pose.header.stamp = stamp
-            position = pose.pose.position
-            position.x, position.y, position.z = x, y, z
-            q = pose.pose.orientation
-            q.x, q.y, q.z, q.w = rpy_to_quaternion(roll, pitch, yaw)
-            self._pose_pub.publish(pose)
+            quaternion = rpy_to_quaternion(roll, pitch, yaw)
+            self._pose_pub.publish(self._pose_writer.write(sec, nanosec, x, y, z, *quaternion))
             # The estimator outputs cost a Jacobian at the pose: only while subscribed.
             want_cov = self._subscribed['cov']
             want_twist = self._subscribed['twist']
             if want_cov or want_twist:
-                self._publish_estimates(stamp, cycle, msg.velocity, want_cov, want_twist)
-        self._publish_stats(stamp, cycle)
+                stamp = Time(sec=sec, nanosec=nanosec)
+                self._publish_estimates(stamp, cycle, quaternion, velocities, want_cov,
+                                        want_twist)
+        if self._subscribed['stats']:
+            self._publish_stats(stamp or Time(sec=sec, nanosec=nanosec), cycle)
 
-    def _publish_estimates(self, stamp, cycle: Cycle, velocities, want_cov: bool,
-                           want_twist: bool) -> None:
+    def _deserialize(self, raw: bytes, problem: str):
+        """Decode what the fast reader does not (big-endian CDR), or count it as malformed."""
+        try:
+            msg = deserialize_message(raw, JointState)
+        except RuntimeError as exc:  # rmw's RMWError: Fast CDR refused the bytes
+            cycle = self.pipeline.reject('malformed', f'undecodable JointState ({problem}; '
+                                         f'{type(exc).__name__})')
+            if self._subscribed['stats']:
+                self._publish_stats(Time(), cycle)
+            return None
+        return (msg.header.stamp.sec, msg.header.stamp.nanosec, list(msg.name),
+                list(msg.position), list(msg.velocity))
+
+    def _publish_estimates(self, stamp: Time, cycle: Cycle, quaternion, velocities,
+                           want_cov: bool, want_twist: bool) -> None:
         pose = cycle.result.pose
         pinv = None
         if want_cov:
             pinv, _ = self.pipeline.sensitivity(pose)
             cov = self._cov_msg
             cov.header.stamp = stamp
-            cov.pose.pose = self._pose_msg.pose
+            position = cov.pose.pose.position
+            position.x, position.y, position.z = pose[3], pose[4], pose[5]
+            q = cov.pose.pose.orientation
+            q.x, q.y, q.z, q.w = quaternion
             cov.pose.covariance = self.pipeline.covariance(pose, pinv).ravel()
             self._cov_pub.publish(cov)
         if not want_twist:
@@ -300,9 +330,8 @@ class StewartFKNode(Node):
             msg.twist.angular.x, msg.twist.angular.y, msg.twist.angular.z = angular.tolist()
             self._twist_pub.publish(msg)
 
-    def _publish_stats(self, stamp, cycle: Cycle) -> None:
-        if not self._subscribed['stats']:
-            return  # nobody records the stats: skip formatting and serialising them
+    def _publish_stats(self, stamp: Time, cycle: Cycle) -> None:
+        # Only while subscribed: nobody records the stats otherwise.
         ok, message, fields = stats_fields(cycle, self.pipeline.solver.threshold_m)
         status = self._stats_status
         status.level = LEVEL_OK if ok else LEVEL_ERROR

@@ -21,8 +21,8 @@ from .core.uncertainty import (length_variances, pose_covariance, sensitivity,
 from .params import default_joint_names, merged
 
 # Reasons a message is rejected before solving, as counted in the diagnostics.
-REJECT_REASONS = ('wrong_count', 'missing_names', 'unknown_names', 'duplicate_names',
-                  'non_finite', 'unreachable')
+REJECT_REASONS = ('malformed', 'wrong_count', 'missing_names', 'unknown_names',
+                  'duplicate_names', 'non_finite', 'unreachable')
 # Twist sources.
 TWIST_FROM_VELOCITY = 'velocity'
 TWIST_FROM_POSES = 'poses'
@@ -233,7 +233,8 @@ class FKPipeline:
         position = {name: k for k, name in enumerate(names)}
         return [position[name] for name in self.joint_names], '', ''
 
-    def _reject(self, reason: str, message: str) -> Cycle:
+    def reject(self, reason: str, message: str) -> Cycle:
+        """Count an input that cannot be solved (a REJECT_REASONS entry); the next starts cold."""
         self.solver.reset()  # the next good input starts cold
         self._current = self._previous = None
         cycle = Cycle(None, reason, message, 0.0)
@@ -261,18 +262,18 @@ class FKPipeline:
                     self.stats.stamps_backwards += 1
             self._last_stamp_ns = stamp_ns
         if len(positions) != len(names):
-            return self._reject('wrong_count', f'{len(positions)} positions for '
-                                f'{len(names)} names')
+            return self.reject('wrong_count', f'{len(positions)} positions for '
+                               f'{len(names)} names')
         if names != self._last_names:  # cache: drivers send the same names every time
             order, reason, message = self._match(list(names))
             if order is None:
                 self._last_names = None
-                return self._reject(reason, message)
+                return self.reject(reason, message)
             self._last_names = list(names)
             self._order = order
         values = [positions[k] for k in self._order]
         if not math.isfinite(sum(values)):
-            return self._reject('non_finite', 'NaN or infinite position')
+            return self.reject('non_finite', 'NaN or infinite position')
         if self.length_mode == 'length':
             values = [v - l0 for v, l0 in zip(values, self._home)]
         start = time.perf_counter()
@@ -287,7 +288,7 @@ class FKPipeline:
             if threshold != self.solver.threshold_m:
                 self.solver.threshold_m = threshold
         if result.status is Status.INVALID_INPUT:
-            return self._reject('unreachable', result.message)
+            return self.reject('unreachable', result.message)
         cycle = Cycle(result, '', result.message, elapsed)
         self.stats.record(cycle)
         if result.status is Status.CONVERGED:

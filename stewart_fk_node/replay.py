@@ -116,8 +116,9 @@ def replay(in_bag: str, out_bag: str, values: Dict, input_topic: str = 'joint_st
                                                   typestore=typestore)
                 stats_conn = writer.add_connection(_topic(stats_topic), DIAGNOSTIC_ARRAY,
                                                    typestore=typestore)
+                joint_states = cdr.JointStateReader()
                 for connection, timestamp, raw in reader.messages(connections=connections):
-                    decoded = cdr.joint_state(raw)  # fast path: little-endian CDR
+                    decoded = joint_states.read(raw)  # fast path: little-endian CDR
                     if decoded is None:
                         msg = typestore.deserialize_cdr(raw, connection.msgtype)
                         decoded = (msg.header.stamp.sec, msg.header.stamp.nanosec,

@@ -1,4 +1,4 @@
-"""The hand-written CDR of the replay's output types equals rosbags' bytes."""
+"""The hand-written CDR (node and replay) equals rosbags' and rclpy's bytes."""
 
 import random
 
@@ -73,3 +73,51 @@ def test_truncated_joint_state_is_an_error():
     for cut in range(0, len(raw) - 8, 3):
         with pytest.raises(ValueError):
             cdr.joint_state(raw[:cut])
+    msg.effort = np.ones(3)
+    raw = bytes(TS.serialize_cdr(msg, 'sensor_msgs/msg/JointState'))
+    for cut in range(len(raw)):  # cut anywhere, effort included
+        with pytest.raises(ValueError):
+            cdr.joint_state(raw[:cut])
+
+
+def _rclpy_joint_state(rng, names):
+    from sensor_msgs.msg import JointState
+    msg = JointState(name=names, position=[rng.uniform(-5, 5) for _ in range(len(names))],
+                     velocity=[rng.uniform(-5, 5) for _ in range(rng.choice((0, len(names))))])
+    msg.header.stamp.sec = rng.randint(0, 2**31 - 1)
+    msg.header.stamp.nanosec = rng.randint(0, 10**9 - 1)
+    msg.header.frame_id = _text(rng)
+    return msg
+
+
+def test_reader_equals_rclpy_and_its_name_cache_never_changes_a_result():
+    # The node reads rclpy's serialized messages: the reader must decode them exactly,
+    # including when the names (cached) stay and the frame_id before them changes length.
+    from rclpy.serialization import serialize_message
+    rng = random.Random(4)
+    reader = cdr.JointStateReader()
+    name_sets = [[_text(rng) for _ in range(rng.randint(0, 8))] for _ in range(4)]
+    for _ in range(400):
+        msg = _rclpy_joint_state(rng, rng.choice(name_sets))
+        got = reader.read(serialize_message(msg))
+        assert got == (msg.header.stamp.sec, msg.header.stamp.nanosec, list(msg.name),
+                       list(msg.position), list(msg.velocity))
+
+
+def test_pose_writer_decodes_in_rclpy_as_the_message():
+    # Byte equality with rclpy does not hold: Fast CDR leaves its padding bytes unset.
+    from geometry_msgs.msg import PoseStamped
+    from rclpy.serialization import deserialize_message
+    rng = random.Random(5)
+    for _ in range(50):
+        frame = _text(rng)
+        writer = cdr.PoseStampedWriter(frame)
+        for _ in range(5):
+            sec, nanosec = rng.randint(-2**31, 2**31 - 1), rng.randint(0, 2**32 - 1)
+            v = [rng.uniform(-1e3, 1e3) for _ in range(7)]
+            msg = PoseStamped()
+            msg.header.stamp.sec, msg.header.stamp.nanosec = sec, nanosec
+            msg.header.frame_id = frame
+            p, q = msg.pose.position, msg.pose.orientation
+            p.x, p.y, p.z, q.x, q.y, q.z, q.w = v
+            assert deserialize_message(writer.write(sec, nanosec, *v), PoseStamped) == msg

@@ -8,6 +8,7 @@ import pytest
 from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from rclpy.qos import qos_profile_sensor_data, ReliabilityPolicy
+from rclpy.serialization import serialize_message
 from ros_harness import joint_state, pose_vector, start_node, values
 from stewart_fk_node.core import inverse_kinematics, paper_preset
 
@@ -66,7 +67,15 @@ BAD_INPUTS = {
     'non_finite': (NAMES, [0.1] * 5 + [math.nan]),
     'non_finite_inf': (NAMES, [0.1] * 5 + [math.inf]),
     'unreachable': (NAMES, [0.1] * 5 + [-5.0]),
+    'malformed': None,  # the bytes of a JointState cut short, as a foreign writer might send
 }
+
+
+def _bad_message(kind, good):
+    if kind == 'malformed':
+        return serialize_message(joint_state(NAMES, good, sec=2))[:-30]
+    names, positions = BAD_INPUTS[kind]
+    return joint_state(names, positions, sec=2)
 
 
 @pytest.mark.parametrize('kind', sorted(BAD_INPUTS))
@@ -80,8 +89,7 @@ def test_bad_input_publishes_nothing_and_is_counted(graph, kind):
     good = inverse_kinematics(paper_preset(), POSE)
     pub.publish(joint_state(NAMES, good, sec=1))
     assert graph.spin_until(lambda: len(poses) == 1)
-    names, positions = BAD_INPUTS[kind]
-    pub.publish(joint_state(names, positions, sec=2))
+    pub.publish(_bad_message(kind, good))
     assert graph.spin_until(lambda: len(stats) >= 2)
     graph.spin_for(0.1)
     assert len(poses) == 1  # nothing published for the bad input
@@ -101,6 +109,27 @@ def test_bad_input_publishes_nothing_and_is_counted(graph, kind):
         f'rejected.{reason}') == '1']
     assert warned[0].level == DiagnosticStatus.WARN
     assert reason in warned[0].message or 'rejected' in warned[0].message
+
+
+def test_big_endian_input_is_solved(graph):
+    # The fast reader takes little-endian CDR; others go through rmw's deserializer.
+    from rosbags.typesys import get_typestore, Stores
+    start_node(graph)
+    poses = graph.poses()
+    pub = graph.publisher()
+    graph.wait_for_subscriber(pub)
+    store = get_typestore(Stores.ROS2_JAZZY)
+    t = store.types
+    disp = inverse_kinematics(paper_preset(), POSE)
+    msg = t['sensor_msgs/msg/JointState'](
+        t['std_msgs/msg/Header'](t['builtin_interfaces/msg/Time'](7, 8), ''), NAMES,
+        np.asarray(disp, dtype=float), np.zeros(0), np.zeros(0))
+    raw = bytes(store.serialize_cdr(msg, 'sensor_msgs/msg/JointState', little_endian=False))
+    assert raw[1] == 0  # big-endian
+    pub.publish(raw)
+    assert graph.spin_until(lambda: poses)
+    assert (poses[0].header.stamp.sec, poses[0].header.stamp.nanosec) == (7, 8)
+    np.testing.assert_allclose(pose_vector(poses[0]), POSE, atol=1e-6)
 
 
 def test_non_converging_solve_is_a_failure(graph):
