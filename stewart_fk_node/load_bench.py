@@ -20,17 +20,16 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
-from .ros_main import make_executor
+from .ros_main import make_executor, spin_until
 
-ROLES = ('driver', 'relay', 'listener')
+ROLES = ('driver', 'relay', 'relay_raw', 'listener')
 
 
 def _spin(executor, seconds: float) -> None:
+    """Spin as the node does (ros_main.spin_until), for ``seconds`` or until SIGINT."""
     from rclpy.executors import ExternalShutdownException
-    deadline = time.monotonic() + seconds
     try:
-        while time.monotonic() < deadline:
-            executor.spin_once(timeout_sec=0.05)
+        spin_until(executor, seconds=seconds)
     except (ExternalShutdownException, KeyboardInterrupt):
         pass  # terminated by the bench
 
@@ -74,25 +73,37 @@ def run_driver(rate: float, seconds: float, settle: float) -> None:
     rclpy.try_shutdown()
 
 
-def run_relay(seconds: float, executor_kind: str) -> None:
-    """Republish each JointState as a PoseStamped with its stamp, no solving."""
+def run_relay(seconds: float, executor_kind: str, raw: bool = False) -> None:
+    """
+    Republish each JointState as a PoseStamped with its stamp, no solving.
+
+    :param raw: take and publish serialized messages, copying the stamp's bytes (the node's
+        I/O path without its work: the floor of rclpy and DDS on the machine).
+    """
     import rclpy
     from geometry_msgs.msg import PoseStamped
     from rclpy.qos import qos_profile_sensor_data, QoSProfile
     from sensor_msgs.msg import JointState
+    from . import cdr
 
     rclpy.init()
     node = rclpy.create_node('load_relay')
     pub = node.create_publisher(PoseStamped, 'platform_pose', 10)
     out = PoseStamped()
+    template = bytearray(cdr.pose_stamped(0, 0, '', (0.0,) * 7))
 
     def relay(msg):
         out.header.stamp = msg.header.stamp
         pub.publish(out)
 
+    def relay_raw(data: bytes):
+        template[4:12] = data[4:12]  # the stamp, after the 4-byte encapsulation header
+        pub.publish(bytes(template))
+
     qos = QoSProfile(depth=10, reliability=qos_profile_sensor_data.reliability,
                      history=qos_profile_sensor_data.history)
-    node.create_subscription(JointState, 'joint_states', relay, qos)
+    node.create_subscription(JointState, 'joint_states', relay_raw if raw else relay, qos,
+                             raw=raw)
     executor = make_executor(executor_kind)
     executor.add_node(node)
     _spin(executor, seconds)
@@ -158,8 +169,8 @@ def measure(system: str, rate: float, seconds: float, executor_kind: str = 'sing
     env = dict(os.environ)
     python = sys.executable
     total = settle + seconds + 120.0  # upper bounds: the processes are stopped sooner
-    if system == 'relay':
-        sut_cmd = [python, '-m', 'stewart_fk_node.load_bench', 'relay', '--seconds',
+    if system in ('relay', 'relay_raw'):
+        sut_cmd = [python, '-m', 'stewart_fk_node.load_bench', system, '--seconds',
                    str(total + 1.0), '--executor', executor_kind]
     else:
         sut_cmd = [python, '-m', 'stewart_fk_node.node', '--executor', executor_kind,
@@ -206,6 +217,7 @@ def measure(system: str, rate: float, seconds: float, executor_kind: str = 'sing
 SYSTEMS = {
     'relay_single': ('bare relay, default executor', 'relay', 'single'),
     'relay_events': ('bare relay, EventsExecutor', 'relay', 'events'),
+    'relay_raw': ('bare relay, serialized I/O, EventsExecutor', 'relay_raw', 'events'),
     'node_single': ('stewart_fk_node, default executor', 'node', 'single'),
     'node_events': ('stewart_fk_node, EventsExecutor', 'node', 'events'),
 }
@@ -241,7 +253,7 @@ def node_section(rate: float, seconds: float, rounds: int,
 
 def soak_sections(scale: float = 1.0) -> List[str]:
     """Issue 8's load runs: 500 Hz for 10 min and 2 kHz for 2 min (times ``scale``)."""
-    return [node_section(rate, seconds * scale, 1, ('relay_events', 'node_events'))
+    return [node_section(rate, seconds * scale, 1, ('relay_events', 'relay_raw', 'node_events'))
             for rate, seconds in ((500.0, 600.0), (2000.0, 120.0))]
 
 
@@ -257,8 +269,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     args = parser.parse_args(argv)
     if args.role == 'driver':
         run_driver(args.rate, args.seconds, args.settle)
-    elif args.role == 'relay':
-        run_relay(args.seconds, args.executor)
+    elif args.role in ('relay', 'relay_raw'):
+        run_relay(args.seconds, args.executor, raw=args.role == 'relay_raw')
     else:
         run_listener(args.seconds, args.expected)
     return 0

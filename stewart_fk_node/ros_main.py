@@ -3,24 +3,49 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
+import time
 from typing import Callable, Optional, Sequence
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
+from rclpy.task import Future
 
 
 EXECUTORS = ('single', 'events')
 
 
-def make_executor(kind: str):
+def make_executor(kind: str, context: Optional[rclpy.Context] = None):
     """Return a SingleThreadedExecutor ('single') or rclpy's EventsExecutor ('events')."""
     if kind == 'events':
         from rclpy.experimental import EventsExecutor
-        return EventsExecutor()
-    return SingleThreadedExecutor()
+        return EventsExecutor(context=context)
+    return SingleThreadedExecutor(context=context)
+
+
+def spin_until(executor, done: Optional[Future] = None,
+               seconds: Optional[float] = None) -> None:
+    """
+    Spin until ``done`` completes, ``seconds`` pass or the context shuts down.
+
+    Not ``spin()``: EventsExecutor's ``spin()`` and ``spin_until_future_complete()`` without
+    a timeout here delivered nothing and held a core busy. With a timeout the latter
+    dispatches in C++ without returning to Python per message: less CPU and lower latency
+    than a ``spin_once()`` loop (README, "The node under load").
+    """
+    done = done or Future()
+    deadline = math.inf if seconds is None else time.monotonic() + seconds
+    try:
+        while executor.context.ok() and not done.done():
+            left = deadline - time.monotonic()
+            if left <= 0.0:
+                return
+            executor.spin_until_future_complete(done, timeout_sec=min(left, 0.5))
+    except ExternalShutdownException:
+        pass  # the context was shut down (SIGINT, SIGTERM): the end, as documented
 
 
 def run_node(prog: str, description: str, make_node: Callable[[], Node],
@@ -41,10 +66,8 @@ def run_node(prog: str, description: str, make_node: Callable[[], Node],
     try:
         node = make_node()
         executor.add_node(node)
-        done = getattr(node, 'done', None)  # a Future for nodes that end by themselves
-        # spin_once in a loop: EventsExecutor.spin() delivered no message here.
-        while rclpy.ok() and not (done is not None and done.done()):
-            executor.spin_once(timeout_sec=0.1)
+        # Nodes that end by themselves complete a Future ``done``; the others never do.
+        spin_until(executor, getattr(node, 'done', None))
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except _rclpy.RCLError:
