@@ -12,6 +12,8 @@ from __future__ import annotations
 import struct
 from typing import Optional, Sequence, Tuple
 
+import numpy as np
+
 _ENCAPSULATION = b'\x00\x01\x00\x00'  # CDR_LE
 _U32 = struct.Struct('<I')
 _TIME = struct.Struct('<iI')
@@ -88,7 +90,8 @@ def _read_string(buf: memoryview, offset: int) -> Tuple[str, int]:
     return bytes(buf[offset:offset + size - 1]).decode(), offset + size
 
 
-def _read_doubles(buf: memoryview, offset: int) -> Tuple[list, int]:
+def _doubles_span(buf: memoryview, offset: int) -> Tuple[int, int, int]:
+    """Return (count, start, end) of the float64 sequence at ``offset``."""
     offset = _align(offset, 4)
     (count,) = _U32.unpack_from(buf, offset)
     offset += 4
@@ -97,10 +100,15 @@ def _read_doubles(buf: memoryview, offset: int) -> Tuple[list, int]:
     end = offset + 8 * count
     if end > len(buf):
         raise ValueError('CDR sequence runs past the end of the message')
+    return count, offset, end
+
+
+def _read_doubles(buf: memoryview, offset: int) -> Tuple[list, int]:
+    count, offset, end = _doubles_span(buf, offset)
     return list(struct.unpack_from(f'<{count}d', buf, offset)), end
 
 
-def joint_state(raw: bytes) -> Optional[Tuple[int, int, list, list, list]]:
+def joint_state(raw: bytes) -> Optional[Tuple[int, int, list, np.ndarray, list]]:
     """
     Decode one sensor_msgs/msg/JointState: (sec, nanosec, names, positions, velocities).
 
@@ -126,13 +134,16 @@ class JointStateReader:
         self._names_offset = -1
         self._names_bytes = b''
         self._names: list = []
+        self._positions = np.zeros(0, dtype='<f8')
+        self._position_bytes = memoryview(self._positions).cast('B')
 
-    def read(self, raw: bytes) -> Optional[Tuple[int, int, list, list, list]]:
+    def read(self, raw: bytes) -> Optional[Tuple[int, int, list, np.ndarray, list]]:
         """
         Return (sec, nanosec, names, positions, velocities) of one serialized message.
 
-        Returns None when it is not little-endian CDR (decode it with a generic
-        deserializer).
+        ``positions`` is a float64 array the reader owns and overwrites in its next read
+        (copy it to keep it): the solver takes it as it is. Returns None when the message is
+        not little-endian CDR (decode it with a generic deserializer).
 
         :raises ValueError: for a truncated or malformed message.
         """
@@ -158,18 +169,22 @@ class JointStateReader:
                     names.append(name)
                 self._names_offset, self._names_bytes, self._names = (
                     start, raw[start:offset], names)
-            positions, offset = _read_doubles(raw, offset)
+            positions, offset = self._read_positions(raw, offset)
             velocities, offset = _read_doubles(raw, offset)
-            # effort: unused, but a message cut inside it is malformed all the same
-            offset = _align(offset, 4)
-            (count,) = _U32.unpack_from(raw, offset)
-            if count and _align(offset + 4, 8) + 8 * count > len(raw):
-                raise ValueError('CDR sequence runs past the end of the message')
+            _doubles_span(raw, offset)  # effort: unused, but a cut one is malformed all the same
         except struct.error as exc:
             raise ValueError(f'CDR message truncated ({exc})') from None
         except UnicodeDecodeError:
             raise ValueError('CDR string is not UTF-8') from None
         return sec, nanosec, names, positions, velocities
+
+    def _read_positions(self, raw: bytes, offset: int) -> Tuple[np.ndarray, int]:
+        count, offset, end = _doubles_span(raw, offset)
+        if count != self._positions.size:
+            self._positions = np.zeros(count, dtype='<f8')  # little-endian, as the CDR
+            self._position_bytes = memoryview(self._positions).cast('B')
+        self._position_bytes[:] = raw[offset:end]
+        return self._positions, end
 
 
 class PoseStampedWriter:

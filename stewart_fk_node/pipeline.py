@@ -15,6 +15,7 @@ from typing import Any, Dict, List, Mapping, NamedTuple, Optional, Sequence, Tup
 import numpy as np
 
 from .core import FKResult, FKSolver, Geometry, Residual, Status, symmetric_geometry
+from .core.solvers import NON_FINITE_MESSAGE
 from .core.tuning import calibrate, ThresholdTuner
 from .core.uncertainty import (length_variances, pose_covariance, sensitivity,
                                twist_from_poses, twist_from_rates)
@@ -196,13 +197,13 @@ class FKPipeline:
         self.joint_names = names
         self._index = {name: i for i, name in enumerate(names)}
         self.length_mode = values['input.length_mode']
-        self._home = [float(v) for v in self.geometry.home_lengths]
         self.solver = FKSolver(self.geometry, threshold_m=values['solver.threshold'],
                                tolerance_m=values['solver.tolerance'],
                                max_iterations=values['solver.max_iterations'],
                                initial_guess=initial_guess,
                                jump_threshold_m=values['solver.jump_threshold'],
-                               branch_guard_ratio=values['solver.branch_guard_ratio'])
+                               branch_guard_ratio=values['solver.branch_guard_ratio'],
+                               input_lengths=self.length_mode == 'length')
         try:
             self._variances = length_variances(values['input.length_stddev'], n)
         except ValueError as exc:
@@ -246,6 +247,9 @@ class FKPipeline:
         """
         Solve one JointState (names and positions in its own order).
 
+        ``positions`` is fastest as a float64 array (what :class:`cdr.JointStateReader`
+        returns); the solver reads it in the message's order.
+
         A stamp older than or equal to the previous one is counted (``stamps_backwards``,
         ``stamps_repeated``) but the message is solved as usual: its pose is right for its
         measurement, and the output keeps the input's stamp.
@@ -271,13 +275,9 @@ class FKPipeline:
                 return self.reject(reason, message)
             self._last_names = list(names)
             self._order = order
-        values = [positions[k] for k in self._order]
-        if not math.isfinite(sum(values)):
-            return self.reject('non_finite', 'NaN or infinite position')
-        if self.length_mode == 'length':
-            values = [v - l0 for v, l0 in zip(values, self._home)]
+            self.solver.input_order = order  # the solver reads the message's order itself
         start = time.perf_counter()
-        result = self.solver.solve(values)
+        result = self.solver.solve(positions)
         elapsed = time.perf_counter() - start
         tuner = self._tuner
         if tuner is not None:
@@ -288,6 +288,8 @@ class FKPipeline:
             if threshold != self.solver.threshold_m:
                 self.solver.threshold_m = threshold
         if result.status is Status.INVALID_INPUT:
+            if result.message == NON_FINITE_MESSAGE:
+                return self.reject('non_finite', 'NaN or infinite position')
             return self.reject('unreachable', result.message)
         cycle = Cycle(result, '', result.message, elapsed)
         self.stats.record(cycle)

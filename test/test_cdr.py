@@ -61,7 +61,8 @@ def test_joint_state_decoding_equals_rosbags():
         raw = bytes(TS.serialize_cdr(msg, 'sensor_msgs/msg/JointState'))
         sec, nanosec, got_names, got_pos, got_vel = cdr.joint_state(raw)
         assert (sec, nanosec) == (msg.header.stamp.sec, msg.header.stamp.nanosec)
-        assert got_names == names and got_pos == pos.tolist() and got_vel == vel.tolist()
+        assert got_names == names and got_pos.tolist() == pos.tolist()
+        assert got_vel == vel.tolist()
 
 
 def test_truncated_joint_state_is_an_error():
@@ -99,9 +100,11 @@ def test_reader_equals_rclpy_and_its_name_cache_never_changes_a_result():
     name_sets = [[_text(rng) for _ in range(rng.randint(0, 8))] for _ in range(4)]
     for _ in range(400):
         msg = _rclpy_joint_state(rng, rng.choice(name_sets))
-        got = reader.read(serialize_message(msg))
-        assert got == (msg.header.stamp.sec, msg.header.stamp.nanosec, list(msg.name),
-                       list(msg.position), list(msg.velocity))
+        sec, nanosec, names, positions, velocities = reader.read(serialize_message(msg))
+        assert (sec, nanosec, names) == (msg.header.stamp.sec, msg.header.stamp.nanosec,
+                                         list(msg.name))
+        assert positions.tolist() == list(msg.position)
+        assert velocities == list(msg.velocity)
 
 
 def test_pose_writer_decodes_in_rclpy_as_the_message():

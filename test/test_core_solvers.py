@@ -298,3 +298,68 @@ def test_no_jump_is_seen_in_smooth_motion_and_every_step_is_one(name):
 def test_jump_settings_are_checked(name, value):
     with pytest.raises(ValueError, match=name):
         FKSolver(paper_preset(), **{name: value})
+
+
+def _warm_stream(geometry, count=60):
+    disp, poses = sample('eq23', geometry, np.arange(count) / 500.0)
+    return disp, poses
+
+
+def test_input_order_and_lengths_give_the_same_solutions():
+    # The node hands the solver a message's values as they come (any order, lengths or
+    # displacements); every cycle must equal the leg-order displacement solve.
+    geometry = paper_preset()
+    disp, _ = _warm_stream(geometry)
+    order = np.array([3, 0, 5, 1, 4, 2])
+    plain = FKSolver(geometry)
+    mapped = FKSolver(geometry, input_lengths=True)
+    mapped.input_order = order
+    messages = np.empty_like(disp)
+    messages[:, order] = disp + geometry.home_lengths  # message k: leg i at order[i]
+    for k in range(len(disp)):
+        expected = plain.solve(disp[k])
+        got = mapped.solve(messages[k].copy())
+        assert got.status is Status.CONVERGED and got.iterations == expected.iterations
+        np.testing.assert_allclose(got.pose, expected.pose, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(mapped.input_order, order)
+
+
+@pytest.mark.parametrize('convert', [
+    lambda row: row.tolist(), tuple, lambda row: row.astype(object),
+    lambda row: np.asfortranarray(np.repeat(row[:, None], 2, axis=1))[:, 0],
+    lambda row: np.frombuffer(row.tobytes()),  # read-only
+], ids=['list', 'tuple', 'object_array', 'strided', 'read_only'])
+def test_any_sequence_of_numbers_is_accepted(convert):
+    geometry = paper_preset()
+    disp, _ = _warm_stream(geometry, 10)
+    reference = FKSolver(geometry)
+    solver = FKSolver(geometry)
+    for row in disp:
+        expected = reference.solve(row)
+        got = solver.solve(convert(row))
+        assert got.status is Status.CONVERGED
+        np.testing.assert_allclose(got.pose, expected.pose, atol=1e-8)
+
+
+@pytest.mark.parametrize('values, message', [
+    (np.full(5, 0.1), 'expected 6 values, got 5'),
+    (np.full(7, 0.1), 'expected 6 values, got 7'),
+    ([0.1] * 5, 'expected 6 values, got 5'),
+    (['a'] * 6, 'expected numbers'),
+    (np.array([0.1] * 5 + [np.nan]), 'NaN or infinite'),
+    (np.array([0.1] * 5 + [-5.0]), 'L0 + L <= 0'),
+])
+def test_bad_values_in_a_warm_cycle_are_invalid_input(values, message):
+    geometry = paper_preset()
+    solver = FKSolver(geometry)
+    assert solver.solve(np.full(6, 0.1)).success
+    result = solver.solve(values)
+    assert result.status is Status.INVALID_INPUT and message in result.message
+    assert solver.previous_pose is None  # the next cycle starts cold
+    assert solver.solve(np.full(6, 0.1)).success
+
+
+@pytest.mark.parametrize('order', [[0, 1, 2], [0, 0, 1, 2, 3, 4], [0, 1, 2, 3, 4, 6]])
+def test_input_order_must_be_a_permutation(order):
+    with pytest.raises(ValueError, match='input_order'):
+        FKSolver(paper_preset()).input_order = order

@@ -12,7 +12,9 @@ Array layouts:
   length L0_i, m;
 - ``pose`` (6,): roll, pitch, yaw (rad), x, y, z (m);
 - ``cols`` (n, 6): C = J+ stored by columns, ``cols[j]`` = column j (the weights of F_j);
-- ``work`` (6, 6 + n): Gauss-Jordan scratch; ``jac`` (n, 6) the Jacobian rows.
+- ``work`` (6, 6 + n): Gauss-Jordan scratch; ``jac`` (n, 6) the Jacobian rows;
+- ``vectors`` (:data:`VECTOR_ROWS`, max(6, n)) and ``settings`` (:data:`SETTINGS`,): the
+  state and options of :func:`warm_cycle`, one row or entry each (named below).
 
 Compiled once per installation: ``cache=True`` keeps the machine code beside this file (or in
 numba's user cache dir when that is read-only), eager signatures compile at import, never in
@@ -340,50 +342,90 @@ def branch_jump(pose, previous, cols, f0, ratio):
     return moved > limit * limit
 
 
-@njit('Tuple((int64, float64, float64, boolean, float64, int64, int64, int64, boolean))('
-      f'{_A2}, {_A1}, {_A1}, {_A1}, {_A1}, {_A1}, {_A2}, boolean, float64, {_A1}, boolean, '
-      f'boolean, {_A1}, {_A1}, float64, float64, int64, int64, float64, boolean, float64, '
-      f'float64, {_A2}, {_A2}, {_A2})', cache=True, nogil=True)
-def warm_cycle(legs, model, home, pose, measured, f, cols, have_cols, condition, last_step,
-               have_step, predictor, low, high, threshold, tolerance, budget, rule,
-               renew_ratio, c_at_handover, jump_m, guard_ratio, jac, work, scratch):
+# Rows of the ``vectors`` array of :func:`warm_cycle` (n or 6 columns used of max(6, n)).
+MODEL = 0        # f(P_pre): the displacements at the carried pose (n)
+MEASURED = 1     # L_M, this cycle's displacements in leg order (n)
+F = 2            # F at the pose (n)
+POSE = 3         # the pose (6): P_pre in, P out
+LAST_STEP = 4    # P - P_pre of the last warm cycle, for the predictor (6)
+LOW = 5          # workspace bounds with their slack (6)
+HIGH = 6
+OFFSET = 7       # subtracted from the inputs: 0, or L0 for absolute leg lengths (n)
+STATE = 8        # carried flags: columns HAVE_COLS, CONDITION, HAVE_STEP
+SCRATCH = 9      # 5 rows: iterate's 3, F at P_pre, P_pre
+VECTOR_ROWS = SCRATCH + 5
+HAVE_COLS = 0    # 1.0 when ``cols`` holds a C (STATE row columns)
+CONDITION = 1    # cond(J) where C was factorized
+HAVE_STEP = 2    # 1.0 when LAST_STEP is valid
+# Entries of the ``settings`` array of warm_cycle (integers and flags stored as floats).
+THRESHOLD = 0
+TOLERANCE = 1
+BUDGET = 2
+RULE = 3
+RENEW_RATIO = 4
+C_AT_HANDOVER = 5
+JUMP_M = 6
+GUARD_RATIO = 7
+PREDICTOR = 8
+SETTINGS = 9
+
+
+@njit('Tuple((int64, float64, float64, float64, int64, int64, int64))('
+      f'{_A2}, {_A2}, {_A1}, {_A1}, int64[::1], {_A2}, {_A2}, {_A2})', cache=True, nogil=True)
+def warm_cycle(legs, vectors, settings, values, order, cols, jac, work):
     """
-    One warm cycle of the deviation-driven solver from P_pre (``pose``), eqs. (21)-(22).
+    One warm cycle of the deviation-driven solver from P_pre, eqs. (21)-(22).
 
-    The deviation of the carried model f(P_pre) from the measurement (and the input checks) in
-    one pass; with ``predictor``, the start moves to P_pre + ``last_step`` (the previous
-    cycle's pose change) when F is smaller there (one residual evaluation); then
+    The inputs in the caller's order (``values[order[i]]`` is leg i's, less ``OFFSET``) become
+    L_M, and the deviation of the carried model f(P_pre) from it (and the input checks) comes
+    in the same pass; with ``PREDICTOR``, the start moves to P_pre + ``LAST_STEP`` (the
+    previous cycle's pose change) when F is smaller there (one residual evaluation); then
     :func:`iterate` from the start (eq. 22 decides on its deviation), the workspace test and
-    the branch guard. On success ``model`` becomes f(P) and ``last_step`` P - P_pre.
-    ``scratch`` has 5 rows: iterate's 3, F at P_pre, P_pre.
+    the branch guard. On success ``MODEL`` becomes f(P) and ``LAST_STEP`` P - P_pre. State
+    lives in the rows of ``vectors`` and the entries of ``settings`` named above: a dozen
+    arrays in two, as each argument costs time in the call from Python.
 
-    :param jump_m: an input change max |f(P_pre) - L_M| above this (m) is a jump: nothing is
-        solved (0: never).
-    :param guard_ratio: the :func:`branch_jump` ratio (0: no guard).
-    :return: (code, worst, total, have_cols, condition, n_global, n_simplified,
-        n_factorizations, have_step); code :data:`BAD_INPUT` for a NaN, an infinite value or a
-        leg length L0 + L <= 0 and :data:`INPUT_JUMP` (nothing solved for either),
-        :data:`OUTSIDE_WORKSPACE` for a converged pose outside [low, high],
+    :return: (code, worst, total, condition, n_global, n_simplified, n_factorizations);
+        code :data:`BAD_INPUT` for a NaN, an infinite value, a leg length L0 + L <= 0 or
+        values of the wrong count and :data:`INPUT_JUMP` (nothing solved for either; L_M is
+        then incomplete), :data:`OUTSIDE_WORKSPACE` for a converged pose outside [low, high],
         :data:`BRANCH_JUMP` when the guard rejects it.
     """
+    n = legs.shape[0]
+    model = vectors[MODEL, :n]
+    measured = vectors[MEASURED, :n]
+    f = vectors[F, :n]
+    pose = vectors[POSE, :6]
+    offset = vectors[OFFSET, :n]
+    state = vectors[STATE]
+    scratch = vectors[SCRATCH:VECTOR_ROWS]
+    condition = state[CONDITION]
+    if values.shape[0] != n:
+        return (BAD_INPUT, _INF, _INF, condition, 0, 0, 0)
     worst = 0.0
     total = 0.0
-    for i in range(model.shape[0]):  # eq. (21)
-        if not measured[i] + home[i] > 0.0:
-            return (BAD_INPUT, _INF, _INF, have_cols, condition, 0, 0, 0, have_step)
-        value = model[i] - measured[i]
+    for i in range(n):  # eq. (21)
+        k = order[i]
+        if k < 0 or k >= n:
+            return (BAD_INPUT, _INF, _INF, condition, 0, 0, 0)
+        displacement = values[k] - offset[i]
+        measured[i] = displacement
+        if not displacement + legs[i, 6] > 0.0:
+            return (BAD_INPUT, _INF, _INF, condition, 0, 0, 0)
+        value = model[i] - displacement
         f[i] = value
         total += value * value
         if abs(value) > worst:
             worst = abs(value)
     if not total < _INF:  # an infinite value, or squares that overflow
-        return (BAD_INPUT, _INF, _INF, have_cols, condition, 0, 0, 0, have_step)
+        return (BAD_INPUT, _INF, _INF, condition, 0, 0, 0)
+    jump_m = settings[JUMP_M]
     if jump_m > 0.0 and worst > jump_m:
-        return (INPUT_JUMP, worst, total, have_cols, condition, 0, 0, 0, have_step)
-    n = model.shape[0]
+        return (INPUT_JUMP, worst, total, condition, 0, 0, 0)
     scratch[3, :n] = f  # F at P_pre and P_pre, for the branch guard
     scratch[4, :6] = pose
-    if predictor and have_step:
+    last_step = vectors[LAST_STEP, :6]
+    if settings[PREDICTOR] != 0.0 and state[HAVE_STEP] != 0.0:
         start = scratch[0, :6]
         for k in range(6):
             start[k] = pose[k] + last_step[k]
@@ -394,23 +436,27 @@ def warm_cycle(legs, model, home, pose, measured, f, cols, have_cols, condition,
             worst = start_worst
             total = start_total
     (code, worst, total, have_cols, condition, n_global, n_simplified,
-     n_factorizations) = iterate(legs, pose, measured, f, worst, total, cols, have_cols,
-                                 condition, threshold, tolerance, budget, rule, renew_ratio,
-                                 c_at_handover, jac, work, scratch)
+     n_factorizations) = iterate(legs, pose, measured, f, worst, total, cols,
+                                 state[HAVE_COLS] != 0.0, condition, settings[THRESHOLD],
+                                 settings[TOLERANCE], int(settings[BUDGET]),
+                                 int(settings[RULE]), settings[RENEW_RATIO],
+                                 settings[C_AT_HANDOVER] != 0.0, jac, work, scratch)
+    state[HAVE_COLS] = 1.0 if have_cols else 0.0
+    state[CONDITION] = condition
     if code == CONVERGED:
-        if not in_bounds(pose, low, high):
+        guard_ratio = settings[GUARD_RATIO]
+        if not in_bounds(pose, vectors[LOW, :6], vectors[HIGH, :6]):
             code = OUTSIDE_WORKSPACE
         elif guard_ratio > 0.0 and branch_jump(pose, scratch[4, :6], cols, scratch[3, :n],
                                                guard_ratio):
             code = BRANCH_JUMP
         else:
-            for i in range(model.shape[0]):
+            for i in range(n):
                 model[i] = measured[i] + f[i]
             for k in range(6):
                 last_step[k] = pose[k] - scratch[4, k]
-            have_step = True
-    return (code, worst, total, have_cols, condition, n_global, n_simplified,
-            n_factorizations, have_step)
+            state[HAVE_STEP] = 1.0
+    return (code, worst, total, condition, n_global, n_simplified, n_factorizations)
 
 
 def leg_table(platform_points, base_points, home_lengths) -> np.ndarray:

@@ -48,6 +48,9 @@ BRANCH_GUARD_RATIO = 5.0
 
 _INF = float('inf')
 
+# The message of an INVALID_INPUT result for a NaN or infinite value.
+NON_FINITE_MESSAGE = 'displacements: NaN or infinite value'
+
 
 class Status(str, enum.Enum):
     """Outcome of one solve."""
@@ -169,12 +172,24 @@ class _Outcome(NamedTuple):
     jump: str     # 'input' or 'branch' for a warm cycle to solve again cold, else ''
 
 
+def _state_flag(column: int, doc: str) -> property:
+    """Return a bool property over a column of the engine's STATE row (the kernel's flags)."""
+    def get(self) -> bool:
+        return self._state[column] != 0.0
+
+    def put(self, value: bool) -> None:
+        self._state[column] = 1.0 if value else 0.0
+    return property(get, put, doc=doc)
+
+
 class _Engine:
     """
     The shared iteration loop over one geometry and its state, all in preallocated arrays.
 
     ``pose``, ``f`` (F at pose), ``cols`` (C by columns, valid when ``have_cols``) and
-    ``condition`` are what :meth:`iterate` reads and updates in place.
+    ``condition`` are what :meth:`iterate` reads and updates in place. The vectors are rows of
+    one array and the settings entries of another (see :func:`kernel.warm_cycle`); the
+    attributes here are views of them.
     """
 
     def __init__(self, geometry: Geometry) -> None:
@@ -182,29 +197,57 @@ class _Engine:
         self.n_legs = n = geometry.n_legs
         self.legs = kernel.leg_table(geometry.platform_points, geometry.base_points,
                                      geometry.home_lengths)
-        self.home = np.array(geometry.home_lengths, dtype=float)  # writable: numba wants it
-        self.low = geometry.workspace_min - WORKSPACE_SLACK  # as Geometry.in_workspace
-        self.high = geometry.workspace_max + WORKSPACE_SLACK
-        self.pose = np.zeros(6)
-        self.measured = np.zeros(n)
-        self.f = np.zeros(n)
+        self.vectors = np.zeros((kernel.VECTOR_ROWS, max(6, n)))
+        self.settings = np.zeros(kernel.SETTINGS)
+        self.model = self.vectors[kernel.MODEL, :n]
+        self.measured = self.vectors[kernel.MEASURED, :n]
+        self.f = self.vectors[kernel.F, :n]
+        self.pose = self.vectors[kernel.POSE, :6]
+        self.last_step = self.vectors[kernel.LAST_STEP, :6]
+        self.low = self.vectors[kernel.LOW, :6]
+        self.high = self.vectors[kernel.HIGH, :6]
+        self.low[:] = geometry.workspace_min - WORKSPACE_SLACK  # as Geometry.in_workspace
+        self.high[:] = geometry.workspace_max + WORKSPACE_SLACK
+        self.offset = self.vectors[kernel.OFFSET, :n]
+        self._state = self.vectors[kernel.STATE]
+        self.scratch = self.vectors[kernel.SCRATCH:kernel.VECTOR_ROWS]
+        self.home = np.array(geometry.home_lengths, dtype=float)
+        self.order = np.arange(n, dtype=np.int64)  # leg i's input is values[order[i]]
+        self.values = np.zeros(n)  # inputs converted from a list or tuple
         self.cols = np.zeros((n, 6))
-        self.have_cols = False
-        self.condition = math.nan
-        self.last_step = np.zeros(6)  # P - P_pre of the last warm cycle (the predictor)
         self.jac = np.zeros((n, 6))
         self.work = np.zeros((6, 6 + n))
-        self.scratch = np.zeros((5, max(6, n)))  # see kernel.warm_cycle
+        self.condition = math.nan
 
-    def set_measured(self, displacements: Sequence[float]) -> str:
-        """Copy the displacements into ``measured``; return what is wrong ('' if nothing)."""
+    have_cols = _state_flag(kernel.HAVE_COLS, 'Whether ``cols`` holds a C.')
+    have_step = _state_flag(kernel.HAVE_STEP,
+                            'Whether ``last_step`` holds the pose change of the last warm cycle.')
+
+    @property
+    def condition(self) -> float:
+        """cond(J) where C was last factorized (nan before any)."""
+        return float(self._state[kernel.CONDITION])
+
+    @condition.setter
+    def condition(self, value: float) -> None:
+        self._state[kernel.CONDITION] = value
+
+    def take(self, values: Sequence[float]) -> str:
+        """Copy inputs (the caller's order) into ``values``; return what is wrong, or ''."""
         try:
-            if len(displacements) != self.n_legs:
-                return f'displacements: expected {self.n_legs} values, got {len(displacements)}'
-            self.measured[:] = displacements
+            if len(values) != self.n_legs:
+                return f'displacements: expected {self.n_legs} values, got {len(values)}'
+            self.values[:] = values
         except (TypeError, ValueError):
             return 'displacements: expected numbers'
         return ''
+
+    def set_measured(self, values: Sequence[float]) -> str:
+        """L_M from inputs in the caller's order (see ``order``, ``offset``); '' or a problem."""
+        problem = self.take(values)
+        if not problem:
+            np.subtract(self.values[self.order], self.offset, out=self.measured)
+        return problem
 
     def evaluate(self) -> Tuple[float, float]:
         """F at ``pose`` into ``f``; return max |F_i| and ||F||^2."""
@@ -234,17 +277,19 @@ class _Engine:
         computes C = J+(P_eps) when GNRMD hands over (eq. 17); otherwise simplified Newton
         keeps the J+ of the last GNRMD step.
         """
-        return self.outcome(budget, *kernel.iterate(
+        (code, worst, total, have_cols, condition, n_global, n_simplified,
+         n_factorizations) = kernel.iterate(
             self.legs, self.pose, self.measured, self.f, worst, total, self.cols,
             self.have_cols, self.condition, threshold, tolerance, budget, _RULE_CODES[rule],
-            renew_ratio, c_at_handover, self.jac, self.work, self.scratch))
-
-    def outcome(self, budget: int, code: int, worst: float, total: float, have_cols: bool,
-                condition: float, n_global: int, n_simplified: int,
-                n_factorizations: int) -> _Outcome:
-        """Store the kernel's C state; turn its code into a status and a message."""
+            renew_ratio, c_at_handover, self.jac, self.work, self.scratch)
         self.have_cols = have_cols
         self.condition = condition
+        return self.outcome(budget, code, worst, total, condition, n_global, n_simplified,
+                            n_factorizations)
+
+    def outcome(self, budget: int, code: int, worst: float, total: float, condition: float,
+                n_global: int, n_simplified: int, n_factorizations: int) -> _Outcome:
+        """Turn a kernel code into a status and a message."""
         status, message, jump = _STATUS_CODES[code]
         if message:
             message = message.format(budget=budget, worst=worst, condition=condition,
@@ -311,6 +356,7 @@ class FKSolver:
     :param branch_guard_ratio: a warm solution P with |P - P_pre| > ratio |J+ dL| + 1e-5
         (2-norms; J+ dL the change the input explains) is another assembly mode: the cycle is
         solved again from a cold start (0: no guard).
+    :param input_lengths: :meth:`solve` takes absolute leg lengths (m), not displacements.
     :raises ValueError: naming the argument.
     """
 
@@ -321,7 +367,8 @@ class FKSolver:
                  initial_guess: Optional[InitialGuess] = None,
                  renew_ratio: float = RENEW_RATIO, c_at_handover: bool = False,
                  jump_threshold_m: float = JUMP_THRESHOLD_M,
-                 branch_guard_ratio: float = BRANCH_GUARD_RATIO) -> None:
+                 branch_guard_ratio: float = BRANCH_GUARD_RATIO,
+                 input_lengths: bool = False) -> None:
         try:
             self.method = Method(method)
         except ValueError as exc:
@@ -335,7 +382,8 @@ class FKSolver:
         self.tolerance_m = tolerance_m
         self.max_iterations = max_iterations
         self.warm_start = bool(warm_start)
-        self.predictor = bool(predictor) and self.method is Method.DEVIATION_DRIVEN
+        self._set(kernel.RULE, self._rule_code)
+        self._set(kernel.PREDICTOR, bool(predictor) and self.method is Method.DEVIATION_DRIVEN)
         if start_pose is None:
             start_pose = geometry.workspace_centre
         start = np.asarray(start_pose, dtype=float)
@@ -345,6 +393,11 @@ class FKSolver:
         self.initial_guess = initial_guess
         self.renew_ratio = _check_positive('renew_ratio', renew_ratio)
         self.c_at_handover = bool(c_at_handover)
+        self._set(kernel.RENEW_RATIO, self.renew_ratio)
+        self._set(kernel.C_AT_HANDOVER, self.c_at_handover)
+        self.input_lengths = bool(input_lengths)
+        if self.input_lengths:
+            self._engine.offset[:] = self._engine.home
         self.jump_threshold_m = jump_threshold_m
         self.branch_guard_ratio = branch_guard_ratio
         self.reset()
@@ -358,6 +411,7 @@ class FKSolver:
     @threshold_m.setter
     def threshold_m(self, value: float) -> None:
         self._threshold = _check_positive('threshold_m', value)
+        self._set(kernel.THRESHOLD, self._threshold_for_rule())
 
     @property
     def tolerance_m(self) -> float:
@@ -367,6 +421,7 @@ class FKSolver:
     @tolerance_m.setter
     def tolerance_m(self, value: float) -> None:
         self._tolerance = _check_positive('tolerance_m', value)
+        self._set(kernel.TOLERANCE, value)
 
     @property
     def max_iterations(self) -> int:
@@ -376,6 +431,7 @@ class FKSolver:
     @max_iterations.setter
     def max_iterations(self, value: int) -> None:
         self._max_iterations = _check_iterations(value)
+        self._set(kernel.BUDGET, self._max_iterations)
 
     @property
     def jump_threshold_m(self) -> float:
@@ -385,6 +441,7 @@ class FKSolver:
     @jump_threshold_m.setter
     def jump_threshold_m(self, value: float) -> None:
         self._jump_m = _check_non_negative('jump_threshold_m', value)
+        self._set(kernel.JUMP_M, value)
 
     @property
     def branch_guard_ratio(self) -> float:
@@ -394,6 +451,29 @@ class FKSolver:
     @branch_guard_ratio.setter
     def branch_guard_ratio(self, value: float) -> None:
         self._guard_ratio = _check_non_negative('branch_guard_ratio', value)
+        self._set(kernel.GUARD_RATIO, value)
+
+    @property
+    def predictor(self) -> bool:
+        """Whether warm cycles may start from the extrapolated pose (see the class)."""
+        return self._engine.settings[kernel.PREDICTOR] != 0.0
+
+    @property
+    def input_order(self) -> np.ndarray:
+        """Leg i's value in :meth:`solve` is ``values[input_order[i]]`` (a copy)."""
+        return self._engine.order.copy()
+
+    @input_order.setter
+    def input_order(self, order: Sequence[int]) -> None:
+        n = self._engine.n_legs
+        array = np.asarray(order)
+        if array.shape != (n,) or sorted(array.tolist()) != list(range(n)):
+            raise ValueError(f'input_order: expected a permutation of 0..{n - 1}, '
+                             f'got {order!r}')
+        self._engine.order[:] = array
+
+    def _set(self, index: int, value: float) -> None:
+        self._engine.settings[index] = float(value)
 
     @property
     def previous_pose(self) -> Optional[Tuple[float, ...]]:
@@ -411,10 +491,11 @@ class FKSolver:
     def reset(self) -> None:
         """Forget P_pre and C: the next solve is a cold start."""
         self._pose: Optional[Tuple[float, ...]] = None
-        self._model = np.zeros(self._engine.n_legs)  # f(P_pre): the displacements at P_pre
-        self._engine.have_cols = False
-        self._engine.condition = math.nan
-        self._have_step = False
+        engine = self._engine
+        engine.model[:] = 0.0  # f(P_pre): the displacements at P_pre
+        engine.have_cols = False
+        engine.condition = math.nan
+        engine.have_step = False
 
     def _threshold_for_rule(self) -> float:
         # Only the deviation-driven method hands over to simplified Newton.
@@ -425,47 +506,56 @@ class FKSolver:
         return FKResult(self._start, Status.INVALID_INPUT, 0, 0, 0, _INF, 0, True, '',
                         math.nan, message)
 
-    def solve(self, displacements: Sequence[float]) -> FKResult:
+    def solve(self, values: Sequence[float]) -> FKResult:
         """
-        Solve one cycle from the measured displacements L_iM (m, leg order of geometry).
+        Solve one cycle from the measured actuator values.
 
-        :param displacements: n actuator displacements, m (eq. 3's L_i).
+        :param values: n values, m: displacements L_iM (eq. 3), or absolute leg lengths with
+            ``input_lengths``; leg i's is ``values[input_order[i]]`` (by default the
+            geometry's leg order). A float64 array is used as it is; a list or tuple is
+            copied first.
         :return: the result; on any failure P_pre and C are dropped (next cycle is cold).
         """
         engine = self._engine
-        problem = engine.set_measured(displacements)
+        if self._pose is not None:
+            # The per-cycle path: one kernel call, eqs. (21)-(22) and the loop. A list or a
+            # tuple is copied first (numba's refusal of one costs ~150 us).
+            if values.__class__ is not np.ndarray:
+                problem = engine.take(values)
+                if problem:
+                    return self._invalid(problem)
+                values = engine.values
+            try:
+                result = kernel.warm_cycle(engine.legs, engine.vectors, engine.settings, values,
+                                           engine.order, engine.cols, engine.jac, engine.work)
+            except TypeError:  # an array of another dtype or layout, or read-only
+                problem = engine.take(values)
+                if problem:
+                    return self._invalid(problem)
+                result = kernel.warm_cycle(engine.legs, engine.vectors, engine.settings,
+                                           engine.values, engine.order, engine.cols,
+                                           engine.jac, engine.work)
+            code, worst, _, condition, n_global, n_simplified, n_factorizations = result
+            if code == kernel.CONVERGED:
+                pose = self._pose = tuple(engine.pose.tolist())
+                return FKResult(pose, Status.CONVERGED, n_global + n_simplified, n_global,
+                                n_simplified, worst, n_factorizations, False, 'previous',
+                                condition, '')
+            if code != kernel.BAD_INPUT:
+                out = engine.outcome(self._max_iterations, *result)
+                return self._cold(out, out.n_global, out.n_simplified, out.n_factorizations)
+            problem = engine.set_measured(values) or self._check()
+            return self._invalid(problem or 'displacements: a value too large to solve')
+        problem = engine.set_measured(values) or self._check()
         if problem:
             return self._invalid(problem)
-        if self._pose is None:
-            problem = self._check()
-            if problem:
-                return self._invalid(problem)
-            return self._cold(None, 0, 0, 0)
-        # The per-cycle path: one kernel call, eqs. (21)-(22) and the loop (kernel.warm_cycle).
-        budget = self._max_iterations
-        result = kernel.warm_cycle(
-            engine.legs, self._model, engine.home, engine.pose, engine.measured, engine.f,
-            engine.cols, engine.have_cols, engine.condition, engine.last_step, self._have_step,
-            self.predictor, engine.low, engine.high, self._threshold_for_rule(),
-            self._tolerance, budget, self._rule_code, self.renew_ratio, self.c_at_handover,
-            self._jump_m, self._guard_ratio, engine.jac, engine.work, engine.scratch)
-        if result[0] == kernel.CONVERGED:
-            (_, worst, _, engine.have_cols, engine.condition, n_global, n_simplified,
-             n_factorizations, self._have_step) = result
-            pose = self._pose = tuple(engine.pose.tolist())
-            return FKResult(pose, Status.CONVERGED, n_global + n_simplified, n_global,
-                            n_simplified, worst, n_factorizations, False, 'previous',
-                            engine.condition, '')
-        out = engine.outcome(budget, *result[:8])
-        if out.status is Status.INVALID_INPUT:
-            return self._invalid(self._check() or 'displacements: a value too large to solve')
-        return self._cold(out, out.n_global, out.n_simplified, out.n_factorizations)
+        return self._cold(None, 0, 0, 0)
 
     def _check(self) -> str:
         """Return what is wrong with the engine's displacements, '' if nothing."""
         measured = self._engine.measured
         if not np.all(np.isfinite(measured)):
-            return 'displacements: NaN or infinite value'
+            return NON_FINITE_MESSAGE
         if np.min(measured + self._engine.home) <= 0.0:
             return 'displacements: a leg length L0 + L <= 0 m'
         return ''
@@ -476,7 +566,7 @@ class FKSolver:
         pose = tuple(engine.pose.tolist())
         if self.warm_start:
             self._pose = pose
-            np.add(engine.measured, engine.f, out=self._model)
+            np.add(engine.measured, engine.f, out=engine.model)
         return pose
 
     def _cold(self, failure: Optional[_Outcome], used_global: int, used_simplified: int,
