@@ -87,7 +87,8 @@ def compare_stream(geometry: Geometry, inputs: np.ndarray,
     always follow scipy (2x its median). The first ``warmup`` cycles (the cold start) are not
     timed.
     """
-    stream = [tuple(row) for row in np.asarray(inputs).tolist()]
+    # Rows of a float64 array, as the node's reader hands the solver its input.
+    stream = list(np.array(inputs, dtype=float))
     names = list(makers)
     stats: Dict[str, Dict[str, list]] = {
         name: {'t': [], 'it': [], 'simp': [], 'fail': []} for name in names}
@@ -309,7 +310,7 @@ def auto_threshold_section(seconds: float) -> str:
         return float(np.mean(costs[half:])) * 1e6, _trimmed_mean_us(times[half:])
 
     for trajectory in ('eq23', 'actuators_1_3', 'all_axes', 'steps'):
-        inputs = [tuple(r) for r in _motion(geometry, trajectory, seconds).tolist()]
+        inputs = list(np.array(_motion(geometry, trajectory, seconds), dtype=float))
         fixed = {th: run(FKSolver(geometry, threshold_m=th), inputs) for th in grid}
         tuner = ThresholdTuner(1e-4)
         auto = run(FKSolver(geometry), inputs, tuner)
