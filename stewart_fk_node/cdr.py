@@ -134,8 +134,13 @@ class JointStateReader:
         self._names_offset = -1
         self._names_bytes = b''
         self._names: list = []
+        self._names_end = -1
         self._positions = np.zeros(0, dtype='<f8')
         self._position_bytes = memoryview(self._positions).cast('B')
+        # The layout after the names while they repeat: positions' count, the doubles
+        # skipped, velocities' count in one unpack (see _layout).
+        self._counts = struct.Struct('<I')
+        self._start = self._end = 0
 
     def read(self, raw: bytes) -> Optional[Tuple[int, int, list, np.ndarray, list]]:
         """
@@ -147,7 +152,10 @@ class JointStateReader:
 
         :raises ValueError: for a truncated or malformed message.
         """
-        if len(raw) < 17:
+        # One function, few calls: at 500 Hz the caches are cold for every message, and each
+        # Python call then costs microseconds.
+        size = len(raw)
+        if size < 17:
             raise ValueError('CDR message too short for a JointState')
         if raw[0] != 0 or raw[1] != 1:
             return None
@@ -155,36 +163,64 @@ class JointStateReader:
             sec, nanosec, frame_size = _TIME_LENGTH.unpack_from(raw, 4)
             if frame_size == 0:
                 raise ValueError('CDR string without its terminating NUL')
-            offset = _align(16 + frame_size, 4)
-            if offset == self._names_offset and raw.startswith(self._names_bytes, offset):
+            offset = 16 + frame_size
+            offset += -(offset - 4) % 4
+            same = offset == self._names_offset and raw.startswith(self._names_bytes, offset)
+            if same:
+                try:
+                    count, velocity_count = self._counts.unpack_from(raw, self._names_end)
+                except struct.error:
+                    count = -1
+                same = count == self._positions.size  # else another layout: decode in full
+            if same:
                 names = self._names
-                offset += len(self._names_bytes)
+                start, end = self._start, self._end
             else:
-                start = offset
-                (count,) = _U32.unpack_from(raw, offset)
-                offset += 4
-                names = []
-                for _ in range(count):
-                    name, offset = _read_string(raw, offset)
-                    names.append(name)
-                self._names_offset, self._names_bytes, self._names = (
-                    start, raw[start:offset], names)
-            positions, offset = self._read_positions(raw, offset)
-            velocities, offset = _read_doubles(raw, offset)
-            _doubles_span(raw, offset)  # effort: unused, but a cut one is malformed all the same
+                names, start, end = self._layout(raw, offset)
+                (velocity_count,) = _U32.unpack_from(raw, end)
+            self._position_bytes[:] = raw[start:end]
+            offset = end + 4
+            if velocity_count:
+                offset += -(offset - 4) % 8
+                stop = offset + 8 * velocity_count
+                if stop > size:
+                    raise ValueError('CDR sequence runs past the end of the message')
+                velocities = list(struct.unpack_from(f'<{velocity_count}d', raw, offset))
+                offset = stop + (-(stop - 4) % 4)
+            else:
+                velocities = []
+            # effort: unused, but a message cut inside it is malformed all the same
+            (count,) = _U32.unpack_from(raw, offset)
+            if count and offset + 4 + (-offset % 8) + 8 * count > size:
+                raise ValueError('CDR sequence runs past the end of the message')
         except struct.error as exc:
             raise ValueError(f'CDR message truncated ({exc})') from None
         except UnicodeDecodeError:
             raise ValueError('CDR string is not UTF-8') from None
-        return sec, nanosec, names, positions, velocities
+        return sec, nanosec, names, self._positions, velocities
 
-    def _read_positions(self, raw: bytes, offset: int) -> Tuple[np.ndarray, int]:
-        count, offset, end = _doubles_span(raw, offset)
+    def _layout(self, raw: bytes, offset: int) -> Tuple[list, int, int]:
+        """Decode the names at ``offset``; cache them and the positions' layout after them."""
+        start = offset
+        (count,) = _U32.unpack_from(raw, offset)
+        offset += 4
+        names = []
+        for _ in range(count):
+            name, offset = _read_string(raw, offset)
+            names.append(name)
+        names_end = offset
+        count, first, end = _doubles_span(raw, offset)
         if count != self._positions.size:
             self._positions = np.zeros(count, dtype='<f8')  # little-endian, as the CDR
             self._position_bytes = memoryview(self._positions).cast('B')
-        self._position_bytes[:] = raw[offset:end]
-        return self._positions, end
+        self._names_end, self._start, self._end = names_end, first, end
+        # positions' count (4-aligned after the names), skip to the end of the doubles, then
+        # velocities' count: the end is 4-aligned as the doubles are 8-aligned.
+        gap = (first - names_end) - (-(names_end - 4) % 4) - 4
+        self._counts = struct.Struct(f'<{-(names_end - 4) % 4}xI{gap + 8 * count}xI')
+        # Cached last: a message cut in its positions leaves no half-made cache behind.
+        self._names_offset, self._names_bytes, self._names = start, raw[start:names_end], names
+        return names, first, end
 
 
 class PoseStampedWriter:

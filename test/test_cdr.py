@@ -2,6 +2,7 @@
 
 import random
 
+import pytest
 from rosbags.typesys import get_typestore, Stores
 from stewart_fk_node import cdr
 
@@ -83,8 +84,10 @@ def test_truncated_joint_state_is_an_error():
 
 def _rclpy_joint_state(rng, names):
     from sensor_msgs.msg import JointState
-    msg = JointState(name=names, position=[rng.uniform(-5, 5) for _ in range(len(names))],
-                     velocity=[rng.uniform(-5, 5) for _ in range(rng.choice((0, len(names))))])
+    n = len(names) if rng.random() < 0.7 else rng.randint(0, 8)  # also counts that differ
+    msg = JointState(name=names, position=[rng.uniform(-5, 5) for _ in range(n)],
+                     velocity=[rng.uniform(-5, 5) for _ in range(rng.choice((0, n, 3)))],
+                     effort=[rng.uniform(-5, 5) for _ in range(rng.choice((0, n)))])
     msg.header.stamp.sec = rng.randint(0, 2**31 - 1)
     msg.header.stamp.nanosec = rng.randint(0, 10**9 - 1)
     msg.header.frame_id = _text(rng)
@@ -98,7 +101,7 @@ def test_reader_equals_rclpy_and_its_name_cache_never_changes_a_result():
     rng = random.Random(4)
     reader = cdr.JointStateReader()
     name_sets = [[_text(rng) for _ in range(rng.randint(0, 8))] for _ in range(4)]
-    for _ in range(400):
+    for _ in range(2000):
         msg = _rclpy_joint_state(rng, rng.choice(name_sets))
         sec, nanosec, names, positions, velocities = reader.read(serialize_message(msg))
         assert (sec, nanosec, names) == (msg.header.stamp.sec, msg.header.stamp.nanosec,
@@ -124,3 +127,25 @@ def test_pose_writer_decodes_in_rclpy_as_the_message():
             p, q = msg.pose.position, msg.pose.orientation
             p.x, p.y, p.z, q.x, q.y, q.z, q.w = v
             assert deserialize_message(writer.write(sec, nanosec, *v), PoseStamped) == msg
+
+
+def test_reader_after_a_truncated_message_decodes_the_next_one_right():
+    import numpy as np
+    from rclpy.serialization import serialize_message
+    rng = random.Random(6)
+    reader = cdr.JointStateReader()
+    names = ['a', 'bb', 'ccc']
+    for _ in range(200):
+        msg = _rclpy_joint_state(rng, names if rng.random() < 0.5 else ['x', 'y'])
+        raw = serialize_message(msg)
+        if rng.random() < 0.3:
+            # rosbags' bytes end where the message does (rclpy's may carry spare bytes)
+            exact = bytes(TS.serialize_cdr(T['sensor_msgs/msg/JointState'](
+                _header(1, 2, msg.header.frame_id), list(msg.name), np.array(msg.position),
+                np.array(msg.velocity), np.array(msg.effort)), 'sensor_msgs/msg/JointState'))
+            with pytest.raises(ValueError):
+                reader.read(exact[:rng.randint(0, len(exact) - 1)])
+            continue
+        _, _, got_names, positions, velocities = reader.read(raw)
+        assert got_names == list(msg.name) and positions.tolist() == list(msg.position)
+        assert velocities == list(msg.velocity)
