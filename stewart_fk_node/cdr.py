@@ -87,6 +87,8 @@ def _read_string(buf: memoryview, offset: int) -> Tuple[str, int]:
     offset += 4
     if size == 0 or offset + size > len(buf):
         raise ValueError('CDR string runs past the end of the message')
+    if buf[offset + size - 1] != 0:
+        raise ValueError('CDR string without its terminating NUL')
     return bytes(buf[offset:offset + size - 1]).decode(), offset + size
 
 
@@ -101,23 +103,6 @@ def _doubles_span(buf: memoryview, offset: int) -> Tuple[int, int, int]:
     if end > len(buf):
         raise ValueError('CDR sequence runs past the end of the message')
     return count, offset, end
-
-
-def _read_doubles(buf: memoryview, offset: int) -> Tuple[list, int]:
-    count, offset, end = _doubles_span(buf, offset)
-    return list(struct.unpack_from(f'<{count}d', buf, offset)), end
-
-
-def joint_state(raw: bytes) -> Optional[Tuple[int, int, list, np.ndarray, list]]:
-    """
-    Decode one sensor_msgs/msg/JointState: (sec, nanosec, names, positions, velocities).
-
-    Returns None when it is not little-endian CDR. A stream is faster through one
-    :class:`JointStateReader`.
-
-    :raises ValueError: for a truncated or malformed message.
-    """
-    return JointStateReader().read(raw)
 
 
 class JointStateReader:

@@ -266,14 +266,14 @@ class StewartFKNode(Node):
         # (README, "The node under load").
         try:
             decoded = self._joint_states.read(raw)
-            problem = 'not little-endian CDR'
         except ValueError as exc:
-            decoded, problem = None, str(exc)
-        if decoded is None:
-            decoded = self._deserialize(raw, problem)
+            decoded = self._deserialize(raw, str(exc))
+        else:
             if decoded is None:
-                self._last_input_ns = time.monotonic_ns()
-                return
+                decoded = self._deserialize(raw, 'not little-endian CDR')
+        if decoded is None:  # undecodable: counted as malformed
+            self._last_input_ns = time.monotonic_ns()
+            return
         sec, nanosec, names, positions, velocities = decoded
         cycle = self.pipeline.process(names, positions, sec * 1_000_000_000 + nanosec)
         self._last_input_ns = time.monotonic_ns()

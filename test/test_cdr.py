@@ -60,7 +60,7 @@ def test_joint_state_decoding_equals_rosbags():
                                                       rng.randint(0, 10**9 - 1), _text(rng)),
                                               names, pos, vel, eff)
         raw = bytes(TS.serialize_cdr(msg, 'sensor_msgs/msg/JointState'))
-        sec, nanosec, got_names, got_pos, got_vel = cdr.joint_state(raw)
+        sec, nanosec, got_names, got_pos, got_vel = cdr.JointStateReader().read(raw)
         assert (sec, nanosec) == (msg.header.stamp.sec, msg.header.stamp.nanosec)
         assert got_names == names and got_pos.tolist() == pos.tolist()
         assert got_vel == vel.tolist()
@@ -74,12 +74,12 @@ def test_truncated_joint_state_is_an_error():
     raw = bytes(TS.serialize_cdr(msg, 'sensor_msgs/msg/JointState'))
     for cut in range(0, len(raw) - 8, 3):
         with pytest.raises(ValueError):
-            cdr.joint_state(raw[:cut])
+            cdr.JointStateReader().read(raw[:cut])
     msg.effort = np.ones(3)
     raw = bytes(TS.serialize_cdr(msg, 'sensor_msgs/msg/JointState'))
     for cut in range(len(raw)):  # cut anywhere, effort included
         with pytest.raises(ValueError):
-            cdr.joint_state(raw[:cut])
+            cdr.JointStateReader().read(raw[:cut])
 
 
 def _rclpy_joint_state(rng, names):

@@ -111,6 +111,47 @@ def test_bad_input_publishes_nothing_and_is_counted(graph, kind):
     assert reason in warned[0].message or 'rejected' in warned[0].message
 
 
+def test_corrupted_bytes_never_raise_and_publish_only_exact_poses(graph):
+    # 3,000 seeded corruptions of a valid message straight into the subscription callback
+    # (bit flips, cuts, spliced garbage): the callback never raises, and every pose it
+    # publishes solves the input as rmw's own deserializer reads the same bytes.
+    import random
+    from geometry_msgs.msg import PoseStamped
+    from rclpy.serialization import deserialize_message
+    from sensor_msgs.msg import JointState
+    node = start_node(graph)
+    published = []
+    node._pose_pub.publish = published.append  # the bytes the node would send
+    rng = random.Random(11)
+    geometry = paper_preset()
+    good = serialize_message(joint_state(NAMES, inverse_kinematics(geometry, POSE), sec=5))
+    solved = []
+    for _ in range(3000):
+        raw = bytearray(good)
+        kind = rng.randrange(3)
+        if kind == 0:
+            for _ in range(rng.randint(1, 4)):
+                raw[rng.randrange(len(raw))] ^= 1 << rng.randrange(8)
+        elif kind == 1:
+            raw = raw[:rng.randrange(len(raw))]
+        else:
+            at = rng.randrange(len(raw))
+            raw[at:at] = bytes(rng.randrange(256) for _ in range(rng.randint(1, 16)))
+        before = len(published)
+        node._on_joint_state(bytes(raw))
+        if len(published) > before:
+            solved.append((bytes(raw), published[-1]))
+    assert len(solved) > 100  # many corruptions hit only padding, the stamp or a value
+    for raw, data in solved:
+        msg = deserialize_message(raw, JointState)
+        pose = np.array(pose_vector(deserialize_message(data, PoseStamped)))
+        assert geometry.in_workspace(pose)
+        by_name = dict(zip(msg.name, msg.position))
+        measured = np.array([by_name[name] for name in NAMES])
+        np.testing.assert_allclose(inverse_kinematics(geometry, pose), measured, atol=1e-7)
+    assert node.pipeline.stats.snapshot()['rejected']['malformed'] > 0
+
+
 def test_big_endian_input_is_solved(graph):
     # The fast reader takes little-endian CDR; others go through rmw's deserializer.
     from rosbags.typesys import get_typestore, Stores
