@@ -518,17 +518,13 @@ class FKSolver:
         """
         engine = self._engine
         if self._pose is not None:
-            # The per-cycle path: one kernel call, eqs. (21)-(22) and the loop. A list or a
-            # tuple is copied first (numba's refusal of one costs ~150 us).
-            if values.__class__ is not np.ndarray:
-                problem = engine.take(values)
-                if problem:
-                    return self._invalid(problem)
-                values = engine.values
+            # The per-cycle path: one kernel call, eqs. (21)-(22) and the loop.
             try:
+                if values.__class__ is not np.ndarray:
+                    raise TypeError  # a list or tuple: numba's refusal of one costs ~150 us
                 result = kernel.warm_cycle(engine.legs, engine.vectors, engine.settings, values,
                                            engine.order, engine.cols, engine.jac, engine.work)
-            except TypeError:  # an array of another dtype or layout, or read-only
+            except TypeError:  # not an array, or one of another dtype or layout, read-only
                 problem = engine.take(values)
                 if problem:
                     return self._invalid(problem)
