@@ -211,7 +211,7 @@ class _Engine:
         self.offset = self.vectors[kernel.OFFSET, :n]
         self._state = self.vectors[kernel.STATE]
         self.scratch = self.vectors[kernel.SCRATCH:kernel.VECTOR_ROWS]
-        self.home = np.array(geometry.home_lengths, dtype=float)
+        self.home = self.legs[:, 6]  # L0_i, a view of the leg table
         self.order = np.arange(n, dtype=np.int64)  # leg i's input is values[order[i]]
         self.values = np.zeros(n)  # inputs converted from a list or tuple
         self.cols = np.zeros((n, 6))
