@@ -38,6 +38,7 @@ OUTSIDE_WORKSPACE = 5
 BAD_INPUT = 6
 INPUT_JUMP = 7
 BRANCH_JUMP = 8
+NOT_WARM = 9  # no P_pre (first cycle, or after a failure): nothing done, solve cold
 
 # The branch guard's allowance beyond ratio x |J+ dL| (rad or m): below it a pose change is
 # solver noise; other assembly modes lie a platform's size away.
@@ -72,6 +73,23 @@ def _rotation(pose):
     return (c2 * c3, s1 * s2 * c3 - c1 * s3, c1 * s2 * c3 + s1 * s3,
             c2 * s3, c1 * c3 + s1 * s2 * s3, c1 * s2 * s3 - s1 * c3,
             -s2, s1 * c2, c1 * c2, c2, s2, c3, s3)
+
+
+def rpy_to_quaternion(roll: float, pitch: float, yaw: float) -> tuple:
+    """Return (x, y, z, w) of R = Rz(yaw) Ry(pitch) Rx(roll), eq. (2) (REP 103)."""
+    cr, sr = math.cos(0.5 * roll), math.sin(0.5 * roll)
+    cp, sp = math.cos(0.5 * pitch), math.sin(0.5 * pitch)
+    cy, sy = math.cos(0.5 * yaw), math.sin(0.5 * yaw)
+    return (sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy,
+            cr * cp * cy + sr * sp * sy)
+
+
+# The same source compiled, for compiled callers; Python callers use the function above (a
+# call into numba costs more than these few operations).
+quaternion = njit('UniTuple(float64, 4)(float64, float64, float64)', cache=True,
+                  nogil=True)(rpy_to_quaternion)
 
 
 @njit(f'UniTuple(float64, 2)({_A2}, {_A1}, {_A1}, {_A1})', cache=True, nogil=True)
@@ -351,12 +369,13 @@ LAST_STEP = 4    # P - P_pre of the last warm cycle, for the predictor (6)
 LOW = 5          # workspace bounds with their slack (6)
 HIGH = 6
 OFFSET = 7       # subtracted from the inputs: 0, or L0 for absolute leg lengths (n)
-STATE = 8        # carried flags: columns HAVE_COLS, CONDITION, HAVE_STEP
+STATE = 8        # carried flags: columns HAVE_COLS, CONDITION, HAVE_STEP, HAVE_POSE
 SCRATCH = 9      # 5 rows: iterate's 3, F at P_pre, P_pre
 VECTOR_ROWS = SCRATCH + 5
 HAVE_COLS = 0    # 1.0 when ``cols`` holds a C (STATE row columns)
 CONDITION = 1    # cond(J) where C was factorized
 HAVE_STEP = 2    # 1.0 when LAST_STEP is valid
+HAVE_POSE = 3    # 1.0 when POSE holds P_pre and MODEL f(P_pre): a warm cycle may run
 # Entries of the ``settings`` array of warm_cycle (integers and flags stored as floats).
 THRESHOLD = 0
 TOLERANCE = 1
@@ -386,7 +405,8 @@ def warm_cycle(legs, vectors, settings, values, order, cols, jac, work):
     arrays in two, as each argument costs time in the call from Python.
 
     :return: (code, worst, total, condition, n_global, n_simplified, n_factorizations);
-        code :data:`BAD_INPUT` for a NaN, an infinite value, a leg length L0 + L <= 0 or
+        code :data:`NOT_WARM` (nothing read or changed) without ``HAVE_POSE``,
+        :data:`BAD_INPUT` for a NaN, an infinite value, a leg length L0 + L <= 0 or
         values of the wrong count and :data:`INPUT_JUMP` (nothing solved for either; L_M is
         then incomplete), :data:`OUTSIDE_WORKSPACE` for a converged pose outside [low, high],
         :data:`BRANCH_JUMP` when the guard rejects it.
@@ -400,6 +420,8 @@ def warm_cycle(legs, vectors, settings, values, order, cols, jac, work):
     state = vectors[STATE]
     scratch = vectors[SCRATCH:VECTOR_ROWS]
     condition = state[CONDITION]
+    if state[HAVE_POSE] == 0.0:
+        return (NOT_WARM, _INF, _INF, condition, 0, 0, 0)
     if values.shape[0] != n:
         return (BAD_INPUT, _INF, _INF, condition, 0, 0, 0)
     worst = 0.0

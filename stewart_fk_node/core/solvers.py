@@ -222,6 +222,8 @@ class _Engine:
     have_cols = _state_flag(kernel.HAVE_COLS, 'Whether ``cols`` holds a C.')
     have_step = _state_flag(kernel.HAVE_STEP,
                             'Whether ``last_step`` holds the pose change of the last warm cycle.')
+    have_pose = _state_flag(kernel.HAVE_POSE,
+                            'Whether ``pose`` holds P_pre (and ``model`` f(P_pre)): warm.')
 
     @property
     def condition(self) -> float:
@@ -478,20 +480,35 @@ class FKSolver:
     @property
     def previous_pose(self) -> Optional[Tuple[float, ...]]:
         """P_pre, or None before the first success / after a failure."""
-        return self._pose
+        engine = self._engine
+        return tuple(engine.pose.tolist()) if engine.have_pose else None
 
     @property
     def columns(self) -> Optional[np.ndarray]:
         """Return a copy of the carried C as an (n, 6) array of its columns; None without one."""
         engine = self._engine
-        if self._pose is None or not engine.have_cols:
+        if not engine.have_pose or not engine.have_cols:
             return None
         return engine.cols.copy()
 
+    @property
+    def kernel_arrays(self) -> Tuple[np.ndarray, ...]:
+        """
+        Return the solver's arrays as :func:`kernel.warm_cycle` takes them.
+
+        legs, vectors, settings, values (the solver's own input buffer, n float64), order,
+        cols, jac, work.
+        For a compiled caller that reads its inputs into ``values`` and runs the warm cycle
+        in the same call; it hands the result to :meth:`finish_warm`.
+        """
+        engine = self._engine
+        return (engine.legs, engine.vectors, engine.settings, engine.values, engine.order,
+                engine.cols, engine.jac, engine.work)
+
     def reset(self) -> None:
         """Forget P_pre and C: the next solve is a cold start."""
-        self._pose: Optional[Tuple[float, ...]] = None
         engine = self._engine
+        engine.have_pose = False
         engine.model[:] = 0.0  # f(P_pre): the displacements at P_pre
         engine.have_cols = False
         engine.condition = math.nan
@@ -517,35 +534,42 @@ class FKSolver:
         :return: the result; on any failure P_pre and C are dropped (next cycle is cold).
         """
         engine = self._engine
-        if self._pose is not None:
-            # The per-cycle path: one kernel call, eqs. (21)-(22) and the loop.
-            try:
-                if values.__class__ is not np.ndarray:
-                    raise TypeError  # a list or tuple: numba's refusal of one costs ~150 us
-                result = kernel.warm_cycle(engine.legs, engine.vectors, engine.settings, values,
-                                           engine.order, engine.cols, engine.jac, engine.work)
-            except TypeError:  # not an array, or one of another dtype or layout, read-only
-                problem = engine.take(values)
-                if problem:
-                    return self._invalid(problem)
-                result = kernel.warm_cycle(engine.legs, engine.vectors, engine.settings,
-                                           engine.values, engine.order, engine.cols,
-                                           engine.jac, engine.work)
-            code, worst, _, condition, n_global, n_simplified, n_factorizations = result
-            if code == kernel.CONVERGED:
-                pose = self._pose = tuple(engine.pose.tolist())
-                return FKResult(pose, Status.CONVERGED, n_global + n_simplified, n_global,
-                                n_simplified, worst, n_factorizations, False, 'previous',
-                                condition, '')
-            if code != kernel.BAD_INPUT:
-                out = engine.outcome(self._max_iterations, *result)
-                return self._cold(out, out.n_global, out.n_simplified, out.n_factorizations)
+        # The per-cycle path: one kernel call, eqs. (21)-(22) and the loop (or NOT_WARM).
+        try:
+            if values.__class__ is not np.ndarray:
+                raise TypeError  # a list or tuple: numba's refusal of one costs ~150 us
+            result = kernel.warm_cycle(engine.legs, engine.vectors, engine.settings, values,
+                                       engine.order, engine.cols, engine.jac, engine.work)
+        except TypeError:  # not an array, or one of another dtype or layout, read-only
+            problem = engine.take(values)
+            if problem:
+                return self._invalid(problem)
+            values = engine.values
+            result = kernel.warm_cycle(engine.legs, engine.vectors, engine.settings, values,
+                                       engine.order, engine.cols, engine.jac, engine.work)
+        return self.finish_warm(result, values)
+
+    def finish_warm(self, result: Tuple, values: Sequence[float]) -> FKResult:
+        """
+        Turn :func:`kernel.warm_cycle`'s result into the cycle's result.
+
+        After a failed warm cycle, or without P_pre, the cycle goes on from a cold start.
+
+        :param result: what warm_cycle returned for ``values`` (see :attr:`kernel_arrays`).
+        """
+        code, worst, _, condition, n_global, n_simplified, n_factorizations = result
+        if code == kernel.CONVERGED:
+            return FKResult(tuple(self._engine.pose.tolist()), Status.CONVERGED,
+                            n_global + n_simplified, n_global, n_simplified, worst,
+                            n_factorizations, False, 'previous', condition, '')
+        engine = self._engine
+        if code == kernel.NOT_WARM or code == kernel.BAD_INPUT:
             problem = engine.set_measured(values) or self._check()
-            return self._invalid(problem or 'displacements: a value too large to solve')
-        problem = engine.set_measured(values) or self._check()
-        if problem:
-            return self._invalid(problem)
-        return self._cold(None, 0, 0, 0)
+            if problem or code == kernel.BAD_INPUT:
+                return self._invalid(problem or 'displacements: a value too large to solve')
+            return self._cold(None, 0, 0, 0)
+        out = engine.outcome(self._max_iterations, *result)
+        return self._cold(out, out.n_global, out.n_simplified, out.n_factorizations)
 
     def _check(self) -> str:
         """Return what is wrong with the engine's displacements, '' if nothing."""
@@ -559,11 +583,10 @@ class FKSolver:
     def _keep(self) -> Tuple[float, ...]:
         """Carry a cold solution into the next cycle (warm start); return the pose."""
         engine = self._engine
-        pose = tuple(engine.pose.tolist())
         if self.warm_start:
-            self._pose = pose
+            engine.have_pose = True
             np.add(engine.measured, engine.f, out=engine.model)
-        return pose
+        return tuple(engine.pose.tolist())
 
     def _cold(self, failure: Optional[_Outcome], used_global: int, used_simplified: int,
               used_factorizations: int) -> FKResult:
