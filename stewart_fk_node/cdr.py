@@ -77,6 +77,11 @@ def diagnostic_array(sec: int, nanosec: int, frame_id: str, level: int, name: st
     return bytes(out)
 
 
+def stamp(raw: bytes) -> Tuple[int, int]:
+    """Return (sec, nanosec) of a serialized message that starts with a std_msgs/Header."""
+    return _TIME.unpack_from(raw, 4)
+
+
 def _align(offset: int, size: int) -> int:
     return offset + (-(offset - 4) % size)
 
@@ -184,6 +189,18 @@ class JointStateReader:
             raise ValueError('CDR string is not UTF-8') from None
         return sec, nanosec, names, self._positions, velocities
 
+    @property
+    def names_layout(self) -> Optional[Tuple[int, bytes, list]]:
+        """
+        (offset, bytes, names) of the names sequence last decoded, None before one.
+
+        The offset counts from the message's first byte; the bytes run from the sequence's
+        count to the last name's NUL.
+        """
+        if self._names_offset < 0:
+            return None
+        return self._names_offset, self._names_bytes, self._names
+
     def _layout(self, raw: bytes, offset: int) -> Tuple[list, int, int]:
         """Decode the names at ``offset``; cache them and the positions' layout after them."""
         start = offset
@@ -212,14 +229,14 @@ class PoseStampedWriter:
     """Serialize geometry_msgs/msg/PoseStamped of one frame_id into a reused buffer."""
 
     def __init__(self, frame_id: str) -> None:
-        template = pose_stamped(0, 0, frame_id, (0.0,) * 7)
-        self._buffer = bytearray(template)
-        self._pose_offset = len(template) - _POSE.size
+        self.template = pose_stamped(0, 0, frame_id, (0.0,) * 7)
+        self._buffer = bytearray(self.template)
+        self.pose_offset = len(self.template) - _POSE.size  # where x, y, z, qx ... qw go
 
     def write(self, sec: int, nanosec: int, x: float, y: float, z: float, qx: float,
               qy: float, qz: float, qw: float) -> bytes:
         """Return the serialized message: the position (m), then the quaternion x, y, z, w."""
         buffer = self._buffer
         _TIME.pack_into(buffer, 4, sec, nanosec)
-        _POSE.pack_into(buffer, self._pose_offset, x, y, z, qx, qy, qz, qw)
+        _POSE.pack_into(buffer, self.pose_offset, x, y, z, qx, qy, qz, qw)
         return bytes(buffer)

@@ -11,7 +11,7 @@ import gc
 import math
 import sys
 import time
-from typing import Any, Dict, List, Optional, Sequence
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -27,6 +27,7 @@ from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 
 from . import cdr
+from .fast_path import SerializedCycle
 from .initial_guess import load_initial_guess
 from .params import check_value, default_joint_names, defaults, PARAMS, ParamSpec
 from .pipeline import (Cycle, FKPipeline, geometry_from_params, rpy_to_quaternion, stats_fields,
@@ -203,6 +204,8 @@ class StewartFKNode(Node):
                          durability=qos_profile_sensor_data.durability,
                          history=qos_profile_sensor_data.history)
         self._joint_states = cdr.JointStateReader()
+        self._pose_writer = cdr.PoseStampedWriter(self._frame_id)
+        self._serialized = SerializedCycle(self.pipeline, self._joint_states, self._pose_writer)
         self.create_subscription(JointState, 'joint_states', self._on_joint_state, qos,
                                  raw=True)
         self._last_input_ns: Optional[int] = None
@@ -210,7 +213,6 @@ class StewartFKNode(Node):
         self._diag_timer = self.create_timer(self._values['diagnostics.period'],
                                              self._publish_diagnostics)
         # Messages reused every cycle: publish() serialises at once.
-        self._pose_writer = cdr.PoseStampedWriter(self._frame_id)
         self._cov_msg = PoseWithCovarianceStamped()
         self._cov_msg.header.frame_id = self._frame_id
         self._twist_msg = TwistStamped()
@@ -234,10 +236,12 @@ class StewartFKNode(Node):
     def _optional_publisher(self, key: str, msg_type, topic: str):
         def matched(info: QoSPublisherMatchedInfo) -> None:
             self._subscribed[key] = info.current_count > 0
+            self._pose_only = not any(self._subscribed.values())
 
         publisher = self.create_publisher(
             msg_type, topic, 10, event_callbacks=PublisherEventCallbacks(matched=matched))
         self._subscribed[key] = publisher.get_subscription_count() > 0
+        self._pose_only = not any(self._subscribed.values())
         return publisher
 
     # -- parameters -------------------------------------------------------------------------
@@ -263,7 +267,17 @@ class StewartFKNode(Node):
 
     def _on_joint_state(self, raw: bytes) -> None:
         # Raw in, serialized out: rclpy's message objects cost more CPU than the solve
-        # (README, "The node under load").
+        # (README, "The node under load"). While only the pose is wanted, the steady state is
+        # one compiled call (fast_path); the optional outputs need the general way's results.
+        if self._pose_only:
+            out = self._serialized.run(raw)
+            if out is not None:
+                self._last_input_ns = time.monotonic_ns()
+                if out.__class__ is bytes:
+                    self._pose_pub.publish(out)
+                elif out.success:  # read, but solved past a failed warm cycle
+                    self._publish_pose(*cdr.stamp(raw), out)
+                return
         try:
             decoded = self._joint_states.read(raw)
         except ValueError as exc:
@@ -277,11 +291,11 @@ class StewartFKNode(Node):
         sec, nanosec, names, positions, velocities = decoded
         cycle = self.pipeline.process(names, positions, sec * 1_000_000_000 + nanosec)
         self._last_input_ns = time.monotonic_ns()
+        if self._pose_only:
+            self._serialized.arm()  # for these names, if the pipeline matched them
         stamp = None
         if cycle.success:
-            roll, pitch, yaw, x, y, z = cycle.result.pose
-            quaternion = rpy_to_quaternion(roll, pitch, yaw)
-            self._pose_pub.publish(self._pose_writer.write(sec, nanosec, x, y, z, *quaternion))
+            quaternion = self._publish_pose(sec, nanosec, cycle)
             # The estimator outputs cost a Jacobian at the pose: only while subscribed.
             want_cov = self._subscribed['cov']
             want_twist = self._subscribed['twist']
@@ -291,6 +305,13 @@ class StewartFKNode(Node):
                                         want_twist)
         if self._subscribed['stats']:
             self._publish_stats(stamp or Time(sec=sec, nanosec=nanosec), cycle)
+
+    def _publish_pose(self, sec: int, nanosec: int, cycle: Cycle) -> Tuple[float, ...]:
+        """Publish a solved cycle's pose; return its quaternion (x, y, z, w)."""
+        roll, pitch, yaw, x, y, z = cycle.result.pose
+        quaternion = rpy_to_quaternion(roll, pitch, yaw)
+        self._pose_pub.publish(self._pose_writer.write(sec, nanosec, x, y, z, *quaternion))
+        return quaternion
 
     def _deserialize(self, raw: bytes, problem: str):
         """Decode what the fast reader does not (big-endian CDR), or count it as malformed."""

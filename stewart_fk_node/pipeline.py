@@ -15,6 +15,7 @@ from typing import Any, Dict, List, Mapping, NamedTuple, Optional, Sequence, Tup
 import numpy as np
 
 from .core import FKResult, FKSolver, Geometry, Residual, Status, symmetric_geometry
+from .core.kernel import rpy_to_quaternion  # noqa: F401 (the node, sim and replay's import)
 from .core.solvers import NON_FINITE_MESSAGE
 from .core.tuning import calibrate, ThresholdTuner
 from .core.uncertainty import (length_variances, pose_covariance, sensitivity,
@@ -121,31 +122,42 @@ class Statistics:
 
     def record(self, cycle: Cycle) -> None:
         """Count one input."""
-        self.inputs += 1
         result = cycle.result
         if cycle.reject:
+            self.inputs += 1
             self.rejected[cycle.reject] += 1
             self.total_rejected += 1
             self.last_message = cycle.message
             return
-        self.times_s.append(cycle.solve_time_s)
-        self.gnrmd.append(result.gnrmd_iterations)
-        self.simplified.append(result.simplified_iterations)
         if result.cold_start and result.guess in self.cold_starts:
             self.cold_starts[result.guess] += 1
         if result.jump:
             self.jumps[result.jump] += 1
         if result.status is Status.CONVERGED:
-            self.solves += 1
-            self.total_solves += 1
-            if result.residual_max_m > self.max_residual_m:
-                self.max_residual_m = result.residual_max_m
-            if result.condition > self.max_condition:  # NaN (no factorization) compares False
-                self.max_condition = result.condition
-        else:
-            self.failures[result.status.value] += 1
-            self.total_failures += 1
-            self.last_message = cycle.message
+            self.record_solved(result.gnrmd_iterations, result.simplified_iterations,
+                               result.residual_max_m, result.condition, cycle.solve_time_s)
+            return
+        self.inputs += 1
+        self.times_s.append(cycle.solve_time_s)
+        self.gnrmd.append(result.gnrmd_iterations)
+        self.simplified.append(result.simplified_iterations)
+        self.failures[result.status.value] += 1
+        self.total_failures += 1
+        self.last_message = cycle.message
+
+    def record_solved(self, gnrmd_iterations: int, simplified_iterations: int,
+                      residual_max_m: float, condition: float, solve_time_s: float) -> None:
+        """Count one input solved (also called without a Cycle, by the serialized path)."""
+        self.inputs += 1
+        self.solves += 1
+        self.total_solves += 1
+        self.times_s.append(solve_time_s)
+        self.gnrmd.append(gnrmd_iterations)
+        self.simplified.append(simplified_iterations)
+        if residual_max_m > self.max_residual_m:
+            self.max_residual_m = residual_max_m
+        if condition > self.max_condition:  # NaN (no factorization) compares False
+            self.max_condition = condition
 
     def snapshot(self) -> Dict[str, Any]:
         """Return this period's figures and start a new period."""
@@ -257,14 +269,7 @@ class FKPipeline:
         :param stamp_ns: the message's header stamp, ns, when known.
         :return: the :class:`Cycle`; publish a pose only when ``cycle.success``.
         """
-        if stamp_ns is not None:
-            last = self._last_stamp_ns
-            if last is not None and stamp_ns <= last:
-                if stamp_ns == last:
-                    self.stats.stamps_repeated += 1
-                else:
-                    self.stats.stamps_backwards += 1
-            self._last_stamp_ns = stamp_ns
+        self.note_stamp(stamp_ns)
         if len(positions) != len(names):
             return self.reject('wrong_count', f'{len(positions)} positions for '
                                f'{len(names)} names')
@@ -278,20 +283,33 @@ class FKPipeline:
             self.solver.input_order = order  # the solver reads the message's order itself
         start = time.perf_counter()
         result = self.solver.solve(positions)
-        elapsed = time.perf_counter() - start
-        tuner = self._tuner
-        if tuner is not None:
-            per_step, per_factorization = self._step_costs
-            tuner.record(result.iterations * per_step
-                         + result.factorizations * per_factorization)
-            threshold = tuner.threshold_m
-            if threshold != self.solver.threshold_m:
-                self.solver.threshold_m = threshold
+        return self.finish(result, time.perf_counter() - start, stamp_ns)
+
+    @property
+    def matched_names(self) -> Optional[List[str]]:
+        """Return the names the solver's leg order was made from (None after a mismatch)."""
+        return self._last_names
+
+    def note_stamp(self, stamp_ns: Optional[int]) -> None:
+        """Count a stamp older than or equal to the previous one (see :meth:`process`)."""
+        if stamp_ns is not None:
+            last = self._last_stamp_ns
+            if last is not None and stamp_ns <= last:
+                if stamp_ns == last:
+                    self.stats.stamps_repeated += 1
+                else:
+                    self.stats.stamps_backwards += 1
+            self._last_stamp_ns = stamp_ns
+
+    def finish(self, result: FKResult, elapsed_s: float, stamp_ns: Optional[int]) -> Cycle:
+        """Count a solver result (the tuner, rejects, statistics); return the Cycle."""
+        if self._tuner is not None:
+            self._tune(result.iterations, result.factorizations)
         if result.status is Status.INVALID_INPUT:
             if result.message == NON_FINITE_MESSAGE:
                 return self.reject('non_finite', 'NaN or infinite position')
             return self.reject('unreachable', result.message)
-        cycle = Cycle(result, '', result.message, elapsed)
+        cycle = Cycle(result, '', result.message, elapsed_s)
         self.stats.record(cycle)
         if result.status is Status.CONVERGED:
             self._previous = self._current
@@ -299,6 +317,33 @@ class FKPipeline:
         else:
             self._current = self._previous = None
         return cycle
+
+    def record_warm(self, result: Tuple, elapsed_s: float) -> None:
+        """
+        Count a converged warm cycle that a caller ran through the kernel itself.
+
+        What :meth:`finish` does for that case, without the result objects (the serialized
+        path, :mod:`stewart_fk_node.fast_path`). Poses are not kept for a twist from pose
+        differences: that takes :meth:`process` or :meth:`finish`.
+
+        :param result: (code, worst, total, condition, n_global, n_simplified,
+            n_factorizations, stamp_ns): :func:`kernel.warm_cycle`'s values and the stamp.
+        """
+        _, worst, _, condition, n_global, n_simplified, n_factorizations, stamp_ns = result
+        self.note_stamp(stamp_ns)
+        if self._tuner is not None:
+            self._tune(n_global + n_simplified, n_factorizations)
+        self.stats.record_solved(n_global, n_simplified, worst, condition, elapsed_s)
+        self._current = self._previous = None
+
+    def _tune(self, iterations: int, factorizations: int) -> None:
+        """Feed the threshold tuner one cycle's work; apply its threshold."""
+        per_step, per_factorization = self._step_costs
+        tuner = self._tuner
+        tuner.record(iterations * per_step + factorizations * per_factorization)
+        threshold = tuner.threshold_m
+        if threshold != self.solver.threshold_m:
+            self.solver.threshold_m = threshold
 
     def sensitivity(self, pose: Sequence[float]) -> Tuple[np.ndarray, float]:
         """Return J+ at ``pose`` (6, n) and the 2-norm condition number of J (eq. 8)."""
@@ -394,15 +439,3 @@ def stats_fields(cycle: Cycle, threshold_m: float) -> Tuple[bool, str, Tuple[str
         f'{cycle.solve_time_s * 1e6:.1f}', f'{result.residual_max_m:.3g}',
         str(result.cold_start), result.guess, f'{threshold_m:g}', f'{result.condition:.4g}',
         result.jump)
-
-
-def rpy_to_quaternion(roll: float, pitch: float,
-                      yaw: float) -> Tuple[float, float, float, float]:
-    """Return (x, y, z, w) of R = Rz(yaw) Ry(pitch) Rx(roll), eq. (2) (REP 103)."""
-    cr, sr = math.cos(0.5 * roll), math.sin(0.5 * roll)
-    cp, sp = math.cos(0.5 * pitch), math.sin(0.5 * pitch)
-    cy, sy = math.cos(0.5 * yaw), math.sin(0.5 * yaw)
-    return (sr * cp * cy - cr * sp * sy,
-            cr * sp * cy + sr * cp * sy,
-            cr * cp * sy - sr * sp * cy,
-            cr * cp * cy + sr * sp * sy)

@@ -1,0 +1,154 @@
+"""The node's compiled serialized path against its general path, message by message."""
+
+import math
+
+from geometry_msgs.msg import PoseStamped
+import numpy as np
+import pytest
+from rclpy.serialization import deserialize_message, serialize_message
+from ros_harness import joint_state, pose_vector, start_node
+from stewart_fk_node import cdr
+from stewart_fk_node.core import inverse_kinematics, paper_preset
+from stewart_fk_node.core.trajectories import sample
+from stewart_fk_node.fast_path import SerializedCycle
+from stewart_fk_node.pipeline import FKPipeline
+
+NAMES = [f'leg_{i + 1}' for i in range(6)]
+
+
+def _messages():
+    """Return serialized JointStates: steady motion broken by each change the node meets."""
+    geometry = paper_preset()
+    rate = 500.0
+    smooth, _ = sample('eq23', geometry, np.arange(600) / rate)
+    jumps, _ = sample('steps', geometry, np.arange(600) / rate)
+    out = []
+    clock = [0]
+
+    def add(positions, names=NAMES, frame='', velocity=(), stamp=None, **edit):
+        clock[0] += 2_000_000
+        ns = clock[0] if stamp is None else stamp
+        msg = joint_state(names, positions, sec=ns // 1_000_000_000,
+                          nanosec=ns % 1_000_000_000)
+        msg.header.frame_id = frame
+        msg.velocity = [float(v) for v in velocity]
+        out.append(serialize_message(msg))
+
+    for row in smooth[:200]:
+        add(row)
+    for row in jumps[:300]:  # steps: input jumps, cold starts
+        add(row)
+    order = [3, 0, 5, 1, 4, 2]
+    for row in smooth[200:260]:  # the same legs under names in another order
+        add([row[k] for k in order], names=[NAMES[k] for k in order])
+    for row in smooth[260:300]:
+        add(row, frame='base_link_of_a_long_name')  # the names move in the message
+    for row in smooth[300:340]:
+        add(row, velocity=np.full(6, 0.01))
+    add([math.nan] + list(smooth[340, 1:]))
+    add(smooth[341])
+    add(smooth[342] + 1.0)  # no pose reaches these lengths
+    add(smooth[343])
+    add(list(smooth[344]) + [0.1])  # 7 positions for 6 names
+    add(smooth[345], names=NAMES[:5] + ['leg_x'])
+    out.append(out[-3][:len(out[-3]) - 10])  # cut short
+    for row in smooth[346:400]:
+        add(row)
+    add(smooth[400], stamp=clock[0])  # repeated stamp
+    add(smooth[401], stamp=clock[0] - 10_000_000)  # backwards
+    for row in smooth[402:600]:
+        add(row)
+    return out
+
+
+def test_serialized_path_gives_the_general_paths_poses_and_counts(graph):
+    fast = start_node(graph)
+    general = start_node(graph)
+    general._pose_only = False  # as while an optional output is subscribed
+    taken = []
+    run = fast._serialized.run
+
+    def counted(raw):
+        out = run(raw)
+        taken.append(out.__class__ is bytes)
+        return out
+
+    fast._serialized.run = counted
+    outputs = {id(fast): [], id(general): []}
+    for node in (fast, general):
+        node._pose_pub.publish = outputs[id(node)].append
+    messages = _messages()
+    for k, raw in enumerate(messages):
+        before = [len(outputs[id(node)]) for node in (fast, general)]
+        fast._on_joint_state(raw)
+        general._on_joint_state(raw)
+        counts = [len(outputs[id(node)]) - b for node, b in zip((fast, general), before)]
+        assert counts[0] == counts[1], f'message {k}: published {counts}'
+        if counts[0]:
+            a, b = (deserialize_message(outputs[id(node)][-1], PoseStamped)
+                    for node in (fast, general))
+            assert a.header == b.header
+            np.testing.assert_allclose(pose_vector(a), pose_vector(b), rtol=0, atol=1e-12)
+    assert sum(taken) > 0.8 * len(messages)  # the steady state took the compiled call
+    snapshots = [node.pipeline.stats.snapshot() for node in (fast, general)]
+    for key in ('time_mean_us', 'time_p99_us', 'time_max_us'):
+        for snapshot in snapshots:
+            del snapshot[key]
+    assert snapshots[0] == snapshots[1]
+    counted_kinds = snapshots[0]
+    assert counted_kinds['rejected']['non_finite'] == 1
+    assert counted_kinds['rejected']['wrong_count'] == 1
+    assert counted_kinds['rejected']['unknown_names'] == 1
+    assert counted_kinds['rejected']['malformed'] == 1
+    assert counted_kinds['stamps_repeated'] == 1 and counted_kinds['stamps_backwards'] == 1
+    assert counted_kinds['jumps']['input'] > 0
+    assert counted_kinds['solves'] > 0.9 * len(messages)
+
+
+@pytest.fixture
+def cycle():
+    pipeline = FKPipeline({})
+    reader = cdr.JointStateReader()
+    return pipeline, reader, SerializedCycle(pipeline, reader, cdr.PoseStampedWriter('base'))
+
+
+def _general(pipeline, reader, raw):
+    sec, nanosec, names, positions, _ = reader.read(raw)
+    return pipeline.process(names, positions, sec * 1_000_000_000 + nanosec)
+
+
+def test_not_armed_until_the_pipeline_matched_the_names(cycle):
+    pipeline, reader, serialized = cycle
+    geometry = paper_preset()
+    good = serialize_message(joint_state(NAMES, np.full(6, 0.17)))
+    assert serialized.run(good) is None and not serialized.armed
+    unknown = serialize_message(joint_state(NAMES[:5] + ['x'], np.full(6, 0.17)))
+    _general(pipeline, reader, unknown)
+    serialized.arm()
+    assert not serialized.armed  # the reader holds names the pipeline refused
+    assert _general(pipeline, reader, good).success
+    serialized.arm()
+    assert serialized.armed
+    pose = serialized.run(serialize_message(joint_state(NAMES, np.full(6, 0.171), sec=7)))
+    msg = deserialize_message(pose, PoseStamped)
+    assert msg.header.stamp.sec == 7 and msg.header.frame_id == 'base'
+    np.testing.assert_allclose(inverse_kinematics(geometry, pose_vector(msg)), 0.171,
+                               atol=1e-7)
+    # Other names in the same layout are not the armed bytes: nothing read or changed.
+    other = serialize_message(joint_state(NAMES[::-1], np.full(6, 0.2)))
+    inputs = pipeline.stats.inputs
+    assert serialized.run(other) is None and pipeline.stats.inputs == inputs
+
+
+def test_a_cold_solver_is_solved_through_the_solver_from_the_same_bytes(cycle):
+    pipeline, reader, serialized = cycle
+    assert _general(pipeline, reader, serialize_message(
+        joint_state(NAMES, np.full(6, 0.17)))).success
+    serialized.arm()
+    nan = serialize_message(joint_state(NAMES, [math.nan] + [0.17] * 5))
+    rejected = serialized.run(nan)
+    assert rejected.reject == 'non_finite' and pipeline.solver.previous_pose is None
+    solved = serialized.run(serialize_message(joint_state(NAMES, np.full(6, 0.17))))
+    assert solved.success and solved.result.cold_start  # a Cycle: solved cold, not warm
+    assert serialized.run(serialize_message(joint_state(NAMES, np.full(6, 0.1701)))) \
+        .__class__ is bytes
