@@ -80,7 +80,7 @@ def joint_state_cycle(raw, names_at, names, out, pose_at, pose7, legs, vectors, 
     start = offset + 4
     start += (-(start - 4)) % 8
     offset = start + 8 * n
-    for count_seq in range(2):  # velocity, effort: their ends must lie inside the message
+    for _ in range(2):  # velocity, effort: their ends must lie inside the message
         if offset + 4 > size:
             return miss
         count = np.int64(_u32(raw, offset))
