@@ -291,8 +291,9 @@ class StewartFKNode(Node):
         sec, nanosec, names, positions, velocities = decoded
         cycle = self.pipeline.process(names, positions, sec * 1_000_000_000 + nanosec)
         self._last_input_ns = time.monotonic_ns()
-        if self._pose_only:
-            self._serialized.arm()  # for these names, if the pipeline matched them
+        # For these names if the pipeline matched them, else disarmed: also while the general
+        # way runs for a subscriber, as the names (and so the leg order) may change meanwhile.
+        self._serialized.arm()
         stamp = None
         if cycle.success:
             quaternion = self._publish_pose(sec, nanosec, cycle)

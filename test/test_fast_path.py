@@ -152,3 +152,31 @@ def test_a_cold_solver_is_solved_through_the_solver_from_the_same_bytes(cycle):
     assert solved.success and solved.result.cold_start  # a Cycle: solved cold, not warm
     assert serialized.run(serialize_message(joint_state(NAMES, np.full(6, 0.1701)))) \
         .__class__ is bytes
+
+
+def test_names_changed_while_an_optional_output_was_subscribed(graph):
+    # The general way runs while e.g. ~/solver_stats has a subscriber; names that change then
+    # change the leg order, and the compiled way must not read the old names in the new order.
+    geometry = paper_preset()
+    node = start_node(graph)
+    published = []
+    node._pose_pub.publish = published.append
+    pose = np.array([0.02, -0.01, 0.03, 0.01, 0.02, 0.21])
+    lengths = inverse_kinematics(geometry, pose)
+    order = [5, 4, 3, 2, 1, 0]
+
+    def message(names, sec):
+        by_name = dict(zip(NAMES, lengths))
+        return serialize_message(joint_state(names, [by_name[n] for n in names], sec=sec))
+
+    node._on_joint_state(message(NAMES, 1))
+    node._on_joint_state(message(NAMES, 2))
+    node._pose_only = False  # a subscriber came
+    node._on_joint_state(message([NAMES[k] for k in order], 3))
+    node._pose_only = True  # ... and went
+    node._on_joint_state(message(NAMES, 4))
+    node._on_joint_state(message(NAMES, 5))
+    assert len(published) == 5
+    for data in published:
+        np.testing.assert_allclose(pose_vector(deserialize_message(data, PoseStamped)), pose,
+                                   atol=1e-7)
