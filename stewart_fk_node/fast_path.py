@@ -116,8 +116,9 @@ class SerializedCycle:
     The node's per-message path for serialized JointState (see the module).
 
     :meth:`run` takes the compiled path once :meth:`arm` has seen a message whose names the
-    pipeline matched; :meth:`arm` after every message that went the general way keeps it
-    armed for exactly the names the solver's leg order was made from.
+    pipeline matched, and while the pipeline's leg order is the one made from those names
+    (else it returns None); :meth:`arm` after every message that went the general way keeps
+    it armed for the names in force.
 
     :param pipeline: the pipeline that owns the solver and the statistics.
     :param reader: the reader of the general way (its cached layout is what gets armed).
@@ -132,6 +133,7 @@ class SerializedCycle:
         self._pose_at = writer.pose_offset
         self._pose7 = np.zeros(7)
         self._names_at = -1
+        self._armed_for = None  # the pipeline's matched_names when armed
         self._names_bytes = b''
         self._names = np.zeros(0, dtype=np.uint8)
         self._arrays = pipeline.solver.kernel_arrays
@@ -147,7 +149,9 @@ class SerializedCycle:
         layout = self._reader.names_layout
         if names is None or layout is None or layout[2] != names:
             self._names_at = -1
-        elif layout[1] is not self._names_bytes or layout[0] != self._names_at:
+        elif (names is not self._armed_for or layout[1] is not self._names_bytes
+              or layout[0] != self._names_at):
+            self._armed_for = names
             self._names_bytes = layout[1]
             self._names = np.frombuffer(layout[1], dtype=np.uint8).copy()
             self._names_at = layout[0]
@@ -162,12 +166,14 @@ class SerializedCycle:
             :meth:`FKSolver.solve`; publish its pose when ``cycle.success``); None when the
             message is not in the armed layout (nothing read: take the general way).
         """
+        pipeline = self._pipeline
+        if pipeline.matched_names is not self._armed_for:
+            return None  # the leg order was made again since arm(): not for the armed bytes
         start = time.perf_counter()
         result = joint_state_cycle(raw, self._names_at, self._names, self._out,
                                    self._pose_at, self._pose7, *self._arrays)
         elapsed = time.perf_counter() - start
         code = result[0]
-        pipeline = self._pipeline
         if code == kernel.CONVERGED:
             pipeline.record_warm(result, elapsed)
             return self._out.tobytes()

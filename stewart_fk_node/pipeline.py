@@ -228,7 +228,9 @@ class FKPipeline:
             self.configure('solver.auto_threshold', True)
         self._current: Optional[Tuple[Tuple[float, ...], Optional[int]]] = None
         self._previous: Optional[Tuple[Tuple[float, ...], Optional[int]]] = None
-        self._last_names: Optional[List[str]] = None
+        # The names the solver's leg order was made from (None after a mismatch); a new list
+        # whenever the order is made again, so an identity check tells that it changed.
+        self.matched_names: Optional[List[str]] = None
         self._order: Optional[List[int]] = None
         self._last_stamp_ns: Optional[int] = None
 
@@ -273,22 +275,17 @@ class FKPipeline:
         if len(positions) != len(names):
             return self.reject('wrong_count', f'{len(positions)} positions for '
                                f'{len(names)} names')
-        if names != self._last_names:  # cache: drivers send the same names every time
+        if names != self.matched_names:  # cache: drivers send the same names every time
             order, reason, message = self._match(list(names))
             if order is None:
-                self._last_names = None
+                self.matched_names = None
                 return self.reject(reason, message)
-            self._last_names = list(names)
+            self.matched_names = list(names)
             self._order = order
             self.solver.input_order = order  # the solver reads the message's order itself
         start = time.perf_counter()
         result = self.solver.solve(positions)
         return self.finish(result, time.perf_counter() - start, stamp_ns)
-
-    @property
-    def matched_names(self) -> Optional[List[str]]:
-        """Return the names the solver's leg order was made from (None after a mismatch)."""
-        return self._last_names
 
     def note_stamp(self, stamp_ns: Optional[int]) -> None:
         """Count a stamp older than or equal to the previous one (see :meth:`process`)."""
@@ -374,7 +371,7 @@ class FKPipeline:
         pose = cycle.result.pose
         if len(velocities):
             rates = None
-            if len(velocities) == len(self._last_names or ()):
+            if len(velocities) == len(self.matched_names or ()):
                 rates = [velocities[k] for k in self._order]
                 if not math.isfinite(sum(rates)):
                     rates = None
