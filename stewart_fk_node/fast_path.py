@@ -14,6 +14,7 @@ and :meth:`FKPipeline.process`, or the solver's own handling of the kernel's res
 
 from __future__ import annotations
 
+import sys
 import time
 from typing import Union
 
@@ -29,6 +30,8 @@ from .pipeline import Cycle, FKPipeline
 MISS = -1
 
 _BYTES = types.Bytes(types.uint8, 1, 'C', readonly=True)
+# joint_state_cycle copies the CDR's little-endian doubles as they are: never armed elsewhere.
+_LITTLE_ENDIAN_HOST = sys.byteorder == 'little'
 
 
 @njit(types.uint32(_BYTES, types.int64), cache=True, nogil=True)
@@ -147,7 +150,7 @@ class SerializedCycle:
         """Arm for the reader's last names if the pipeline matched them, else disarm."""
         names = self._pipeline.matched_names
         layout = self._reader.names_layout
-        if names is None or layout is None or layout[2] != names:
+        if names is None or layout is None or layout[2] != names or not _LITTLE_ENDIAN_HOST:
             self._names_at = -1
         elif (names is not self._armed_for or layout[1] is not self._names_bytes
               or layout[0] != self._names_at):
