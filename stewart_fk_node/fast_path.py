@@ -152,6 +152,7 @@ class SerializedCycle:
         layout = self._reader.names_layout
         if names is None or layout is None or layout[2] != names or not _LITTLE_ENDIAN_HOST:
             self._names_at = -1
+            self._armed_for = None  # run() skips the compiled call while names are matched
         elif (names is not self._armed_for or layout[1] is not self._names_bytes
               or layout[0] != self._names_at):
             self._armed_for = names

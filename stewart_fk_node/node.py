@@ -27,11 +27,11 @@ from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 
 from . import cdr
+from .core.kernel import rpy_to_quaternion
 from .fast_path import SerializedCycle
 from .initial_guess import load_initial_guess
 from .params import check_value, default_joint_names, defaults, PARAMS, ParamSpec
-from .pipeline import (Cycle, FKPipeline, geometry_from_params, rpy_to_quaternion, stats_fields,
-                       STATS_KEYS)
+from .pipeline import Cycle, FKPipeline, geometry_from_params, stats_fields, STATS_KEYS
 from .ros_main import run_node
 
 _TYPES = {

@@ -15,7 +15,6 @@ from typing import Any, Dict, List, Mapping, NamedTuple, Optional, Sequence, Tup
 import numpy as np
 
 from .core import FKResult, FKSolver, Geometry, Residual, Status, symmetric_geometry
-from .core.kernel import rpy_to_quaternion  # noqa: F401 (the node, sim and replay's import)
 from .core.solvers import NON_FINITE_MESSAGE
 from .core.tuning import calibrate, ThresholdTuner
 from .core.uncertainty import (length_variances, pose_covariance, sensitivity,

@@ -17,10 +17,10 @@ import time
 from typing import Dict, Optional, Sequence
 
 from . import cdr
+from .core.kernel import rpy_to_quaternion
 from .initial_guess import load_initial_guess
 from .params import defaults, load_params_file
-from .pipeline import (FKPipeline, geometry_from_params, rpy_to_quaternion, stats_fields,
-                       STATS_KEYS)
+from .pipeline import FKPipeline, geometry_from_params, stats_fields, STATS_KEYS
 
 JOINT_STATE = 'sensor_msgs/msg/JointState'
 POSE_STAMPED = 'geometry_msgs/msg/PoseStamped'

@@ -20,9 +20,10 @@ from rclpy.task import Future
 from sensor_msgs.msg import JointState
 
 from .core import FKSolver
+from .core.kernel import rpy_to_quaternion
 from .core.trajectories import sample, TRAJECTORIES
 from .node import declare_from_table
-from .pipeline import FKPipeline, rpy_to_quaternion
+from .pipeline import FKPipeline
 from .ros_main import run_node
 
 SIM_PARAMS = {
