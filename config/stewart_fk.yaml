@@ -5,11 +5,11 @@
 stewart_fk_node:
   ros__parameters:
     # explicit base joints B_i as x1, y1, z1, x2, ... (m, base frame); empty = the symmetric layout (double[], read-only)
-    # geometry.base_points: [x1, y1, z1, ...]  (unset: [])
+    # geometry.base_points: [x1, y1, z1, x2, ...]  (unset: [])
     # explicit platform joints A_i as x1, y1, z1, ... (m, platform frame) (double[], read-only)
-    # geometry.platform_points: [x1, y1, z1, ...]  (unset: [])
+    # geometry.platform_points: [x1, y1, z1, x2, ...]  (unset: [])
     # explicit home lengths L0_i (m): leg lengths at zero displacement (double[], read-only)
-    # geometry.home_lengths: [x1, y1, z1, ...]  (unset: [])
+    # geometry.home_lengths: [L0_1, L0_2, ...]  (unset: [])
     # symmetric layout: base joint circle radius R (m) (double, read-only, range [0.001, 100])
     geometry.base_radius: 0.794
     # symmetric layout: platform joint circle radius r (m) (double, read-only, range [0.001, 100])
@@ -56,3 +56,5 @@ stewart_fk_node:
     diagnostics.condition_warn: 100.0
     # hardware_id of the diagnostic status (string, read-only)
     diagnostics.hardware_id: 'stewart_platform'
+    # CPUs to bind all the node's threads (DDS included) to at start, as ros2_control's cpu_affinity; empty = where the OS schedules them. One CPU saves the cross-CPU wake-ups between those threads (README, "The node under load") (int[], read-only)
+    # cpu_affinity: [1]  (unset: [])

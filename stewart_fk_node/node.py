@@ -27,6 +27,7 @@ from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 
 from . import cdr
+from .affinity import pin_process
 from .core.kernel import rpy_to_quaternion
 from .fast_path import SerializedCycle
 from .initial_guess import load_initial_guess
@@ -40,6 +41,7 @@ _TYPES = {
     'bool': (ParameterType.PARAMETER_BOOL, Parameter.Type.BOOL),
     'string': (ParameterType.PARAMETER_STRING, Parameter.Type.STRING),
     'double[]': (ParameterType.PARAMETER_DOUBLE_ARRAY, Parameter.Type.DOUBLE_ARRAY),
+    'int[]': (ParameterType.PARAMETER_INTEGER_ARRAY, Parameter.Type.INTEGER_ARRAY),
     'string[]': (ParameterType.PARAMETER_STRING_ARRAY, Parameter.Type.STRING_ARRAY),
 }
 
@@ -227,11 +229,15 @@ class StewartFKNode(Node):
         # keep the garbage collector from rescanning them, which stalled cycles by ~20 ms.
         gc.collect()
         gc.freeze()
+        cpus = self._values['cpu_affinity']
+        if cpus:  # last: every thread the node needs (DDS, onnxruntime) exists by now
+            pin_process(cpus)
         geometry = self.pipeline.geometry
         self.get_logger().info(
             f'{geometry.n_legs} legs (fingerprint {geometry.fingerprint()}), joints '
             f'{self.pipeline.joint_names}, {self.pipeline.length_mode} input, frame '
-            f"'{self._frame_id}', initial guess: {'network' if guess else 'workspace centre'}")
+            f"'{self._frame_id}', initial guess: {'network' if guess else 'workspace centre'}"
+            + (f', threads on CPU {list(cpus)}' if cpus else ''))
 
     def _optional_publisher(self, key: str, msg_type, topic: str):
         def matched(info: QoSPublisherMatchedInfo) -> None:

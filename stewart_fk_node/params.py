@@ -26,11 +26,12 @@ class ParamSpec:
     One parameter.
 
     :ivar name: dotted name, as under ``ros__parameters`` in a params file.
-    :ivar kind: 'double', 'int', 'bool', 'string', 'double[]' or 'string[]'.
+    :ivar kind: 'double', 'int', 'bool', 'string', 'double[]', 'int[]' or 'string[]'.
     :ivar default: the default value; None for the computed default of joint_names.
     :ivar description: meaning and unit, shown by ``ros2 param describe``.
     :ivar read_only: fixed at start (geometry, topics' meaning).
     :ivar limits: (min, max) inclusive for numbers, enforced by the descriptor.
+    :ivar example: a value shown (commented) in config/stewart_fk.yaml for an empty default.
     """
 
     name: str
@@ -39,16 +40,19 @@ class ParamSpec:
     description: str
     read_only: bool = True
     limits: Optional[Tuple[float, float]] = None
+    example: str = ''
 
 
 PARAMS: Tuple[ParamSpec, ...] = (
     ParamSpec('geometry.base_points', 'double[]', [],
               'explicit base joints B_i as x1, y1, z1, x2, ... (m, base frame); empty = the '
-              'symmetric layout'),
+              'symmetric layout', example='[x1, y1, z1, x2, ...]'),
     ParamSpec('geometry.platform_points', 'double[]', [],
-              'explicit platform joints A_i as x1, y1, z1, ... (m, platform frame)'),
+              'explicit platform joints A_i as x1, y1, z1, ... (m, platform frame)',
+              example='[x1, y1, z1, x2, ...]'),
     ParamSpec('geometry.home_lengths', 'double[]', [],
-              'explicit home lengths L0_i (m): leg lengths at zero displacement'),
+              'explicit home lengths L0_i (m): leg lengths at zero displacement',
+              example='[L0_1, L0_2, ...]'),
     ParamSpec('geometry.base_radius', 'double', PAPER_BASE_RADIUS_M,
               'symmetric layout: base joint circle radius R (m)', limits=(1e-3, 100.0)),
     ParamSpec('geometry.platform_radius', 'double', PAPER_PLATFORM_RADIUS_M,
@@ -115,6 +119,11 @@ PARAMS: Tuple[ParamSpec, ...] = (
               'is near)', read_only=False, limits=(1.0, 1e12)),
     ParamSpec('diagnostics.hardware_id', 'string', 'stewart_platform',
               'hardware_id of the diagnostic status'),
+    ParamSpec('cpu_affinity', 'int[]', [],
+              "CPUs to bind all the node's threads (DDS included) to at start, as "
+              "ros2_control's cpu_affinity; empty = where the OS schedules them. One CPU "
+              'saves the cross-CPU wake-ups between those threads (README, "The node under '
+              'load")', example='[1]'),
 )
 
 BY_NAME: Dict[str, ParamSpec] = {spec.name: spec for spec in PARAMS}
@@ -143,6 +152,8 @@ def check_value(name: str, value: Any) -> Optional[str]:
         return f'{name} must be finite'
     if spec.kind == 'double[]' and not all(math.isfinite(v) for v in value):
         return f'{name} must hold finite values'
+    if name == 'cpu_affinity' and (min(value, default=0) < 0 or len(set(value)) != len(value)):
+        return f'{name} must hold distinct CPU numbers >= 0, got {list(value)}'
     if name == 'input.length_stddev' and (not value or min(value) < 0.0):
         return f'{name} must hold one or n values >= 0 m'
     if spec.limits is not None and spec.kind in ('double', 'int'):
@@ -244,8 +255,9 @@ def _has_kind(value: Any, kind: str) -> bool:
         if kind == 'int' and isinstance(value, bool):
             return False
         return isinstance(value, scalar[kind])
-    item = float if kind == 'double[]' else str
-    return isinstance(value, list) and all(isinstance(v, item) for v in value)
+    item = {'double[]': float, 'int[]': int, 'string[]': str}[kind]
+    return isinstance(value, list) and all(
+        isinstance(v, item) and not isinstance(v, bool) for v in value)
 
 
 def _yaml_value(value: Any) -> str:
@@ -280,7 +292,7 @@ def render_yaml() -> str:
             lines.append(f'    {spec.name}: {_yaml_value(default_joint_names(6))}')
         elif spec.default == []:
             # ROS 2's params-file parser refuses empty lists: unset means [].
-            lines.append(f'    # {spec.name}: [x1, y1, z1, ...]  (unset: [])')
+            lines.append(f'    # {spec.name}: {spec.example}  (unset: [])')
         else:
             lines.append(f'    {spec.name}: {_yaml_value(spec.default)}')
     return '\n'.join(lines) + '\n'

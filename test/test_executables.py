@@ -10,6 +10,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 import pytest
 from ros_harness import joint_state, pose_vector
+from stewart_fk_node.affinity import available_cpus
 from stewart_fk_node.core import inverse_kinematics, paper_preset
 
 
@@ -77,6 +78,31 @@ def test_node_subprocess_with_params_file(graph, tmp_path):
         assert graph.publish_until(pub, msg, lambda: poses, timeout=15.0), proc.stderr
         assert poses[0].header.frame_id == 'rig' and poses[0].header.stamp.sec == 7
         np.testing.assert_allclose(pose_vector(poses[0]), pose, atol=1e-8)
+        _stop(proc, signal.SIGINT)
+
+
+def _allowed_cpus(pid):
+    """Return {thread id: its Cpus_allowed_list} for every thread of ``pid``."""
+    masks = {}
+    for tid in os.listdir(f'/proc/{pid}/task'):
+        with open(f'/proc/{pid}/task/{tid}/status') as handle:
+            for line in handle:
+                if line.startswith('Cpus_allowed_list:'):
+                    masks[tid] = line.split(':', 1)[1].strip()
+    return masks
+
+
+def test_node_subprocess_binds_all_its_threads_with_cpu_affinity(graph, tmp_path):
+    cpu = available_cpus()[-1]
+    with _node_process(_params_file(tmp_path, f'    cpu_affinity: [{cpu}]\n')) as proc:
+        poses = graph.poses()
+        pub = graph.publisher()
+        graph.wait_for_subscriber(pub, timeout=20.0)
+        disp = inverse_kinematics(paper_preset(), np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.2]))
+        msg = joint_state([f'leg_{i + 1}' for i in range(6)], disp)
+        assert graph.publish_until(pub, msg, lambda: poses, timeout=15.0)
+        masks = _allowed_cpus(proc.pid)  # every thread is running by now: DDS, executor
+        assert len(masks) > 3 and set(masks.values()) == {str(cpu)}, masks
         _stop(proc, signal.SIGINT)
 
 
