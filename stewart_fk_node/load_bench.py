@@ -20,6 +20,7 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
+from .affinity import available_cpus, pin_process
 from .ros_main import make_executor, spin_until
 
 ROLES = ('driver', 'relay', 'relay_raw', 'listener')
@@ -73,12 +74,14 @@ def run_driver(rate: float, seconds: float, settle: float) -> None:
     rclpy.try_shutdown()
 
 
-def run_relay(seconds: float, executor_kind: str, raw: bool = False) -> None:
+def run_relay(seconds: float, executor_kind: str, raw: bool = False,
+              cpus: Sequence[int] = ()) -> None:
     """
     Republish each JointState as a PoseStamped with its stamp, no solving.
 
     :param raw: take and publish serialized messages, copying the stamp's bytes (the node's
         I/O path without its work: the floor of rclpy and DDS on the machine).
+    :param cpus: bind the relay's threads to these CPUs, as the node's ``cpu_affinity``.
     """
     import rclpy
     from geometry_msgs.msg import PoseStamped
@@ -106,6 +109,8 @@ def run_relay(seconds: float, executor_kind: str, raw: bool = False) -> None:
                              raw=raw)
     executor = make_executor(executor_kind)
     executor.add_node(node)
+    if cpus:
+        pin_process(cpus, '--cpu')
     _spin(executor, seconds)
     node.destroy_node()
     rclpy.try_shutdown()
@@ -163,18 +168,33 @@ def _proc_cpu_rss(pid: int):
     return ticks / os.sysconf('SC_CLK_TCK'), rss_kb / 1024.0
 
 
+def pinned_cpu() -> Optional[int]:
+    """Return the CPU the pinned systems run on (the last this process may use), or None."""
+    cpus = available_cpus()
+    return cpus[-1] if len(cpus) > 1 else None
+
+
 def measure(system: str, rate: float, seconds: float, executor_kind: str = 'single',
-            settle: float = 3.0) -> Dict[str, float]:
-    """One run: driver + system under test + listener; returns the figures."""
+            settle: float = 3.0, cpu: Optional[int] = None) -> Dict[str, float]:
+    """
+    One run: driver + system under test + listener; returns the figures.
+
+    :param cpu: bind the system under test's threads to this CPU (the node's
+        ``cpu_affinity``); the driver and the listener run where the OS puts them.
+    """
     env = dict(os.environ)
     python = sys.executable
     total = settle + seconds + 120.0  # upper bounds: the processes are stopped sooner
     if system in ('relay', 'relay_raw'):
         sut_cmd = [python, '-m', 'stewart_fk_node.load_bench', system, '--seconds',
                    str(total + 1.0), '--executor', executor_kind]
+        if cpu is not None:
+            sut_cmd += ['--cpu', str(cpu)]
     else:
         sut_cmd = [python, '-m', 'stewart_fk_node.node', '--executor', executor_kind,
                    '--ros-args', '--log-level', 'warn']
+        if cpu is not None:
+            sut_cmd += ['-p', f'cpu_affinity:=[{cpu}]']
     expected = int(round(rate * seconds))
     sut = subprocess.Popen(sut_cmd, env=env, stdout=subprocess.DEVNULL)
     listener = subprocess.Popen([python, '-m', 'stewart_fk_node.load_bench', 'listener',
@@ -214,12 +234,17 @@ def measure(system: str, rate: float, seconds: float, executor_kind: str = 'sing
     return result
 
 
+# key: (label, system, executor, pinned: threads on one CPU, see pinned_cpu()).
 SYSTEMS = {
-    'relay_single': ('bare relay, default executor', 'relay', 'single'),
-    'relay_events': ('bare relay, EventsExecutor', 'relay', 'events'),
-    'relay_raw': ('bare relay, serialized I/O, EventsExecutor', 'relay_raw', 'events'),
-    'node_single': ('stewart_fk_node, default executor', 'node', 'single'),
-    'node_events': ('stewart_fk_node, EventsExecutor', 'node', 'events'),
+    'relay_single': ('bare relay, default executor', 'relay', 'single', False),
+    'relay_events': ('bare relay, EventsExecutor', 'relay', 'events', False),
+    'relay_raw': ('bare relay, serialized I/O, EventsExecutor', 'relay_raw', 'events', False),
+    'relay_raw_pinned': ('bare relay, serialized I/O, EventsExecutor, on one CPU',
+                         'relay_raw', 'events', True),
+    'node_single': ('stewart_fk_node, default executor', 'node', 'single', False),
+    'node_events': ('stewart_fk_node, EventsExecutor (default)', 'node', 'events', False),
+    'node_pinned': ('stewart_fk_node, EventsExecutor, cpu_affinity [one CPU]', 'node',
+                    'events', True),
 }
 
 
@@ -227,12 +252,17 @@ def node_section(rate: float, seconds: float, rounds: int,
                  systems: Sequence[str] = tuple(SYSTEMS)) -> str:
     """Tabulate the node beside the bare relay at one rate, runs interleaved round by round."""
     from .bench import _table
-    chosen = [SYSTEMS[key] for key in systems]
-    results: Dict[str, List[Dict]] = {label: [] for label, _, _ in chosen}
+    cpu = pinned_cpu()
+    chosen = [SYSTEMS[key] for key in systems if cpu is not None or not SYSTEMS[key][3]]
+    results: Dict[str, List[Dict]] = {}
+    for label, _, _, pinned in chosen:
+        results[label.replace('[one CPU]', f'[{cpu}]') if pinned else label] = []
+    labels = list(results)
     for k in range(rounds):
-        order = chosen if k % 2 == 0 else list(reversed(chosen))
-        for label, system, kind in order:
-            results[label].append(measure(system, rate, seconds, kind))
+        order = list(zip(labels, chosen))
+        for label, (_, system, kind, pinned) in order if k % 2 == 0 else reversed(order):
+            results[label].append(measure(system, rate, seconds, kind,
+                                          cpu=cpu if pinned else None))
     rows = []
     for label, runs in results.items():
         def mean(key):
@@ -246,14 +276,16 @@ def node_section(rate: float, seconds: float, rounds: int,
                      f"{mean('rss_end_mb') - mean('rss_warm_mb'):+.1f}"])
     return _table(f'The node under load: {rate:g} Hz for {seconds:g} s x {rounds} rounds '
                   '(driver, system and listener in separate processes; latency = stamp to '
-                  'arrival at the listener)',
+                  'arrival at the listener; "one CPU": all the threads of the system under '
+                  'test bound to that CPU, driver and listener unbound)',
                   ['system', 'poses / inputs', 'p50 ms', 'p99 ms', 'max ms', 'CPU % of a core',
                    'RSS after warm-up MB', 'RSS growth after warm-up MB'], rows)
 
 
 def soak_sections(scale: float = 1.0) -> List[str]:
     """Issue 8's load runs: 500 Hz for 10 min and 2 kHz for 2 min (times ``scale``)."""
-    return [node_section(rate, seconds * scale, 1, ('relay_events', 'relay_raw', 'node_events'))
+    return [node_section(rate, seconds * scale, 1,
+                         ('relay_events', 'relay_raw', 'node_events', 'node_pinned'))
             for rate, seconds in ((500.0, 600.0), (2000.0, 120.0))]
 
 
@@ -266,11 +298,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument('--settle', type=float, default=2.0)
     parser.add_argument('--expected', type=int, default=10000)
     parser.add_argument('--executor', choices=('single', 'events'), default='single')
+    parser.add_argument('--cpu', type=int, action='append', default=[],
+                        help='relay: bind its threads to this CPU (repeatable)')
     args = parser.parse_args(argv)
     if args.role == 'driver':
         run_driver(args.rate, args.seconds, args.settle)
     elif args.role in ('relay', 'relay_raw'):
-        run_relay(args.seconds, args.executor, raw=args.role == 'relay_raw')
+        run_relay(args.seconds, args.executor, raw=args.role == 'relay_raw', cpus=args.cpu)
     else:
         run_listener(args.seconds, args.expected)
     return 0

@@ -119,6 +119,8 @@ def test_node_subprocess_sigterm_and_diagnostics(graph, tmp_path):
     ('    input.length_mode: inches\n', 'input.length_mode'),
     ('    initial_guess.model_path: /nonexistent/model.onnx\n', 'initial_guess.model_path'),
     ('    input.length_stddev: [1.0e-5, 2.0e-5]\n', 'input.length_stddev'),
+    ('    cpu_affinity: [-1]\n', 'cpu_affinity'),
+    ('    cpu_affinity: [4096]\n', 'cpu_affinity'),
 ])
 def test_bad_configuration_stops_the_node_with_a_clear_error(tmp_path, body, message,
                                                              ros_domain_id):
@@ -129,9 +131,11 @@ def test_bad_configuration_stops_the_node_with_a_clear_error(tmp_path, body, mes
     assert 'Traceback' not in err
 
 
-def test_load_bench_harness_measures_the_node(ros_domain_id):
+@pytest.mark.parametrize('system, pinned', [('node', False), ('relay_raw', True)])
+def test_load_bench_harness_measures_the_node(ros_domain_id, system, pinned):
     from stewart_fk_node.load_bench import measure
-    result = measure('node', rate=100.0, seconds=2.0, executor_kind='events', settle=2.0)
+    result = measure(system, rate=100.0, seconds=2.0, executor_kind='events', settle=2.0,
+                     cpu=available_cpus()[-1] if pinned else None)
     assert result['sent'] == 200
     # A smoke test of the harness, not a performance test.
     assert result['unique'] >= 190, result
