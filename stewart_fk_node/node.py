@@ -63,13 +63,15 @@ def _descriptor(spec: ParamSpec) -> ParameterDescriptor:
     return descriptor
 
 
-def diagnostic_status(name: str, hardware_id: str, snapshot: Dict[str, Any], period_s: float,
+def diagnostic_fields(snapshot: Dict[str, Any], period_s: float,
                       since_input_s: Optional[float], stale_timeout_s: float,
                       threshold_m: float, tolerance_m: float,
                       condition_warn: float = math.inf,
-                      auto_threshold: bool = False) -> DiagnosticStatus:
+                      auto_threshold: bool = False) -> Tuple[bytes, str, List[Tuple[str, str]]]:
     """
-    Build the aggregated status of one period, as diagnostic_updater would.
+    Return the level, message and key/values of one period's status, as diagnostic_updater's.
+
+    The level is one of DiagnosticStatus's byte constants; the values are (key, text) pairs.
 
     Level: STALE without input for ``stale_timeout_s``; ERROR when inputs came and none was
     solved; WARN when any failed or was rejected, the branch guard fired, stamps went
@@ -133,8 +135,7 @@ def diagnostic_status(name: str, hardware_id: str, snapshot: Dict[str, Any], per
         ('tolerance_m', f'{tolerance_m:g}'),
         ('auto_threshold', str(auto_threshold)),
     ]
-    return DiagnosticStatus(level=level, name=name, message=message, hardware_id=hardware_id,
-                            values=[KeyValue(key=k, value=str(v)) for k, v in values])
+    return level, message, [(key, str(value)) for key, value in values]
 
 
 def _declare_one(node: Node, spec: ParamSpec, default: Any) -> Any:
@@ -370,21 +371,24 @@ class StewartFKNode(Node):
         self._stats_pub.publish(self._stats_msg)
 
     def _publish_diagnostics(self) -> None:
+        # Encoded to CDR directly: the status as rclpy message objects (~35 KeyValues) took
+        # ~1 ms of the executor thread, a stall of the next input once per period.
         now_ns = time.monotonic_ns()
         period_s = max((now_ns - self._period_start_ns) * 1e-9, 1e-9)
         self._period_start_ns = now_ns
         since = None if self._last_input_ns is None else (now_ns - self._last_input_ns) * 1e-9
-        status = diagnostic_status(
-            self._status_name, self._hardware_id, self.pipeline.stats.snapshot(), period_s,
-            since, self._values['diagnostics.stale_timeout'],
+        level, message, values = diagnostic_fields(
+            self.pipeline.stats.snapshot(), period_s, since,
+            self._values['diagnostics.stale_timeout'],
             self.pipeline.solver.threshold_m, self.pipeline.solver.tolerance_m,
             self._values['diagnostics.condition_warn'], self.pipeline.auto_threshold)
-        if self._guess_note and status.level == LEVEL_OK:
-            status.level = LEVEL_WARN
-            status.message = f'{status.message}; {self._guess_note}'
-        msg = DiagnosticArray(status=[status])
-        msg.header.stamp = self.get_clock().now().to_msg()
-        self._diag_pub.publish(msg)
+        if self._guess_note and level == LEVEL_OK:
+            level = LEVEL_WARN
+            message = f'{message}; {self._guess_note}'
+        sec, nanosec = divmod(self.get_clock().now().nanoseconds, 1_000_000_000)
+        self._diag_pub.publish(cdr.diagnostic_array(
+            sec, nanosec, '', level[0], self._status_name, message,  # a level is one byte
+            self._hardware_id, values))
 
 
 def main(args: Optional[Sequence[str]] = None) -> int:

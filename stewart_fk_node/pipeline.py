@@ -93,6 +93,23 @@ class Cycle(NamedTuple):
         return self.result is not None and self.result.status is Status.CONVERGED
 
 
+def percentile(values_sorted: Sequence[float], q: float) -> float:
+    """
+    Return the q-th percentile of ascending ``values_sorted`` (numpy's default 'linear').
+
+    :raises ValueError: for no values or q outside [0, 100].
+    """
+    if not values_sorted:
+        raise ValueError('values_sorted: expected at least one value')
+    if not 0.0 <= q <= 100.0:
+        raise ValueError(f'q: expected a percentage in [0, 100], got {q!r}')
+    position = (len(values_sorted) - 1) * q / 100.0
+    below = int(math.floor(position))
+    above = min(below + 1, len(values_sorted) - 1)
+    fraction = position - below
+    return values_sorted[below] + (values_sorted[above] - values_sorted[below]) * fraction
+
+
 class Statistics:
     """Counters of one diagnostics period (reset by :meth:`snapshot`)."""
 
@@ -159,22 +176,29 @@ class Statistics:
             self.max_condition = condition
 
     def snapshot(self) -> Dict[str, Any]:
-        """Return this period's figures and start a new period."""
-        times_us = np.asarray(self.times_s) * 1e6
+        """
+        Return this period's figures and start a new period.
+
+        Plain Python over the period's lists, no numpy: it runs in the executor thread between
+        two messages, and numpy's per-call overheads made it ~0.5 ms with cold caches.
+        """
+        gnrmd, simplified, times_s = self.gnrmd, self.simplified, self.times_s
+        n = len(times_s)
+        times_sorted = sorted(times_s)
         out = {
             'inputs': self.inputs,
             'solves': self.solves,
             'failures': dict(self.failures),
             'rejected': dict(self.rejected),
-            'gnrmd_mean': float(np.mean(self.gnrmd)) if self.gnrmd else 0.0,
-            'gnrmd_max': int(max(self.gnrmd)) if self.gnrmd else 0,
-            'simplified_mean': float(np.mean(self.simplified)) if self.simplified else 0.0,
-            'simplified_max': int(max(self.simplified)) if self.simplified else 0,
+            'gnrmd_mean': sum(gnrmd) / len(gnrmd) if gnrmd else 0.0,
+            'gnrmd_max': int(max(gnrmd)) if gnrmd else 0,
+            'simplified_mean': sum(simplified) / len(simplified) if simplified else 0.0,
+            'simplified_max': int(max(simplified)) if simplified else 0,
             'cold_starts': dict(self.cold_starts),
             'jumps': dict(self.jumps),
-            'time_mean_us': float(np.mean(times_us)) if times_us.size else 0.0,
-            'time_p99_us': float(np.percentile(times_us, 99)) if times_us.size else 0.0,
-            'time_max_us': float(np.max(times_us)) if times_us.size else 0.0,
+            'time_mean_us': 1e6 * math.fsum(times_s) / n if n else 0.0,
+            'time_p99_us': 1e6 * percentile(times_sorted, 99.0) if n else 0.0,
+            'time_max_us': 1e6 * times_sorted[-1] if n else 0.0,
             'max_residual_m': self.max_residual_m,
             'last_message': self.last_message,
             'stamps_backwards': self.stamps_backwards,

@@ -1,0 +1,44 @@
+"""The diagnostics' period figures: plain-Python statistics equal to numpy's."""
+
+import numpy as np
+import pytest
+from stewart_fk_node.pipeline import percentile, Statistics
+
+
+@pytest.mark.parametrize('size', [1, 2, 7, 100, 501])
+@pytest.mark.parametrize('q', [0.0, 50.0, 99.0, 99.9, 100.0])
+def test_percentile_is_numpys_linear(size, q):
+    values = np.random.default_rng(size).lognormal(size=size)
+    np.testing.assert_allclose(percentile(sorted(values.tolist()), q),
+                               np.percentile(values, q), rtol=1e-12)
+
+
+@pytest.mark.parametrize('values, q, message', [
+    ([], 50.0, 'values_sorted'),
+    ([1.0], -1.0, 'q'),
+    ([1.0], 100.5, 'q'),
+])
+def test_percentile_refuses_bad_arguments(values, q, message):
+    with pytest.raises(ValueError, match=message):
+        percentile(values, q)
+
+
+def test_snapshot_figures_equal_numpys_and_reset():
+    rng = np.random.default_rng(3)
+    stats = Statistics()
+    times_s = rng.lognormal(-12.0, 0.5, size=500)
+    gnrmd = rng.integers(0, 4, size=500)
+    simplified = rng.integers(0, 3, size=500)
+    for t, g, s in zip(times_s, gnrmd, simplified):
+        stats.record_solved(int(g), int(s), 1e-9, 10.0, float(t))
+    snap = stats.snapshot()
+    assert snap['inputs'] == snap['solves'] == 500
+    np.testing.assert_allclose(snap['time_mean_us'], 1e6 * times_s.mean(), rtol=1e-12)
+    np.testing.assert_allclose(snap['time_p99_us'], 1e6 * np.percentile(times_s, 99),
+                               rtol=1e-12)
+    np.testing.assert_allclose(snap['time_max_us'], 1e6 * times_s.max(), rtol=1e-12)
+    np.testing.assert_allclose(snap['gnrmd_mean'], gnrmd.mean(), rtol=1e-12)
+    np.testing.assert_allclose(snap['simplified_mean'], simplified.mean(), rtol=1e-12)
+    assert snap['gnrmd_max'] == gnrmd.max() and snap['simplified_max'] == simplified.max()
+    empty = stats.snapshot()  # a new period: nothing counted yet
+    assert empty['inputs'] == 0 and empty['time_p99_us'] == 0.0 and empty['gnrmd_max'] == 0
