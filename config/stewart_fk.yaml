@@ -56,5 +56,5 @@ stewart_fk_node:
     diagnostics.condition_warn: 100.0
     # hardware_id of the diagnostic status (string, read-only)
     diagnostics.hardware_id: 'stewart_platform'
-    # CPUs to bind all the node's threads (DDS included) to at start, as ros2_control's cpu_affinity; empty = where the OS schedules them. One CPU saves the cross-CPU wake-ups between those threads (README, "The node under load") (int[], read-only)
+    # CPUs to bind all the node's threads (DDS included) to at start, as ros2_control's cpu_affinity; empty = where the OS schedules them. One CPU saves the cross-CPU wake-ups between those threads (README, "Binding the node to one CPU") (int[], read-only)
     # cpu_affinity: [1]  (unset: [])

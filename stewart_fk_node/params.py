@@ -122,8 +122,8 @@ PARAMS: Tuple[ParamSpec, ...] = (
     ParamSpec('cpu_affinity', 'int[]', [],
               "CPUs to bind all the node's threads (DDS included) to at start, as "
               "ros2_control's cpu_affinity; empty = where the OS schedules them. One CPU "
-              'saves the cross-CPU wake-ups between those threads (README, "The node under '
-              'load")', example='[1]'),
+              'saves the cross-CPU wake-ups between those threads (README, "Binding the '
+              'node to one CPU")', example='[1]'),
 )
 
 BY_NAME: Dict[str, ParamSpec] = {spec.name: spec for spec in PARAMS}
