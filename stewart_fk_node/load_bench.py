@@ -117,9 +117,15 @@ def run_relay(seconds: float, executor_kind: str, raw: bool = False,
 
 
 def run_listener(seconds: float, expected: int) -> None:
-    """Record stamp-to-arrival latency of each pose; print the figures as JSON."""
+    """
+    Record stamp-to-arrival latency of each pose; print the figures as JSON.
+
+    It takes the poses serialized and reads only their stamps: the measuring side shares the
+    2 cores with the system under test, so it does as little per message as it can.
+    """
     import rclpy
     from geometry_msgs.msg import PoseStamped
+    from .cdr import stamp as cdr_stamp
 
     rclpy.init()
     node = rclpy.create_node('load_listener')
@@ -127,16 +133,18 @@ def run_listener(seconds: float, expected: int) -> None:
     stamps = np.zeros(expected + 1000, dtype=np.int64)
     received = [0]
 
-    def on_pose(msg):
+    def on_pose(raw: bytes):
         now = time.time_ns()  # the driver stamps with the system clock
         k = received[0]
         if k < latencies.size:
-            stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+            sec, nanosec = cdr_stamp(raw)
+            stamp = sec * 1_000_000_000 + nanosec
             latencies[k] = (now - stamp) * 1e-6
             stamps[k] = stamp
         received[0] = k + 1
 
-    subscription = node.create_subscription(PoseStamped, 'platform_pose', on_pose, 1000)
+    subscription = node.create_subscription(PoseStamped, 'platform_pose', on_pose, 1000,
+                                            raw=True)
     executor = make_executor('events')  # the measuring side must not be the bottleneck
     executor.add_node(node)
     # Ready once matched with the system's publisher: poses sent before that are lost to a
