@@ -4,9 +4,9 @@ Bind every thread of this process to chosen CPUs (the node's ``cpu_affinity``).
 At 500 Hz each message crosses three threads of the node's process (the DDS receive thread,
 the executor thread, the DDS event thread) and its CPU time is mostly those hand-offs. A
 hand-off to a thread that sleeps on another CPU costs an inter-processor interrupt; on one CPU
-it is a plain switch: the node took 3.6-4.2 points of a core less this way at 500 Hz
+it is a plain switch: the node took 3.0-4.2 points of a core less this way at 500 Hz
 (README, "The node under load"). Like ros2_control's ``cpu_affinity``, this is off unless
-asked for: the chosen CPU must have room for the node (at 2 kHz its p99 was worse bound).
+asked for: the chosen CPU must have room for the node (at 2 kHz its worst stalls grew).
 """
 
 from __future__ import annotations
