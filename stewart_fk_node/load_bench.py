@@ -20,6 +20,7 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
+from . import cdr
 from .affinity import available_cpus, pin_process
 from .ros_main import make_executor, spin_until
 
@@ -87,7 +88,6 @@ def run_relay(seconds: float, executor_kind: str, raw: bool = False,
     from geometry_msgs.msg import PoseStamped
     from rclpy.qos import qos_profile_sensor_data, QoSProfile
     from sensor_msgs.msg import JointState
-    from . import cdr
 
     rclpy.init()
     node = rclpy.create_node('load_relay')
@@ -125,7 +125,6 @@ def run_listener(seconds: float, expected: int) -> None:
     """
     import rclpy
     from geometry_msgs.msg import PoseStamped
-    from .cdr import stamp as cdr_stamp
 
     rclpy.init()
     node = rclpy.create_node('load_listener')
@@ -137,7 +136,7 @@ def run_listener(seconds: float, expected: int) -> None:
         now = time.time_ns()  # the driver stamps with the system clock
         k = received[0]
         if k < latencies.size:
-            sec, nanosec = cdr_stamp(raw)
+            sec, nanosec = cdr.stamp(raw)
             stamp = sec * 1_000_000_000 + nanosec
             latencies[k] = (now - stamp) * 1e-6
             stamps[k] = stamp

@@ -152,8 +152,6 @@ def check_value(name: str, value: Any) -> Optional[str]:
         return f'{name} must be finite'
     if spec.kind == 'double[]' and not all(math.isfinite(v) for v in value):
         return f'{name} must hold finite values'
-    if name == 'cpu_affinity' and (min(value, default=0) < 0 or len(set(value)) != len(value)):
-        return f'{name} must hold distinct CPU numbers >= 0, got {list(value)}'
     if name == 'input.length_stddev' and (not value or min(value) < 0.0):
         return f'{name} must hold one or n values >= 0 m'
     if spec.limits is not None and spec.kind in ('double', 'int'):
