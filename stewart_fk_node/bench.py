@@ -444,12 +444,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument('--node-seconds', type=float, default=None,
                         help='--node: seconds per run (default 10, quick 3)')
     parser.add_argument('--soak', action='store_true',
-                        help='instead: the long load runs, node and bare relay at 500 Hz for '
-                             '10 min and at 2 kHz for 2 min (--quick: a tenth)')
+                        help='instead: the node stopped for a moment under load, then the long '
+                             'load runs, node and bare relay at 500 Hz for 10 min and at 2 kHz '
+                             'for 2 min (--quick: a tenth)')
     args = parser.parse_args(argv)
     if args.soak:
-        from .load_bench import soak_sections
+        from .load_bench import soak_sections, stall_section
         print(machine_line() + '\n')
+        print(stall_section(), flush=True)
         for section in soak_sections(0.1 if args.quick else 1.0):
             print(section, flush=True)
         return 0

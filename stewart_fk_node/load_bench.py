@@ -16,7 +16,7 @@ import signal
 import subprocess
 import sys
 import time
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -182,12 +182,17 @@ def pinned_cpu() -> Optional[int]:
 
 
 def measure(system: str, rate: float, seconds: float, executor_kind: str = 'single',
-            settle: float = 3.0, cpu: Optional[int] = None) -> Dict[str, float]:
+            settle: float = 3.0, cpu: Optional[int] = None, node_params: Sequence[str] = (),
+            stall: Optional[Tuple[float, float]] = None) -> Dict[str, float]:
     """
     One run: driver + system under test + listener; returns the figures.
 
     :param cpu: bind the system under test's threads to this CPU (the node's
         ``cpu_affinity``); the driver and the listener run where the OS puts them.
+    :param node_params: ``name:=value`` parameters for the node.
+    :param stall: (after s, for s): stop the system under test (SIGSTOP, every thread) this
+        long after the driver started, then let it go on (SIGCONT): a stall as a busy machine
+        or a VM's stolen time makes one, at a known time and length.
     """
     env = dict(os.environ)
     python = sys.executable
@@ -202,6 +207,8 @@ def measure(system: str, rate: float, seconds: float, executor_kind: str = 'sing
                    '--ros-args', '--log-level', 'warn']
         if cpu is not None:
             sut_cmd += ['-p', f'cpu_affinity:=[{cpu}]']
+        for param in node_params:
+            sut_cmd += ['-p', param]
     expected = int(round(rate * seconds))
     sut = subprocess.Popen(sut_cmd, env=env, stdout=subprocess.DEVNULL)
     listener = subprocess.Popen([python, '-m', 'stewart_fk_node.load_bench', 'listener',
@@ -216,6 +223,11 @@ def measure(system: str, rate: float, seconds: float, executor_kind: str = 'sing
         cpu0, rss0 = _proc_cpu_rss(sut.pid)
         t0 = time.monotonic()
         rss_samples: List[float] = []
+        if stall is not None:
+            time.sleep(stall[0])
+            sut.send_signal(signal.SIGSTOP)
+            time.sleep(stall[1])
+            sut.send_signal(signal.SIGCONT)
         while driver.poll() is None:
             time.sleep(0.5)
             rss_samples.append(_proc_cpu_rss(sut.pid)[1])
@@ -287,6 +299,30 @@ def node_section(rate: float, seconds: float, rounds: int,
                   'test bound to that CPU, driver and listener unbound)',
                   ['system', 'poses / inputs', 'p50 ms', 'p99 ms', 'max ms', 'CPU % of a core',
                    'RSS after warm-up MB', 'RSS growth after warm-up MB'], rows)
+
+
+# (rate Hz, stall s, input.queue_depth): 100 was the default before 500; the last row is
+# longer than Fast DDS's shared-memory port queue (512 messages) holds, whatever the depth.
+STALLS = ((500.0, 0.3, 100), (500.0, 0.3, 500), (2000.0, 0.2, 100), (2000.0, 0.2, 500),
+          (2000.0, 0.4, 2000))
+
+
+def stall_section(seconds: float = 3.0) -> str:
+    """Tabulate what the node answers when its process stops (SIGSTOP) under load."""
+    from .bench import _table
+    rows = []
+    for rate, stall, depth in STALLS:
+        result = measure('node', rate, seconds, 'events', settle=2.0,
+                         node_params=[f'input.queue_depth:={depth}'],
+                         stall=(seconds / 3.0, stall))
+        queued = int(round(rate * stall))
+        rows.append([f'{rate:g}', f'{stall * 1e3:.0f} ({queued} inputs)', depth,
+                     f"{result['unique']}/{result['sent']}", f"{result['max_ms']:.1f}"])
+    return _table(f'The node stopped (SIGSTOP, all threads) {seconds / 3.0:g} s into a '
+                  f'{seconds:g} s run, then continued (driver, node and listener in separate '
+                  'processes)',
+                  ['rate Hz', 'stall ms', 'input.queue_depth', 'poses / inputs',
+                   'max latency ms'], rows)
 
 
 def soak_sections(scale: float = 1.0) -> List[str]:

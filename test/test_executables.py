@@ -140,3 +140,14 @@ def test_load_bench_harness_measures_the_node(ros_domain_id, system, pinned):
     # A smoke test of the harness, not a performance test.
     assert result['unique'] >= 190, result
     assert result['p50_ms'] > 0 and result['cpu_percent'] > 0 and result['rss_end_mb'] > 10
+
+
+def test_a_stalled_node_answers_every_input_queued_meanwhile(ros_domain_id):
+    from stewart_fk_node.load_bench import measure
+    # The whole process stopped for 0.3 s at 500 Hz: 150 inputs wait in the subscription's
+    # queue (the default depth holds them; the former default of 100 lost ~50 here).
+    result = measure('node', rate=500.0, seconds=2.0, executor_kind='events', settle=2.0,
+                     stall=(0.5, 0.3))
+    assert result['sent'] == 1000
+    assert result['unique'] == 1000, result
+    assert result['max_ms'] > 250.0  # the stall happened, and the queued inputs came late
