@@ -19,7 +19,8 @@ from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, TwistStamp
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 ParameterType, SetParametersResult)
 import rclpy
-from rclpy.event_handler import PublisherEventCallbacks, QoSPublisherMatchedInfo
+from rclpy.event_handler import (PublisherEventCallbacks, QoSPublisherMatchedInfo,
+                                 SubscriptionEventCallbacks)
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data, QoSProfile
@@ -74,7 +75,7 @@ def diagnostic_fields(snapshot: Dict[str, Any], period_s: float,
     The level is one of DiagnosticStatus's byte constants; the values are (key, text) pairs.
 
     Level: STALE without input for ``stale_timeout_s``; ERROR when inputs came and none was
-    solved; WARN when any failed or was rejected, the branch guard fired, stamps went
+    solved; WARN when any failed, was rejected or was lost, the branch guard fired, stamps went
     backwards or repeated, or the Jacobian's condition number exceeded ``condition_warn``;
     else OK.
     """
@@ -92,6 +93,11 @@ def diagnostic_fields(snapshot: Dict[str, Any], period_s: float,
         level = LEVEL_WARN
         message = (f'{failures} failed, {rejected} rejected of {inputs} inputs: '
                    f'{snapshot["last_message"]}')
+    elif snapshot['lost']:
+        level = LEVEL_WARN
+        message = (f'{snapshot["lost"]} inputs lost before the node could take them (more '
+                   'than input.queue_depth arrived while it was stalled, or the transport '
+                   f'dropped them); {snapshot["solves"]} poses solved')
     elif snapshot['jumps']['branch']:
         level = LEVEL_WARN
         message = (f'{snapshot["jumps"]["branch"]} branch jumps: warm solutions that moved '
@@ -110,6 +116,7 @@ def diagnostic_fields(snapshot: Dict[str, Any], period_s: float,
     values = [
         ('input_rate_hz', f'{inputs / period_s:.1f}'),
         ('inputs', inputs),
+        ('inputs_lost', snapshot['lost']),
         ('solves', snapshot['solves']),
         ('failures', failures),
         *((f'failures.{k}', v) for k, v in snapshot['failures'].items()),
@@ -209,8 +216,12 @@ class StewartFKNode(Node):
         self._joint_states = cdr.JointStateReader()
         self._pose_writer = cdr.PoseStampedWriter(self._frame_id)
         self._serialized = SerializedCycle(self.pipeline, self._joint_states, self._pose_writer)
-        self.create_subscription(JointState, 'joint_states', self._on_joint_state, qos,
-                                 raw=True)
+        # Inputs lost on the way (a full queue, the transport) are counted, not silent.
+        self.create_subscription(
+            JointState, 'joint_states', self._on_joint_state, qos, raw=True,
+            event_callbacks=SubscriptionEventCallbacks(
+                message_lost=lambda info: self.pipeline.stats.record_lost(
+                    info.total_count_change)))
         self._last_input_ns: Optional[int] = None
         self._period_start_ns = time.monotonic_ns()
         self._diag_timer = self.create_timer(self._values['diagnostics.period'],

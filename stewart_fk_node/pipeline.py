@@ -117,6 +117,7 @@ class Statistics:
         self.total_solves = 0
         self.total_failures = 0
         self.total_rejected = 0
+        self.total_lost = 0
         self._reset()
 
     def _reset(self) -> None:
@@ -135,6 +136,12 @@ class Statistics:
         self.stamps_repeated = 0
         self.bad_velocities = 0
         self.max_condition = 0.0
+        self.lost = 0
+
+    def record_lost(self, count: int) -> None:
+        """Count inputs that never reached the node (DDS reported them lost)."""
+        self.lost += count
+        self.total_lost += count
 
     def record(self, cycle: Cycle) -> None:
         """Count one input."""
@@ -205,6 +212,7 @@ class Statistics:
             'stamps_repeated': self.stamps_repeated,
             'bad_velocities': self.bad_velocities,
             'max_condition': self.max_condition,
+            'lost': self.lost,
         }
         self._reset()
         return out

@@ -5,11 +5,12 @@ import os
 import signal
 import subprocess
 import sys
+import time
 
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import numpy as np
 import pytest
-from ros_harness import joint_state, pose_vector
+from ros_harness import joint_state, pose_vector, values
 from stewart_fk_node.affinity import available_cpus
 from stewart_fk_node.core import inverse_kinematics, paper_preset
 
@@ -151,3 +152,35 @@ def test_a_stalled_node_answers_every_input_queued_meanwhile(ros_domain_id):
     assert result['sent'] == 1000
     assert result['unique'] == 1000, result
     assert result['max_ms'] > 250.0  # the stall happened, and the queued inputs came late
+
+
+def test_inputs_the_transport_drops_during_a_stall_are_counted_as_lost(graph, tmp_path):
+    # Stopped for 0.8 s at 1 kHz: 800 inputs, more than Fast DDS's shared-memory port holds
+    # (512). What it drops never reaches the node, whose diagnostics must still account for
+    # every input sent: taken or lost, and a WARN saying so.
+    params = _params_file(tmp_path, '    diagnostics.period: 0.5\n')
+    with _node_process(params) as proc:
+        diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
+        assert graph.spin_until(lambda: diagnostics, timeout=20.0)  # the node is up
+        driver = subprocess.Popen([sys.executable, '-m', 'stewart_fk_node.load_bench',
+                                   'driver', '--rate', '1000', '--seconds', '3', '--settle',
+                                   '1'], stdout=subprocess.PIPE, text=True)
+        try:
+            driver.stdout.readline()  # publishing from now on
+            graph.spin_for(1.0)
+            proc.send_signal(signal.SIGSTOP)
+            time.sleep(0.8)
+            proc.send_signal(signal.SIGCONT)
+            assert graph.spin_until(lambda: driver.poll() is not None, timeout=20.0)
+        finally:
+            if driver.poll() is None:
+                driver.kill()
+            driver.communicate()
+        graph.spin_for(1.5)  # two more periods
+        _stop(proc, signal.SIGINT)
+    statuses = [d.status[0] for d in diagnostics]
+    taken = sum(int(values(s)['inputs']) for s in statuses)
+    lost = sum(int(values(s)['inputs_lost']) for s in statuses)
+    assert lost > 0 and taken + lost == 3000, (taken, lost)
+    assert any(s.level == DiagnosticStatus.WARN and 'inputs lost' in s.message
+               for s in statuses)

@@ -255,8 +255,9 @@ def test_diagnostics_content_and_stale(graph):
                                         for d in diagnostics[count:]))
     ok = [d.status[0] for d in diagnostics[count:] if d.status[0].level == DiagnosticStatus.OK][0]
     kv = values(ok)
-    for key in ('input_rate_hz', 'solves', 'failures', 'rejected', 'gnrmd_iterations_mean',
-                'gnrmd_iterations_max', 'simplified_iterations_mean', 'network_guesses',
+    for key in ('input_rate_hz', 'inputs_lost', 'solves', 'failures', 'rejected',
+                'gnrmd_iterations_mean', 'gnrmd_iterations_max', 'simplified_iterations_mean',
+                'network_guesses',
                 'solve_time_mean_us', 'solve_time_p99_us', 'solve_time_max_us',
                 'max_residual_m', 'threshold_m', 'tolerance_m', 'failures.no_descent',
                 'rejected.unknown_names'):

@@ -42,3 +42,11 @@ def test_snapshot_figures_equal_numpys_and_reset():
     assert snap['gnrmd_max'] == gnrmd.max() and snap['simplified_max'] == simplified.max()
     empty = stats.snapshot()  # a new period: nothing counted yet
     assert empty['inputs'] == 0 and empty['time_p99_us'] == 0.0 and empty['gnrmd_max'] == 0
+
+
+def test_lost_inputs_are_counted_per_period_and_in_total():
+    stats = Statistics()
+    stats.record_lost(3)
+    stats.record_lost(2)
+    assert stats.snapshot()['lost'] == 5
+    assert stats.snapshot()['lost'] == 0 and stats.total_lost == 5
