@@ -95,9 +95,9 @@ def diagnostic_fields(snapshot: Dict[str, Any], period_s: float,
                    f'{snapshot["last_message"]}')
     elif snapshot['lost']:
         level = LEVEL_WARN
-        message = (f'{snapshot["lost"]} inputs lost before the node could take them (more '
-                   'than input.queue_depth arrived while it was stalled, or the transport '
-                   f'dropped them); {snapshot["solves"]} poses solved')
+        message = (f'{snapshot["lost"]} inputs lost on the way to the node (DDS dropped '
+                   'them, e.g. while the node was stalled); '
+                   f'{snapshot["solves"]} poses solved')
     elif snapshot['jumps']['branch']:
         level = LEVEL_WARN
         message = (f'{snapshot["jumps"]["branch"]} branch jumps: warm solutions that moved '
@@ -216,7 +216,8 @@ class StewartFKNode(Node):
         self._joint_states = cdr.JointStateReader()
         self._pose_writer = cdr.PoseStampedWriter(self._frame_id)
         self._serialized = SerializedCycle(self.pipeline, self._joint_states, self._pose_writer)
-        # Inputs lost on the way (a full queue, the transport) are counted, not silent.
+        # Inputs DDS reports lost on the way (the transport's drops) are counted, not
+        # silent; those a full queue replaces DDS does not report (README, "Reliability").
         self.create_subscription(
             JointState, 'joint_states', self._on_joint_state, qos, raw=True,
             event_callbacks=SubscriptionEventCallbacks(
