@@ -30,8 +30,8 @@ stewart_fk_node:
     input.length_mode: 'displacement'
     # actuator measurement noise (m), one value for every leg or one per leg: the covariance of platform_pose_cov (double[], read-only)
     input.length_stddev: [1.0e-05]
-    # depth of the joint_states subscription (sensor-data QoS: best effort, connects to reliable and best-effort publishers); inputs that arrive while the node is behind wait here, and are lost only beyond this many (500: a 1 s stall at 500 Hz, 0.25 s at 2 kHz) (int, read-only, range [1, 10000])
-    input.queue_depth: 500
+    # depth of the joint_states subscription (sensor-data QoS: best effort, connects to reliable and best-effort publishers); inputs that arrive while the node is behind wait here, and are lost only beyond this many (1000: 2 s at 500 Hz, 0.5 s at 2 kHz; more than the 512 that Fast DDS's shared-memory port hands over at once after a stall) (int, read-only, range [1, 10000])
+    input.queue_depth: 1000
     # epsilon_max (m): GNRMD until max abs(F_i) < this, then simplified Newton (eq. 15); also the deviation test of eq. (22) (double, settable at run time, range [1e-12, 1])
     solver.threshold: 0.0001
     # epsilon_min (m): converged when max abs(F_i) < this (eq. 19) (double, settable at run time, range [1e-15, 0.01])

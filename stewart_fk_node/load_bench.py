@@ -301,9 +301,9 @@ def node_section(rate: float, seconds: float, rounds: int,
                    'RSS after warm-up MB', 'RSS growth after warm-up MB'], rows)
 
 
-# (rate Hz, stall s, input.queue_depth): 100 was the default before 500; the last row is
+# (rate Hz, stall s, input.queue_depth): 100 was the default before 1000; the last row is
 # longer than Fast DDS's shared-memory port queue (512 messages) holds, whatever the depth.
-STALLS = ((500.0, 0.3, 100), (500.0, 0.3, 500), (2000.0, 0.2, 100), (2000.0, 0.2, 500),
+STALLS = ((500.0, 0.3, 100), (500.0, 0.3, 1000), (2000.0, 0.2, 100), (2000.0, 0.2, 1000),
           (2000.0, 0.4, 2000))
 
 

@@ -79,11 +79,12 @@ PARAMS: Tuple[ParamSpec, ...] = (
     ParamSpec('input.length_stddev', 'double[]', [1e-5],
               'actuator measurement noise (m), one value for every leg or one per leg: '
               'the covariance of platform_pose_cov'),
-    ParamSpec('input.queue_depth', 'int', 500,
+    ParamSpec('input.queue_depth', 'int', 1000,
               'depth of the joint_states subscription (sensor-data QoS: best effort, '
               'connects to reliable and best-effort publishers); inputs that arrive while the '
-              'node is behind wait here, and are lost only beyond this many (500: a 1 s '
-              'stall at 500 Hz, 0.25 s at 2 kHz)', limits=(1, 10000)),
+              'node is behind wait here, and are lost only beyond this many (1000: 2 s at '
+              "500 Hz, 0.5 s at 2 kHz; more than the 512 that Fast DDS's shared-memory "
+              'port hands over at once after a stall)', limits=(1, 10000)),
     ParamSpec('solver.threshold', 'double', 1e-4,
               'epsilon_max (m): GNRMD until max abs(F_i) < this, then simplified Newton '
               '(eq. 15); also the deviation test of eq. (22)', read_only=False,
