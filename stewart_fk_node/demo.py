@@ -26,6 +26,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from .core.trajectories import TRAJECTORIES
+from .ros_main import add_dds_profile_option, apply_dds_profile
 from .sim import SimNode
 
 Stamp = Tuple[int, int]
@@ -108,9 +109,11 @@ class Monitor(Node):
                 f' | solve {solve} | failures {self.failures}')
 
 
-def _node_command(params_file: Optional[str]) -> List[str]:
-    command = [sys.executable, '-m', 'stewart_fk_node.node', '--ros-args', '--log-level',
-               'warn']
+def _node_command(params_file: Optional[str], dds_profile: bool = True) -> List[str]:
+    command = [sys.executable, '-m', 'stewart_fk_node.node']
+    if not dds_profile:
+        command.append('--no-dds-profile')
+    command += ['--ros-args', '--log-level', 'warn']
     if params_file:
         command += ['--params-file', params_file]
     return command
@@ -131,13 +134,15 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument('--rate', type=float, default=500.0,
                         help='JointState rate, Hz (default %(default)s)')
     parser.add_argument('--params-file', help='parameters for the node and the sim')
+    add_dds_profile_option(parser)
     args = parser.parse_args(argv)
     if not args.duration > 0 or not args.rate > 0:
         parser.error('--duration and --rate must be > 0')
     if args.params_file and not os.path.isfile(args.params_file):
         parser.error(f'--params-file: no such file {args.params_file!r}')
 
-    node_proc = subprocess.Popen(_node_command(args.params_file))
+    apply_dds_profile(not args.no_dds_profile)  # for the sim here and the node it starts
+    node_proc = subprocess.Popen(_node_command(args.params_file, not args.no_dds_profile))
     rclpy.init()
     executor = SingleThreadedExecutor()
     monitor = Monitor()

@@ -183,7 +183,8 @@ def pinned_cpu() -> Optional[int]:
 
 def measure(system: str, rate: float, seconds: float, executor_kind: str = 'single',
             settle: float = 3.0, cpu: Optional[int] = None, node_params: Sequence[str] = (),
-            stall: Optional[Tuple[float, float]] = None) -> Dict[str, float]:
+            stall: Optional[Tuple[float, float]] = None,
+            node_options: Sequence[str] = ()) -> Dict[str, float]:
     """
     One run: driver + system under test + listener; returns the figures.
 
@@ -193,6 +194,7 @@ def measure(system: str, rate: float, seconds: float, executor_kind: str = 'sing
     :param stall: (after s, for s): stop the system under test (SIGSTOP, every thread) this
         long after the driver started, then let it go on (SIGCONT): a stall as a busy machine
         or a VM's stolen time makes one, at a known time and length.
+    :param node_options: the node's own options (e.g. ``--no-dds-profile``).
     """
     env = dict(os.environ)
     python = sys.executable
@@ -204,7 +206,7 @@ def measure(system: str, rate: float, seconds: float, executor_kind: str = 'sing
             sut_cmd += ['--cpu', str(cpu)]
     else:
         sut_cmd = [python, '-m', 'stewart_fk_node.node', '--executor', executor_kind,
-                   '--ros-args', '--log-level', 'warn']
+                   *node_options, '--ros-args', '--log-level', 'warn']
         if cpu is not None:
             sut_cmd += ['-p', f'cpu_affinity:=[{cpu}]']
         for param in node_params:
@@ -253,17 +255,21 @@ def measure(system: str, rate: float, seconds: float, executor_kind: str = 'sing
     return result
 
 
-# key: (label, system, executor, pinned: threads on one CPU, see pinned_cpu()).
+# key: (label, system, executor, pinned: threads on one CPU, see pinned_cpu(), the node's
+# options). The relays run as any rclpy program does: without the node's DDS profile.
 SYSTEMS = {
-    'relay_single': ('bare relay, default executor', 'relay', 'single', False),
-    'relay_events': ('bare relay, EventsExecutor', 'relay', 'events', False),
-    'relay_raw': ('bare relay, serialized I/O, EventsExecutor', 'relay_raw', 'events', False),
+    'relay_single': ('bare relay, default executor', 'relay', 'single', False, ()),
+    'relay_events': ('bare relay, EventsExecutor', 'relay', 'events', False, ()),
+    'relay_raw': ('bare relay, serialized I/O, EventsExecutor', 'relay_raw', 'events', False,
+                  ()),
     'relay_raw_pinned': ('bare relay, serialized I/O, EventsExecutor, on one CPU',
-                         'relay_raw', 'events', True),
-    'node_single': ('stewart_fk_node, default executor', 'node', 'single', False),
-    'node_events': ('stewart_fk_node, EventsExecutor (default)', 'node', 'events', False),
+                         'relay_raw', 'events', True, ()),
+    'node_single': ('stewart_fk_node, default executor', 'node', 'single', False, ()),
+    'node_no_profile': ('stewart_fk_node, EventsExecutor, --no-dds-profile', 'node', 'events',
+                        False, ('--no-dds-profile',)),
+    'node_events': ('stewart_fk_node, EventsExecutor (default)', 'node', 'events', False, ()),
     'node_pinned': ('stewart_fk_node, EventsExecutor, cpu_affinity [one CPU]', 'node',
-                    'events', True),
+                    'events', True, ()),
 }
 
 
@@ -274,14 +280,15 @@ def node_section(rate: float, seconds: float, rounds: int,
     cpu = pinned_cpu()
     chosen = [SYSTEMS[key] for key in systems if cpu is not None or not SYSTEMS[key][3]]
     results: Dict[str, List[Dict]] = {}
-    for label, _, _, pinned in chosen:
+    for label, _, _, pinned, _ in chosen:
         results[label.replace('[one CPU]', f'[{cpu}]') if pinned else label] = []
     labels = list(results)
     for k in range(rounds):
         order = list(zip(labels, chosen))
-        for label, (_, system, kind, pinned) in order if k % 2 == 0 else reversed(order):
+        for label, (_, system, kind, pinned, options) in (order if k % 2 == 0
+                                                          else reversed(order)):
             results[label].append(measure(system, rate, seconds, kind,
-                                          cpu=cpu if pinned else None))
+                                          cpu=cpu if pinned else None, node_options=options))
     rows = []
     for label, runs in results.items():
         def mean(key):

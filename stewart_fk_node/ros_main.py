@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 import time
-from typing import Callable, Optional, Sequence
+from typing import Callable, Mapping, Optional, Sequence, Tuple
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -16,6 +17,57 @@ from rclpy.task import Future
 
 
 EXECUTORS = ('single', 'events')
+
+DDS_PROFILE = os.path.join(os.path.dirname(os.path.abspath(__file__)), 'fastdds_profile.xml')
+# What Jazzy's Fast DDS (2.x) reads for the user's XML; 3.x names the variable FASTDDS_.
+PROFILE_VARIABLE = 'FASTRTPS_DEFAULT_PROFILES_FILE'
+_USER_XML_VARIABLES = (PROFILE_VARIABLE, 'FASTDDS_DEFAULT_PROFILES_FILE',
+                       'RMW_FASTRTPS_USE_QOS_FROM_XML')
+_USER_XML_FILES = ('DEFAULT_FASTRTPS_PROFILES.xml', 'DEFAULT_FASTDDS_PROFILES.xml')
+_FASTDDS_RMWS = ('rmw_fastrtps_cpp', 'rmw_fastrtps_dynamic_cpp')
+
+
+def choose_dds_profile(environ: Mapping[str, str], cwd: str,
+                       enabled: bool = True) -> Tuple[Optional[str], str]:
+    """
+    Decide whether this process takes the bundled Fast DDS profile (``fastdds_profile.xml``).
+
+    Only where it overrides nothing the user chose: Fast DDS is the middleware
+    (``RMW_IMPLEMENTATION`` unset, Jazzy's default, or a Fast DDS one) and no XML of theirs is
+    in force (the variables Fast DDS and rmw_fastrtps read, a default-named file in ``cwd``).
+
+    :return: the file to export in ``FASTRTPS_DEFAULT_PROFILES_FILE`` (None: leave the
+        environment alone) and a one-line note saying which and why, for the log.
+    """
+    if not enabled:
+        return None, 'DDS profile: not applied (--no-dds-profile)'
+    if environ.get(PROFILE_VARIABLE) == DDS_PROFILE:
+        return None, f'DDS profile: {DDS_PROFILE} (inherited)'
+    rmw = environ.get('RMW_IMPLEMENTATION', '')
+    if rmw and rmw not in _FASTDDS_RMWS:
+        return None, f'DDS profile: not applied (RMW_IMPLEMENTATION={rmw} is not Fast DDS)'
+    for variable in _USER_XML_VARIABLES:
+        if environ.get(variable):
+            return None, f"DDS profile: not applied ({variable} is set: the user's XML stands)"
+    for name in _USER_XML_FILES:
+        if os.path.isfile(os.path.join(cwd, name)):
+            return None, f'DDS profile: not applied ({name} in the working directory stands)'
+    return DDS_PROFILE, f'DDS profile: {DDS_PROFILE} (reliable writers: 10 ms NACK suppression)'
+
+
+def apply_dds_profile(enabled: bool = True) -> str:
+    """
+    Export the bundled Fast DDS profile for this process if :func:`choose_dds_profile` says so.
+
+    Call it before ``rclpy.init``: Fast DDS reads its XML when the first participant is made.
+    Processes this one starts inherit the variable.
+
+    :return: the note of :func:`choose_dds_profile`.
+    """
+    path, note = choose_dds_profile(os.environ, os.getcwd(), enabled)
+    if path is not None:
+        os.environ[PROFILE_VARIABLE] = path
+    return note
 
 
 def make_executor(kind: str, context: Optional[rclpy.Context] = None):
@@ -48,6 +100,13 @@ def spin_until(executor, done: Optional[Future] = None,
         pass  # the context was shut down (SIGINT, SIGTERM): the end, as documented
 
 
+def add_dds_profile_option(parser: argparse.ArgumentParser) -> None:
+    """Add ``--no-dds-profile`` (the opt-out of :func:`apply_dds_profile`) to ``parser``."""
+    parser.add_argument('--no-dds-profile', action='store_true',
+                        help='do not apply the bundled Fast DDS profile (fastdds_profile.xml, '
+                             'applied only when no Fast DDS XML of your own is configured)')
+
+
 def run_node(prog: str, description: str, make_node: Callable[[], Node],
              args: Optional[Sequence[str]] = None, default_executor: str = 'single') -> int:
     """
@@ -59,12 +118,15 @@ def run_node(prog: str, description: str, make_node: Callable[[], Node],
     parser = argparse.ArgumentParser(prog=prog, description=description)
     parser.add_argument('--executor', choices=EXECUTORS, default=default_executor,
                         help='rclpy executor (default %(default)s; see the README benchmarks)')
+    add_dds_profile_option(parser)
     options = parser.parse_args(rclpy.utilities.remove_ros_args(argv)[1:])
+    profile_note = apply_dds_profile(not options.no_dds_profile)
     rclpy.init(args=argv)
     node = None
     executor = make_executor(options.executor)  # after init: it takes the default context
     try:
         node = make_node()
+        node.get_logger().info(profile_note)
         executor.add_node(node)
         # Nodes that end by themselves complete a Future ``done``; the others never do.
         spin_until(executor, getattr(node, 'done', None))

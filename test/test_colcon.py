@@ -42,6 +42,7 @@ def test_colcon_installs_the_ros2_run_executables(workspace):
     assert (share / 'ament_index' / 'resource_index' / 'packages' / 'stewart_fk_node').exists()
     assert (share / 'stewart_fk_node' / 'package.xml').exists()
     assert (share / 'stewart_fk_node' / 'config' / 'stewart_fk.yaml').exists()
+    assert (share / 'stewart_fk_node' / 'config' / 'fastdds_profile.xml').exists()
     assert (share / 'stewart_fk_node' / 'models' / 'paper_preset.onnx').exists()
 
 
@@ -53,8 +54,10 @@ def test_installed_node_help_runs_from_the_install_space(workspace):
     assert 'usage: stewart_fk_node' in done.stdout
     where = _in_workspace(workspace, f'"{sys.executable}" -c "import os, stewart_fk_node.'
                           'initial_guess as g; print(g.__file__); '
-                          'print(os.path.isfile(g.bundled_model_path()))"')
+                          'print(os.path.isfile(g.bundled_model_path())); '
+                          'import stewart_fk_node.ros_main as r; '
+                          'print(os.path.isfile(r.DDS_PROFILE))"')
     assert where.returncode == 0, where.stderr
-    module_path, has_model = where.stdout.split()
+    module_path, has_model, has_profile = where.stdout.split()
     assert str(workspace / 'install') in module_path
-    assert has_model == 'True'
+    assert has_model == 'True' and has_profile == 'True'

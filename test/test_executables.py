@@ -8,11 +8,13 @@ import sys
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import PoseStamped
 import numpy as np
 import pytest
 from ros_harness import joint_state, pose_vector, values
 from stewart_fk_node.affinity import available_cpus
 from stewart_fk_node.core import inverse_kinematics, paper_preset
+from stewart_fk_node.ros_main import DDS_PROFILE
 
 
 # setup.cfg installs the scripts to <prefix>/lib/stewart_fk_node: what `ros2 run` executes.
@@ -42,11 +44,11 @@ def _params_file(tmp_path, body):
 
 
 @contextlib.contextmanager
-def _node_process(params_file):
+def _node_process(params_file, options=()):
     """Run the installed node; kill it if the test leaves it running."""
-    proc = subprocess.Popen([executable('stewart_fk_node'), '--ros-args', '--params-file',
-                             params_file], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
+    proc = subprocess.Popen([executable('stewart_fk_node'), *options, '--ros-args',
+                             '--params-file', params_file], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
     try:
         yield proc
     finally:
@@ -154,6 +156,22 @@ def test_a_stalled_node_answers_every_input_queued_meanwhile(ros_domain_id):
     assert result['max_ms'] > 250.0  # the stall happened, and the queued inputs came late
 
 
+@contextlib.contextmanager
+def _driver(graph, rate, seconds):
+    """Run the load bench's driver; the body runs while it publishes, the end waits for it."""
+    driver = subprocess.Popen([sys.executable, '-m', 'stewart_fk_node.load_bench', 'driver',
+                               '--rate', str(rate), '--seconds', str(seconds), '--settle',
+                               '1'], stdout=subprocess.PIPE, text=True)
+    try:
+        driver.stdout.readline()  # publishing from now on
+        yield driver
+        assert graph.spin_until(lambda: driver.poll() is not None, timeout=20.0)
+    finally:
+        if driver.poll() is None:
+            driver.kill()
+        driver.communicate()
+
+
 def test_inputs_the_transport_drops_during_a_stall_are_counted_as_lost(graph, tmp_path):
     # Stopped for 0.8 s at 1 kHz: 800 inputs, more than Fast DDS's shared-memory port holds
     # (512). What it drops never reaches the node, whose diagnostics must still account for
@@ -162,20 +180,11 @@ def test_inputs_the_transport_drops_during_a_stall_are_counted_as_lost(graph, tm
     with _node_process(params) as proc:
         diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
         assert graph.spin_until(lambda: diagnostics, timeout=20.0)  # the node is up
-        driver = subprocess.Popen([sys.executable, '-m', 'stewart_fk_node.load_bench',
-                                   'driver', '--rate', '1000', '--seconds', '3', '--settle',
-                                   '1'], stdout=subprocess.PIPE, text=True)
-        try:
-            driver.stdout.readline()  # publishing from now on
+        with _driver(graph, rate=1000, seconds=3):
             graph.spin_for(1.0)
             proc.send_signal(signal.SIGSTOP)
             time.sleep(0.8)
             proc.send_signal(signal.SIGCONT)
-            assert graph.spin_until(lambda: driver.poll() is not None, timeout=20.0)
-        finally:
-            if driver.poll() is None:
-                driver.kill()
-            driver.communicate()
         graph.spin_for(1.5)  # two more periods
         _stop(proc, signal.SIGINT)
     statuses = [d.status[0] for d in diagnostics]
@@ -184,3 +193,46 @@ def test_inputs_the_transport_drops_during_a_stall_are_counted_as_lost(graph, tm
     assert lost > 0 and taken + lost == 3000, (taken, lost)
     assert any(s.level == DiagnosticStatus.WARN and 'inputs lost' in s.message
                for s in statuses)
+
+
+def _voluntary_switches(pid, thread_prefix):
+    """Return how often the threads of ``pid`` named ``thread_prefix``* went to sleep."""
+    total = 0
+    for tid in os.listdir(f'/proc/{pid}/task'):
+        with open(f'/proc/{pid}/task/{tid}/comm') as handle:
+            if not handle.read().startswith(thread_prefix):
+                continue
+        with open(f'/proc/{pid}/task/{tid}/status') as handle:
+            total += sum(int(line.split()[1]) for line in handle
+                         if line.startswith('voluntary_ctxt_switches:'))
+    return total
+
+
+def _event_thread_wakeups_per_pose(graph, tmp_path, options):
+    """Drive the installed node at 500 Hz for 2 s; its DDS event thread's wake-ups per pose."""
+    params = _params_file(tmp_path, '    diagnostics.period: 1.0\n')
+    with _node_process(params, options) as proc:
+        poses = graph.collect(PoseStamped, 'platform_pose', qos=1000)  # reliable
+        diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
+        assert graph.spin_until(lambda: diagnostics, timeout=20.0)  # the node is up
+        with _driver(graph, rate=500, seconds=2):
+            graph.spin_for(0.2)
+            before, count = _voluntary_switches(proc.pid, 'dds.ev'), len(poses)
+            graph.spin_for(1.5)
+            after, answered = _voluntary_switches(proc.pid, 'dds.ev'), len(poses) - count
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=20)
+    assert proc.returncode == 0 and 'XMLPARSER' not in err, err
+    assert answered > 300, answered
+    return (after - before) / answered, err
+
+
+def test_the_bundled_dds_profile_is_applied_and_spares_the_event_thread(graph, tmp_path):
+    # Counted, not timed: with Fast DDS's default zero NACK suppression its event thread
+    # wakes ~2.5 times per published pose (a reliable subscriber here), with the profile's
+    # 10 ms a few times per 10 ms.
+    with_profile, log = _event_thread_wakeups_per_pose(graph, tmp_path, ())
+    assert f'DDS profile: {DDS_PROFILE}' in log
+    without, log = _event_thread_wakeups_per_pose(graph, tmp_path, ('--no-dds-profile',))
+    assert 'DDS profile: not applied (--no-dds-profile)' in log
+    assert with_profile < 1.0 and with_profile < 0.5 * without, (with_profile, without)

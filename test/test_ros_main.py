@@ -1,12 +1,14 @@
 """The shared spin loop: it delivers messages, ends on its future, its time and shutdown."""
 
+import os
 import time
 
 import pytest
 import rclpy
 from rclpy.task import Future
 from sensor_msgs.msg import JointState
-from stewart_fk_node.ros_main import EXECUTORS, make_executor, spin_until
+from stewart_fk_node.ros_main import (apply_dds_profile, choose_dds_profile, DDS_PROFILE,
+                                      EXECUTORS, make_executor, PROFILE_VARIABLE, spin_until)
 
 
 @pytest.fixture
@@ -56,3 +58,46 @@ def test_spin_until_returns_on_shutdown(context):
     assert time.monotonic() - start < 5.0
     executor.shutdown()
     node.destroy_node()
+
+
+def test_the_dds_profile_is_a_file_fast_dds_can_read():
+    import xml.etree.ElementTree as ET
+    root = ET.parse(DDS_PROFILE).getroot()
+    ns = '{http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles}'
+    writer = root.find(f'{ns}profiles/{ns}data_writer')
+    assert writer.get('is_default_profile') == 'true'
+    nanosec = writer.find(f'{ns}times/{ns}nackSupressionDuration/{ns}nanosec')
+    assert int(nanosec.text) == 10_000_000
+
+
+def test_the_dds_profile_applies_only_where_it_overrides_nothing(tmp_path):
+    cwd = str(tmp_path)
+    assert choose_dds_profile({}, cwd)[0] == DDS_PROFILE
+    for rmw in ('rmw_fastrtps_cpp', 'rmw_fastrtps_dynamic_cpp'):
+        assert choose_dds_profile({'RMW_IMPLEMENTATION': rmw}, cwd)[0] == DDS_PROFILE
+    path, note = choose_dds_profile({'RMW_IMPLEMENTATION': 'rmw_cyclonedds_cpp'}, cwd)
+    assert path is None and 'rmw_cyclonedds_cpp' in note
+    for variable in ('FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES_FILE',
+                     'RMW_FASTRTPS_USE_QOS_FROM_XML'):
+        path, note = choose_dds_profile({variable: '/etc/mine.xml'}, cwd)
+        assert path is None and variable in note
+    path, note = choose_dds_profile({}, cwd, enabled=False)
+    assert path is None and '--no-dds-profile' in note
+    # A process it started (the demo's node) inherits it, and says so.
+    path, note = choose_dds_profile({PROFILE_VARIABLE: DDS_PROFILE}, cwd)
+    assert path is None and 'inherited' in note and DDS_PROFILE in note
+    # Fast DDS also loads a default-named file from the working directory: that one stands.
+    (tmp_path / 'DEFAULT_FASTRTPS_PROFILES.xml').write_text('<dds/>')
+    path, note = choose_dds_profile({}, cwd)
+    assert path is None and 'DEFAULT_FASTRTPS_PROFILES.xml' in note
+
+
+def test_apply_dds_profile_exports_the_variable(monkeypatch, tmp_path):
+    monkeypatch.chdir(tmp_path)
+    for variable in ('FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES_FILE',
+                     'RMW_FASTRTPS_USE_QOS_FROM_XML', 'RMW_IMPLEMENTATION'):
+        monkeypatch.delenv(variable, raising=False)
+    apply_dds_profile(enabled=False)
+    assert PROFILE_VARIABLE not in os.environ
+    assert DDS_PROFILE in apply_dds_profile()
+    assert os.environ[PROFILE_VARIABLE] == DDS_PROFILE
