@@ -1,8 +1,9 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!--
   Fast DDS profile that stewart_fk_node, stewart_fk_sim and stewart_fk_demo apply to
-  themselves when the user has configured no Fast DDS XML of their own (README, "DDS
-  profile"). It changes one timing of reliable writers and nothing a ROS QoS sets:
+  themselves when the user has configured no Fast DDS XML of their own (README, "The
+  bundled Fast DDS profile"). It changes one timing of reliable writers and nothing a ROS
+  QoS sets:
 
   nackSupressionDuration, default 0: every sample a reliable writer sends restarts a
   zero-length timer, so the DDS event thread wakes for each sample and takes the writer's
