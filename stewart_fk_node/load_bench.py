@@ -16,7 +16,7 @@ import signal
 import subprocess
 import sys
 import time
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Dict, Iterator, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -332,11 +332,15 @@ def stall_section(seconds: float = 3.0) -> str:
                    'max latency ms'], rows)
 
 
-def soak_sections(scale: float = 1.0) -> List[str]:
-    """Issue 8's load runs: 500 Hz for 10 min and 2 kHz for 2 min (times ``scale``)."""
-    return [node_section(rate, seconds * scale, 1,
-                         ('relay_events', 'relay_raw', 'node_events', 'node_pinned'))
-            for rate, seconds in ((500.0, 600.0), (2000.0, 120.0))]
+def soak_sections(scale: float = 1.0) -> Iterator[str]:
+    """
+    Issue 8's load runs: 500 Hz for 10 min and 2 kHz for 2 min (times ``scale``).
+
+    Each table is yielded as soon as it is measured: the 500 Hz one is 40 minutes in.
+    """
+    for rate, seconds in ((500.0, 600.0), (2000.0, 120.0)):
+        yield node_section(rate, seconds * scale, 1,
+                           ('relay_events', 'relay_raw', 'node_events', 'node_pinned'))
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
