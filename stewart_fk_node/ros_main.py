@@ -27,8 +27,8 @@ _USER_XML_FILES = ('DEFAULT_FASTRTPS_PROFILES.xml', 'DEFAULT_FASTDDS_PROFILES.xm
 _FASTDDS_RMWS = ('rmw_fastrtps_cpp', 'rmw_fastrtps_dynamic_cpp')
 
 
-def choose_dds_profile(environ: Mapping[str, str], cwd: str,
-                       enabled: bool = True) -> Tuple[Optional[str], str]:
+def choose_dds_profile(environ: Mapping[str, str], cwd: str, enabled: bool = True,
+                       profile: str = DDS_PROFILE) -> Tuple[Optional[str], str]:
     """
     Decide whether this process takes the bundled Fast DDS profile (``fastdds_profile.xml``).
 
@@ -36,13 +36,17 @@ def choose_dds_profile(environ: Mapping[str, str], cwd: str,
     (``RMW_IMPLEMENTATION`` unset, Jazzy's default, or a Fast DDS one) and no XML of theirs is
     in force (the variables Fast DDS and rmw_fastrtps read, a default-named file in ``cwd``).
 
+    :param profile: the bundled file (a parameter for the tests).
     :return: the file to export in ``FASTRTPS_DEFAULT_PROFILES_FILE`` (None: leave the
         environment alone) and a one-line note saying which and why, for the log.
     """
     if not enabled:
         return None, 'DDS profile: not applied (--no-dds-profile)'
-    if environ.get(PROFILE_VARIABLE) == DDS_PROFILE:
-        return None, f'DDS profile: {DDS_PROFILE} (inherited)'
+    if environ.get(PROFILE_VARIABLE) == profile:
+        return None, f'DDS profile: {profile} (inherited)'
+    if not os.path.isfile(profile):
+        # Fast DDS would log an XML error and go on with its defaults: say it plainly instead.
+        return None, f'DDS profile: not applied ({profile} is missing from the installation)'
     rmw = environ.get('RMW_IMPLEMENTATION', '')
     if rmw and rmw not in _FASTDDS_RMWS:
         return None, f'DDS profile: not applied (RMW_IMPLEMENTATION={rmw} is not Fast DDS)'
@@ -52,7 +56,7 @@ def choose_dds_profile(environ: Mapping[str, str], cwd: str,
     for name in _USER_XML_FILES:
         if os.path.isfile(os.path.join(cwd, name)):
             return None, f'DDS profile: not applied ({name} in the working directory stands)'
-    return DDS_PROFILE, f'DDS profile: {DDS_PROFILE} (reliable writers: 10 ms NACK suppression)'
+    return profile, f'DDS profile: {profile} (reliable writers: 10 ms NACK suppression)'
 
 
 def apply_dds_profile(enabled: bool = True) -> str:

@@ -90,6 +90,10 @@ def test_the_dds_profile_applies_only_where_it_overrides_nothing(tmp_path):
     (tmp_path / 'DEFAULT_FASTRTPS_PROFILES.xml').write_text('<dds/>')
     path, note = choose_dds_profile({}, cwd)
     assert path is None and 'DEFAULT_FASTRTPS_PROFILES.xml' in note
+    # A broken installation without the file: nothing exported, and the log says why.
+    missing = str(tmp_path / 'gone' / 'fastdds_profile.xml')
+    path, note = choose_dds_profile({}, str(tmp_path / 'gone'), profile=missing)
+    assert path is None and 'missing' in note and missing in note
 
 
 def test_apply_dds_profile_exports_the_variable(monkeypatch, tmp_path):
