@@ -77,6 +77,36 @@ def diagnostic_array(sec: int, nanosec: int, frame_id: str, level: int, name: st
     return bytes(out)
 
 
+def _doubles(out: bytearray, values: Sequence[float]) -> None:
+    """Append a CDR float64 sequence: 4-aligned uint32 count, then 8-aligned doubles."""
+    pad = -(len(out) - 4) % 4
+    if pad:
+        out += b'\x00' * pad
+    out += _U32.pack(len(values))
+    if values:
+        pad = -(len(out) - 4) % 8
+        if pad:
+            out += b'\x00' * pad
+        out += struct.pack(f'<{len(values)}d', *values)
+
+
+def joint_state(sec: int, nanosec: int, frame_id: str, names: Sequence[str],
+                positions: Sequence[float], velocities: Sequence[float] = (),
+                efforts: Sequence[float] = ()) -> bytes:
+    """Serialize sensor_msgs/msg/JointState (SI units as the message: m or rad, m/s or rad/s)."""
+    out = bytearray(_ENCAPSULATION)
+    _header(out, sec, nanosec, frame_id)
+    pad = -(len(out) - 4) % 4
+    if pad:
+        out += b'\x00' * pad
+    out += _U32.pack(len(names))
+    for name in names:
+        _string(out, name)
+    for values in (positions, velocities, efforts):
+        _doubles(out, values)
+    return bytes(out)
+
+
 def stamp(raw: bytes) -> Tuple[int, int]:
     """Return (sec, nanosec) of a serialized message that starts with a std_msgs/Header."""
     return _TIME.unpack_from(raw, 4)
@@ -239,4 +269,30 @@ class PoseStampedWriter:
         buffer = self._buffer
         _TIME.pack_into(buffer, 4, sec, nanosec)
         _POSE.pack_into(buffer, self.pose_offset, x, y, z, qx, qy, qz, qw)
+        return bytes(buffer)
+
+
+class JointStateWriter:
+    """
+    Serialize sensor_msgs/msg/JointState of fixed names into a reused buffer.
+
+    A driver's messages differ only in stamp and positions: those bytes are written into a
+    template, the rest is serialized once (a few us per message instead of rclpy's message
+    construction and conversion, ~tens of us).
+    """
+
+    def __init__(self, names: Sequence[str], frame_id: str = '') -> None:
+        self._count = len(names)
+        self._buffer = bytearray(joint_state(0, 0, frame_id, names, (0.0,) * self._count))
+        # positions sit before the empty velocity and effort sequences (two uint32 counts)
+        self.position_offset = len(self._buffer) - 8 - 8 * self._count
+        self._positions = struct.Struct(f'<{self._count}d')
+
+    def write(self, sec: int, nanosec: int, positions: Sequence[float]) -> bytes:
+        """Return the serialized message; ``positions`` holds one value per name."""
+        if len(positions) != self._count:
+            raise ValueError(f'positions: {len(positions)} values for {self._count} names')
+        buffer = self._buffer
+        _TIME.pack_into(buffer, 4, sec, nanosec)
+        self._positions.pack_into(buffer, self.position_offset, *positions)
         return bytes(buffer)

@@ -149,3 +149,33 @@ def test_reader_after_a_truncated_message_decodes_the_next_one_right():
         _, _, got_names, positions, velocities = reader.read(raw)
         assert got_names == list(msg.name) and positions.tolist() == list(msg.position)
         assert velocities == list(msg.velocity)
+
+
+def test_joint_state_bytes_equal_rosbags():
+    import numpy as np
+    rng = random.Random(4)
+    for _ in range(300):
+        names = [_text(rng) for _ in range(rng.randint(0, 8))]
+        pos, vel, eff = ([rng.uniform(-5, 5) for _ in range(rng.randint(0, 8))]
+                         for _ in range(3))
+        sec, nanosec, frame = rng.randint(-2**31, 2**31 - 1), rng.randint(0, 2**32 - 1), \
+            _text(rng)
+        msg = T['sensor_msgs/msg/JointState'](_header(sec, nanosec, frame), names,
+                                              np.array(pos), np.array(vel), np.array(eff))
+        expected = bytes(TS.serialize_cdr(msg, 'sensor_msgs/msg/JointState'))
+        assert cdr.joint_state(sec, nanosec, frame, names, pos, vel, eff) == expected
+
+
+def test_joint_state_writer_equals_the_message_and_refuses_a_wrong_count():
+    rng = random.Random(5)
+    for _ in range(100):
+        names = [_text(rng) for _ in range(rng.randint(1, 8))]
+        frame = _text(rng)
+        writer = cdr.JointStateWriter(names, frame)
+        for _ in range(3):  # the reused buffer: each message as if serialized alone
+            pos = [rng.uniform(-5, 5) for _ in names]
+            sec, nanosec = rng.randint(0, 2**31 - 1), rng.randint(0, 10**9 - 1)
+            assert writer.write(sec, nanosec, pos) == cdr.joint_state(sec, nanosec, frame,
+                                                                      names, pos)
+    with pytest.raises(ValueError, match='positions'):
+        cdr.JointStateWriter(['a', 'b']).write(0, 0, [1.0])
