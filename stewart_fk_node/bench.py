@@ -443,6 +443,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                         help='--node: JointState rate, Hz (default %(default)s)')
     parser.add_argument('--node-seconds', type=float, default=None,
                         help='--node: seconds per run (default 10, quick 3)')
+    parser.add_argument('--compare-harness', action='store_true',
+                        help='--node: the serialized relay and the node, each measured with '
+                             'the current harness and the former one (message-object driver, '
+                             'executor listener)')
     parser.add_argument('--soak', action='store_true',
                         help='instead: the node stopped for a moment under load, then the long '
                              'load runs, node and bare relay at 500 Hz for 10 min and at 2 kHz '
@@ -461,7 +465,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         if not seconds > 0 or not args.node_rate > 0:
             parser.error('--node-seconds and --node-rate must be > 0')
         print(machine_line() + '\n')
-        print(node_section(args.node_rate, seconds, args.rounds or 1))
+        if args.compare_harness:
+            print(node_section(args.node_rate, seconds, args.rounds or 1,
+                               ('relay_raw', 'node_events'), ('current', 'former')))
+        else:
+            print(node_section(args.node_rate, seconds, args.rounds or 1))
         return 0
     rounds = args.rounds or (1 if args.quick else 3)
     if rounds < 1:

@@ -36,8 +36,14 @@ def _spin(executor, seconds: float) -> None:
         pass  # terminated by the bench
 
 
-def run_driver(rate: float, seconds: float, settle: float) -> None:
-    """Publish eq. (23) JointStates at ``rate`` Hz once subscribed; print the count."""
+def run_driver(rate: float, seconds: float, settle: float, serialized: bool = True) -> None:
+    """
+    Publish eq. (23) JointStates at ``rate`` Hz once subscribed; print the count.
+
+    :param serialized: publish bytes from :class:`cdr.JointStateWriter` (as cheap as a C++
+        driver's publish, nearly) rather than rclpy message objects, which cost this process
+        ~40 % of a core at 2 kHz here, on the 2 cores it shares with the system under test.
+    """
     import rclpy
     from sensor_msgs.msg import JointState
     from .core import paper_preset
@@ -60,16 +66,23 @@ def run_driver(rate: float, seconds: float, settle: float) -> None:
     print(json.dumps({'start': True}), flush=True)
     period = 1.0 / rate
     start = time.perf_counter()
+    cpu_start = time.process_time()  # all threads: the DDS ones too
     clock = node.get_clock()
+    writer = cdr.JointStateWriter(names)
     for k in range(count):
         target = start + k * period
         delay = target - time.perf_counter()
         if delay > 0:
             time.sleep(delay)  # timer-paced: no busy loop
-        msg = JointState(name=names, position=rows[k % block])
-        msg.header.stamp = clock.now().to_msg()
-        pub.publish(msg)
-    print(json.dumps({'sent': count, 'seconds': time.perf_counter() - start}), flush=True)
+        if serialized:
+            now = time.time_ns()  # the system clock, as a ROS clock's now() and the listener
+            pub.publish(writer.write(now // 1_000_000_000, now % 1_000_000_000, rows[k % block]))
+        else:
+            msg = JointState(name=names, position=rows[k % block])
+            msg.header.stamp = clock.now().to_msg()
+            pub.publish(msg)
+    print(json.dumps({'sent': count, 'seconds': time.perf_counter() - start,
+                      'cpu_seconds': time.process_time() - cpu_start}), flush=True)
     time.sleep(0.5)
     node.destroy_node()
     rclpy.try_shutdown()
@@ -116,43 +129,68 @@ def run_relay(seconds: float, executor_kind: str, raw: bool = False,
     rclpy.try_shutdown()
 
 
-def run_listener(seconds: float, expected: int) -> None:
-    """
-    Record stamp-to-arrival latency of each pose; print the figures as JSON.
+LISTENER_POLL_S = 0.002
 
-    It takes the poses serialized and reads only their stamps: the measuring side shares the
-    2 cores with the system under test, so it does as little per message as it can.
+
+def run_listener(seconds: float, expected: int, poll_s: float = LISTENER_POLL_S) -> None:
+    """
+    Record the latency of each pose, stamp to arrival; print the figures as JSON.
+
+    The measuring side shares the 2 cores with the system under test, so it does as little
+    per message as it can: it takes the poses serialized and reads only their stamps, and
+    with ``poll_s`` > 0 it spins no executor but takes whatever arrived every ``poll_s``
+    seconds. Arrival is then Fast DDS's reception timestamp (system clock, taken by its
+    receive thread as the sample reaches this process), so the polling delays no figure; an
+    executor's callback would add this process's own wake-up to each (2 kHz, serialized
+    relay, 2026-12-15: p99 0.4-0.9 ms more, at twice this listener's CPU). With ``poll_s`` 0
+    it is the former listener: an EventsExecutor callback per pose, arrival = its clock.
     """
     import rclpy
     from geometry_msgs.msg import PoseStamped
+    from rclpy.signals import SignalHandlerOptions
 
-    rclpy.init()
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node('load_listener')
     latencies = np.zeros(expected + 1000)
     stamps = np.zeros(expected + 1000, dtype=np.int64)
     received = [0]
 
-    def on_pose(raw: bytes):
-        now = time.time_ns()  # the driver stamps with the system clock
+    def record(raw: bytes, arrival_ns: int) -> None:
         k = received[0]
         if k < latencies.size:
             sec, nanosec = cdr.stamp(raw)
             stamp = sec * 1_000_000_000 + nanosec
-            latencies[k] = (now - stamp) * 1e-6
+            latencies[k] = (arrival_ns - stamp) * 1e-6  # the driver stamps with this clock
             stamps[k] = stamp
         received[0] = k + 1
 
-    subscription = node.create_subscription(PoseStamped, 'platform_pose', on_pose, 1000,
-                                            raw=True)
-    executor = make_executor('events')  # the measuring side must not be the bottleneck
-    executor.add_node(node)
+    subscription = node.create_subscription(
+        PoseStamped, 'platform_pose', lambda raw: record(raw, time.time_ns()), 1000, raw=True)
+    stop = []
+    signal.signal(signal.SIGINT, lambda *_: stop.append(True))  # from measure(): report
+    deadline = time.monotonic() + 60.0
     # Ready once matched with the system's publisher: poses sent before that are lost to a
     # volatile subscriber, and the driver must not start until then.
-    deadline = time.monotonic() + 60.0
     while subscription.get_publisher_count() == 0 and time.monotonic() < deadline:
-        executor.spin_once(timeout_sec=0.05)
+        time.sleep(0.05)
     print(json.dumps({'ready': subscription.get_publisher_count() > 0}), flush=True)
-    _spin(executor, seconds)  # until SIGINT from measure()
+    end = time.monotonic() + seconds
+    if poll_s > 0:
+        handle = subscription.handle
+        with handle:
+            take = handle.take_message
+            while not stop and time.monotonic() < end:
+                time.sleep(poll_s)
+                while True:
+                    taken = take(PoseStamped, True)
+                    if taken is None:
+                        break
+                    record(taken[0], taken[1]['received_timestamp'])
+    else:
+        executor = make_executor('events')
+        executor.add_node(node)
+        while not stop and time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.1)
     n = min(received[0], latencies.size)
     lat = latencies[:n]
     print(json.dumps({
@@ -160,6 +198,7 @@ def run_listener(seconds: float, expected: int) -> None:
         'p50_ms': float(np.median(lat)) if n else None,
         'p99_ms': float(np.percentile(lat, 99)) if n else None,
         'max_ms': float(lat.max()) if n else None}), flush=True)
+    node.destroy_node()
     rclpy.try_shutdown()
 
 
@@ -184,7 +223,8 @@ def pinned_cpu() -> Optional[int]:
 def measure(system: str, rate: float, seconds: float, executor_kind: str = 'single',
             settle: float = 3.0, cpu: Optional[int] = None, node_params: Sequence[str] = (),
             stall: Optional[Tuple[float, float]] = None,
-            node_options: Sequence[str] = ()) -> Dict[str, float]:
+            node_options: Sequence[str] = (), listener_poll_s: float = LISTENER_POLL_S,
+            driver_objects: bool = False) -> Dict[str, float]:
     """
     One run: driver + system under test + listener; returns the figures.
 
@@ -195,6 +235,11 @@ def measure(system: str, rate: float, seconds: float, executor_kind: str = 'sing
         long after the driver started, then let it go on (SIGCONT): a stall as a busy machine
         or a VM's stolen time makes one, at a known time and length.
     :param node_options: the node's own options (e.g. ``--no-dds-profile``).
+    :param listener_poll_s: see :func:`run_listener` (0: the former, executor-driven one).
+    :param driver_objects: the driver publishes rclpy messages (the former driver).
+
+    The result holds the driver's and the listener's CPU too (``driver_cpu_percent``,
+    ``listener_cpu_percent``): what the measuring side takes of the 2 cores.
     """
     env = dict(os.environ)
     python = sys.executable
@@ -214,15 +259,19 @@ def measure(system: str, rate: float, seconds: float, executor_kind: str = 'sing
     expected = int(round(rate * seconds))
     sut = subprocess.Popen(sut_cmd, env=env, stdout=subprocess.DEVNULL)
     listener = subprocess.Popen([python, '-m', 'stewart_fk_node.load_bench', 'listener',
-                                 '--seconds', str(total), '--expected', str(expected)],
+                                 '--seconds', str(total), '--expected', str(expected),
+                                 '--poll', str(listener_poll_s)],
                                 env=env, stdout=subprocess.PIPE, text=True)
     listener.stdout.readline()  # matched with the system under test (or gave up after 60 s)
     driver = subprocess.Popen([python, '-m', 'stewart_fk_node.load_bench', 'driver',
                                '--rate', str(rate), '--seconds', str(seconds), '--settle',
-                               str(settle - 1.0)], env=env, stdout=subprocess.PIPE, text=True)
+                               str(settle - 1.0)] + (['--message-objects'] if driver_objects
+                                                     else []),
+                              env=env, stdout=subprocess.PIPE, text=True)
     try:
         driver.stdout.readline()  # the driver starts publishing now
         cpu0, rss0 = _proc_cpu_rss(sut.pid)
+        listener_cpu0 = _proc_cpu_rss(listener.pid)[0]
         t0 = time.monotonic()
         rss_samples: List[float] = []
         if stall is not None:
@@ -235,7 +284,8 @@ def measure(system: str, rate: float, seconds: float, executor_kind: str = 'sing
             rss_samples.append(_proc_cpu_rss(sut.pid)[1])
         cpu1, rss1 = _proc_cpu_rss(sut.pid)
         wall = time.monotonic() - t0
-        sent = json.loads(driver.stdout.read().strip().splitlines()[-1])['sent']
+        listener_cpu1 = _proc_cpu_rss(listener.pid)[0]
+        report = json.loads(driver.stdout.read().strip().splitlines()[-1])
         time.sleep(1.0)  # poses still in flight
         listener.send_signal(signal.SIGINT)  # it prints its figures and exits
         out, _ = listener.communicate(timeout=30)
@@ -250,7 +300,9 @@ def measure(system: str, rate: float, seconds: float, executor_kind: str = 'sing
                     proc.kill()
     # Memory after warm-up: the sample at a tenth of the run (first-call arenas, caches).
     warm = rss_samples[len(rss_samples) // 10] if rss_samples else rss0
-    result.update({'sent': sent, 'cpu_percent': 100.0 * (cpu1 - cpu0) / wall,
+    result.update({'sent': report['sent'], 'cpu_percent': 100.0 * (cpu1 - cpu0) / wall,
+                   'driver_cpu_percent': 100.0 * report['cpu_seconds'] / report['seconds'],
+                   'listener_cpu_percent': 100.0 * (listener_cpu1 - listener_cpu0) / wall,
                    'rss_start_mb': rss0, 'rss_warm_mb': warm, 'rss_end_mb': rss1})
     return result
 
@@ -273,22 +325,41 @@ SYSTEMS = {
 }
 
 
+# The former harness (until 2026-12-15 11:30): rclpy messages from the driver, an
+# executor callback per pose in the listener. key: (label, listener_poll_s, driver_objects)
+HARNESSES = {
+    'current': ('serialized driver, polling listener', LISTENER_POLL_S, False),
+    'former': ('message-object driver, executor listener', 0.0, True),
+}
+
+
 def node_section(rate: float, seconds: float, rounds: int,
-                 systems: Sequence[str] = tuple(SYSTEMS)) -> str:
-    """Tabulate the node beside the bare relay at one rate, runs interleaved round by round."""
+                 systems: Sequence[str] = tuple(SYSTEMS),
+                 harnesses: Sequence[str] = ('current',)) -> str:
+    """
+    Tabulate the node beside the bare relay at one rate, runs interleaved round by round.
+
+    :param harnesses: keys of :data:`HARNESSES`; more than one measures each system with
+        each, interleaved alike (what the measuring side adds to the figures).
+    """
     from .bench import _table
     cpu = pinned_cpu()
     chosen = [SYSTEMS[key] for key in systems if cpu is not None or not SYSTEMS[key][3]]
-    results: Dict[str, List[Dict]] = {}
-    for label, _, _, pinned, _ in chosen:
-        results[label.replace('[one CPU]', f'[{cpu}]') if pinned else label] = []
-    labels = list(results)
+    runs_of: List[Tuple[str, tuple, tuple]] = []
+    for label, system, kind, pinned, options in chosen:
+        label = label.replace('[one CPU]', f'[{cpu}]') if pinned else label
+        for key in harnesses:
+            harness = HARNESSES[key]
+            runs_of.append((label if len(harnesses) == 1 else f'{label}; {harness[0]}',
+                            (system, kind, pinned, options), harness))
+    results: Dict[str, List[Dict]] = {label: [] for label, _, _ in runs_of}
     for k in range(rounds):
-        order = list(zip(labels, chosen))
-        for label, (_, system, kind, pinned, options) in (order if k % 2 == 0
-                                                          else reversed(order)):
+        for label, (system, kind, pinned, options), harness in (
+                runs_of if k % 2 == 0 else reversed(runs_of)):
             results[label].append(measure(system, rate, seconds, kind,
-                                          cpu=cpu if pinned else None, node_options=options))
+                                          cpu=cpu if pinned else None, node_options=options,
+                                          listener_poll_s=harness[1],
+                                          driver_objects=harness[2]))
     rows = []
     for label, runs in results.items():
         def mean(key):
@@ -298,14 +369,16 @@ def node_section(rate: float, seconds: float, rounds: int,
         got = sum(r['unique'] for r in runs)
         rows.append([label, f'{got}/{sent}', f"{mean('p50_ms'):.3f}", f"{mean('p99_ms'):.3f}",
                      f"{max(r['max_ms'] or 0 for r in runs):.2f}", f"{mean('cpu_percent'):.1f}",
+                     f"{mean('driver_cpu_percent'):.0f} + {mean('listener_cpu_percent'):.0f}",
                      f"{mean('rss_warm_mb'):.1f}",
                      f"{mean('rss_end_mb') - mean('rss_warm_mb'):+.1f}"])
     return _table(f'The node under load: {rate:g} Hz for {seconds:g} s x {rounds} rounds '
                   '(driver, system and listener in separate processes; latency = stamp to '
-                  'arrival at the listener; "one CPU": all the threads of the system under '
-                  'test bound to that CPU, driver and listener unbound)',
+                  "arrival in the listener's process; \"one CPU\": all the threads of the "
+                  'system under test bound to that CPU, driver and listener unbound)',
                   ['system', 'poses / inputs', 'p50 ms', 'p99 ms', 'max ms', 'CPU % of a core',
-                   'RSS after warm-up MB', 'RSS growth after warm-up MB'], rows)
+                   'driver + listener CPU %', 'RSS after warm-up MB',
+                   'RSS growth after warm-up MB'], rows)
 
 
 # (rate Hz, stall s, input.queue_depth): 100 was the default before 1000; the last row is
@@ -352,15 +425,19 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument('--settle', type=float, default=2.0)
     parser.add_argument('--expected', type=int, default=10000)
     parser.add_argument('--executor', choices=('single', 'events'), default='single')
+    parser.add_argument('--poll', type=float, default=LISTENER_POLL_S,
+                        help='listener: take what arrived every POLL s (0: an executor)')
+    parser.add_argument('--message-objects', action='store_true',
+                        help='driver: publish rclpy messages, not serialized bytes')
     parser.add_argument('--cpu', type=int, action='append', default=[],
                         help='relay: bind its threads to this CPU (repeatable)')
     args = parser.parse_args(argv)
     if args.role == 'driver':
-        run_driver(args.rate, args.seconds, args.settle)
+        run_driver(args.rate, args.seconds, args.settle, not args.message_objects)
     elif args.role in ('relay', 'relay_raw'):
         run_relay(args.seconds, args.executor, raw=args.role == 'relay_raw', cpus=args.cpu)
     else:
-        run_listener(args.seconds, args.expected)
+        run_listener(args.seconds, args.expected, args.poll)
     return 0
 
 

@@ -134,15 +134,22 @@ def test_bad_configuration_stops_the_node_with_a_clear_error(tmp_path, body, mes
     assert 'Traceback' not in err
 
 
-@pytest.mark.parametrize('system, pinned', [('node', False), ('relay_raw', True)])
-def test_load_bench_harness_measures_the_node(ros_domain_id, system, pinned):
-    from stewart_fk_node.load_bench import measure
+@pytest.mark.parametrize('system, pinned, harness', [('node', False, 'current'),
+                                                     ('relay_raw', True, 'current'),
+                                                     ('node', False, 'former')])
+def test_load_bench_harness_measures_the_node(ros_domain_id, system, pinned, harness):
+    from stewart_fk_node.load_bench import HARNESSES, measure
+    _, poll_s, objects = HARNESSES[harness]
     result = measure(system, rate=100.0, seconds=2.0, executor_kind='events', settle=2.0,
-                     cpu=available_cpus()[-1] if pinned else None)
+                     cpu=available_cpus()[-1] if pinned else None, listener_poll_s=poll_s,
+                     driver_objects=objects)
     assert result['sent'] == 200
-    # A smoke test of the harness, not a performance test.
+    # A smoke test of the harness, not a performance test: latencies in ms from one clock
+    # (a unit or clock mix-up gives seconds or years), each process's CPU read.
     assert result['unique'] >= 190, result
-    assert result['p50_ms'] > 0 and result['cpu_percent'] > 0 and result['rss_end_mb'] > 10
+    assert 0 < result['p50_ms'] <= result['p99_ms'] <= result['max_ms'] < 1000, result
+    assert result['cpu_percent'] > 0 and result['rss_end_mb'] > 10
+    assert result['driver_cpu_percent'] > 0 and result['listener_cpu_percent'] > 0
 
 
 def test_a_stalled_node_answers_every_input_queued_meanwhile(ros_domain_id):
