@@ -19,6 +19,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
 from sensor_msgs.msg import JointState
 
+from . import cdr
 from .core import FKSolver
 from .core.kernel import rpy_to_quaternion
 from .core.trajectories import sample, TRAJECTORIES
@@ -86,6 +87,12 @@ class SimNode(Node):
         self._joint_pub = self.create_publisher(
             JointState, 'joint_states', QoSProfile(depth=10, reliability=reliability))
         self._true_pub = self.create_publisher(PoseStamped, 'platform_pose_true', 10)
+        # Serialized messages, the bytes rclpy would make (test_cdr): a driver's cost per
+        # message is on the 2 cores the node under test runs on (the demo).
+        self._joint_writer = cdr.JointStateWriter(self._names)
+        self._true_writer = cdr.PoseStampedWriter(self._frame_id)
+        self._true_pose7 = [(x, y, z, *rpy_to_quaternion(roll, pitch, yaw))
+                            for roll, pitch, yaw, x, y, z in self._poses.tolist()]
         self.sent = 0
         self.finished = False
         self.done = Future()  # completes after `duration`
@@ -109,21 +116,12 @@ class SimNode(Node):
             self.done.set_result(self.sent)
             return
         k = self.sent % self._block
-        stamp = self.get_clock().now().to_msg()
+        sec, nanosec = divmod(self.get_clock().now().nanoseconds, 1_000_000_000)
         positions = self._disp[k]
         if self._noise:
             positions = positions + self._rng.normal(0.0, self._noise, positions.shape)
-        msg = JointState(name=self._names, position=positions.tolist())
-        msg.header.stamp = stamp
-        self._joint_pub.publish(msg)
-        roll, pitch, yaw, x, y, z = self._poses[k]
-        truth = PoseStamped()
-        truth.header.stamp = stamp
-        truth.header.frame_id = self._frame_id
-        truth.pose.position.x, truth.pose.position.y, truth.pose.position.z = x, y, z
-        q = truth.pose.orientation
-        q.x, q.y, q.z, q.w = rpy_to_quaternion(roll, pitch, yaw)
-        self._true_pub.publish(truth)
+        self._joint_pub.publish(self._joint_writer.write(sec, nanosec, positions.tolist()))
+        self._true_pub.publish(self._true_writer.write(sec, nanosec, *self._true_pose7[k]))
         self.sent += 1
 
 

@@ -1,0 +1,88 @@
+"""stewart_fk_sim and stewart_fk_demo with real rclpy: what they publish and print."""
+
+import os
+import subprocess
+import sys
+
+from geometry_msgs.msg import PoseStamped
+import numpy as np
+import pytest
+from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_sensor_data
+from ros_harness import pose_vector
+from sensor_msgs.msg import JointState
+from stewart_fk_node.core import inverse_kinematics
+from stewart_fk_node.core.trajectories import TRAJECTORIES
+from stewart_fk_node.sim import SimNode
+
+
+def _sim(graph, **params):
+    overrides = [Parameter(k, value=v) for k, v in params.items()]
+    return graph.add(SimNode(context=graph.context, parameter_overrides=overrides))
+
+
+def _paired(graph, sim, count=40):
+    """Collect joint_states and platform_pose_true; return (JointState, PoseStamped) pairs."""
+    joints = graph.collect(JointState, 'joint_states', qos_profile_sensor_data)  # any driver
+    truths = graph.collect(PoseStamped, 'platform_pose_true')
+    assert graph.spin_until(lambda: len(joints) >= count and len(truths) >= count), \
+        (len(joints), len(truths))
+    by_stamp = {(t.header.stamp.sec, t.header.stamp.nanosec): t for t in truths}
+    pairs = [(j, by_stamp[(j.header.stamp.sec, j.header.stamp.nanosec)]) for j in joints
+             if (j.header.stamp.sec, j.header.stamp.nanosec) in by_stamp]
+    assert len(pairs) >= count // 2
+    return joints, pairs
+
+
+@pytest.mark.parametrize('trajectory', sorted(TRAJECTORIES))
+def test_sim_publishes_the_legs_of_its_true_pose(graph, trajectory):
+    sim = _sim(graph, trajectory=trajectory, rate=400.0)
+    joints, pairs = _paired(graph, sim, count=300)  # 0.75 s: past a step (every 0.5 s)
+    geometry = sim.pipeline.geometry
+    for joint, truth in pairs:
+        assert list(joint.name) == list(sim.pipeline.joint_names)
+        assert truth.header.frame_id == 'stewart_base'
+        legs = inverse_kinematics(geometry, np.array(pose_vector(truth)))
+        np.testing.assert_allclose(joint.position, legs, atol=1e-9)  # displacements, m
+    stamps = [j.header.stamp.sec * 10**9 + j.header.stamp.nanosec for j in joints]
+    assert all(b > a for a, b in zip(stamps, stamps[1:]))  # one message per tick, in order
+    moving = np.ptp([j.position for j in joints], axis=0)
+    assert moving.max() > 1e-6  # the legs move: not one pose over and over
+
+
+def test_sim_lengths_noise_and_duration(graph):
+    sim = _sim(graph, **{'input.length_mode': 'length', 'noise_stddev': 1e-4, 'seed': 3,
+                         'rate': 200.0, 'duration': 1.0, 'reliability': 'best_effort'})
+    joints, pairs = _paired(graph, sim)
+    geometry = sim.pipeline.geometry
+    errors = np.array([np.asarray(j.position) - geometry.home_lengths
+                       - inverse_kinematics(geometry, np.array(pose_vector(t)))
+                       for j, t in pairs])
+    # lengths = home lengths + displacements, plus N(0, 1e-4 m) noise per leg
+    assert 0.5e-4 < errors.std() < 2e-4 and abs(errors.mean()) < 0.5e-4
+    assert graph.spin_until(lambda: sim.finished, timeout=5.0)
+    assert sim.done.result() == sim.sent == 200
+
+
+@pytest.mark.parametrize('name, value, message', [
+    ('trajectory', 'circle', 'trajectory'),
+    ('rate', 0.0, 'rate'),
+    ('reliability', 'sometimes', 'reliability'),
+])
+def test_sim_refuses_a_bad_parameter_naming_it(graph, name, value, message):
+    with pytest.raises(ValueError, match=message):
+        _sim(graph, **{name: value})
+
+
+def test_demo_runs_the_main_job_and_summarizes(ros_domain_id):
+    done = subprocess.run([sys.executable, '-m', 'stewart_fk_node.demo', '--duration', '2',
+                           '--rate', '250'], capture_output=True, text=True, timeout=120,
+                          env=dict(os.environ))
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    summary = [line for line in done.stdout.splitlines() if line.startswith('summary:')]
+    assert summary == ['summary: 500 inputs in ' + summary[0].split(' in ')[1].split(',')[0]
+                       + ', 500 poses, 0 failures'], done.stdout[-2000:]
+    error_line = next(line for line in done.stdout.splitlines() if 'max error' in line)
+    millimetres = float(error_line.split(':')[1].split('mm')[0])
+    assert millimetres < 1e-3  # 1 um against the true pose
+    assert 'Traceback' not in done.stderr
