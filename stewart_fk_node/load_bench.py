@@ -273,7 +273,7 @@ def measure(system: str, rate: float, seconds: float, executor_kind: str = 'sing
         cpu0, rss0 = _proc_cpu_rss(sut.pid)
         listener_cpu0 = _proc_cpu_rss(listener.pid)[0]
         t0 = time.monotonic()
-        rss_samples: List[float] = []
+        samples: List[Tuple[float, float, float]] = []  # (s since start, CPU s, RSS MB)
         if stall is not None:
             time.sleep(stall[0])
             sut.send_signal(signal.SIGSTOP)
@@ -281,7 +281,7 @@ def measure(system: str, rate: float, seconds: float, executor_kind: str = 'sing
             sut.send_signal(signal.SIGCONT)
         while driver.poll() is None:
             time.sleep(0.5)
-            rss_samples.append(_proc_cpu_rss(sut.pid)[1])
+            samples.append((time.monotonic() - t0, *_proc_cpu_rss(sut.pid)))
         cpu1, rss1 = _proc_cpu_rss(sut.pid)
         wall = time.monotonic() - t0
         listener_cpu1 = _proc_cpu_rss(listener.pid)[0]
@@ -299,12 +299,36 @@ def measure(system: str, rate: float, seconds: float, executor_kind: str = 'sing
                 except subprocess.TimeoutExpired:
                     proc.kill()
     # Memory after warm-up: the sample at a tenth of the run (first-call arenas, caches).
-    warm = rss_samples[len(rss_samples) // 10] if rss_samples else rss0
+    warm = samples[len(samples) // 10][2] if samples else rss0
     result.update({'sent': report['sent'], 'cpu_percent': 100.0 * (cpu1 - cpu0) / wall,
                    'driver_cpu_percent': 100.0 * report['cpu_seconds'] / report['seconds'],
                    'listener_cpu_percent': 100.0 * (listener_cpu1 - listener_cpu0) / wall,
-                   'rss_start_mb': rss0, 'rss_warm_mb': warm, 'rss_end_mb': rss1})
+                   'rss_start_mb': rss0, 'rss_warm_mb': warm, 'rss_end_mb': rss1,
+                   'timeline': timeline((0.0, cpu0, rss0), samples)})
     return result
+
+
+def timeline(start: Tuple[float, float, float], samples: Sequence[Tuple[float, float, float]],
+             parts: int = 10) -> List[Tuple[float, float, float]]:
+    """
+    The run in ``parts`` equal spans: (end s, CPU % of a core over the span, RSS MB at its end).
+
+    :param start: (0, CPU s, RSS MB) when the driver started.
+    :param samples: (s since start, CPU s, RSS MB), in time order.
+    """
+    if not samples:
+        return []
+    wall = samples[-1][0]
+    out = []
+    previous = start
+    for k in range(1, parts + 1):
+        # the last sample at or before the span's end (the spans are >= the 0.5 s sampling)
+        at = max((sample for sample in samples if sample[0] <= wall * k / parts + 1e-9),
+                 key=lambda sample: sample[0], default=samples[0])
+        if at[0] > previous[0]:
+            out.append((at[0], 100.0 * (at[1] - previous[1]) / (at[0] - previous[0]), at[2]))
+            previous = at
+    return out
 
 
 # key: (label, system, executor, pinned: threads on one CPU, see pinned_cpu(), the node's
@@ -335,12 +359,14 @@ HARNESSES = {
 
 def node_section(rate: float, seconds: float, rounds: int,
                  systems: Sequence[str] = tuple(SYSTEMS),
-                 harnesses: Sequence[str] = ('current',)) -> str:
+                 harnesses: Sequence[str] = ('current',), over_time: bool = False) -> str:
     """
     Tabulate the node beside the bare relay at one rate, runs interleaved round by round.
 
     :param harnesses: keys of :data:`HARNESSES`; more than one measures each system with
         each, interleaved alike (what the measuring side adds to the figures).
+    :param over_time: add a table of each system's CPU and resident memory in tenths of
+        its first round.
     """
     from .bench import _table
     cpu = pinned_cpu()
@@ -372,13 +398,23 @@ def node_section(rate: float, seconds: float, rounds: int,
                      f"{mean('driver_cpu_percent'):.0f} + {mean('listener_cpu_percent'):.0f}",
                      f"{mean('rss_warm_mb'):.1f}",
                      f"{mean('rss_end_mb') - mean('rss_warm_mb'):+.1f}"])
-    return _table(f'The node under load: {rate:g} Hz for {seconds:g} s x {rounds} rounds '
+    text = _table(f'The node under load: {rate:g} Hz for {seconds:g} s x {rounds} rounds '
                   '(driver, system and listener in separate processes; latency = stamp to '
                   "arrival in the listener's process; \"one CPU\": all the threads of the "
                   'system under test bound to that CPU, driver and listener unbound)',
                   ['system', 'poses / inputs', 'p50 ms', 'p99 ms', 'max ms', 'CPU % of a core',
                    'driver + listener CPU %', 'RSS after warm-up MB',
                    'RSS growth after warm-up MB'], rows)
+    if over_time:
+        spans = {label: runs[0]['timeline'] for label, runs in results.items()}
+        width = max(len(span) for span in spans.values())
+        header = ['system'] + [f'{k + 1}/{width}' for k in range(width)]
+        rows = [[label] + [f'{cpu:.1f} % {rss:.1f}' for _, cpu, rss in span]
+                + [''] * (width - len(span)) for label, span in spans.items()]
+        text += '\n' + _table(f'Over time, {rate:g} Hz: CPU % of a core in each tenth of the '
+                              f'{seconds:g} s run, and resident memory (MB) at its end',
+                              header, rows)
+    return text
 
 
 # (rate Hz, stall s, input.queue_depth): 100 was the default before 1000; the last row is
@@ -413,7 +449,8 @@ def soak_sections(scale: float = 1.0) -> Iterator[str]:
     """
     for rate, seconds in ((500.0, 600.0), (2000.0, 120.0)):
         yield node_section(rate, seconds * scale, 1,
-                           ('relay_events', 'relay_raw', 'node_events', 'node_pinned'))
+                           ('relay_events', 'relay_raw', 'node_events', 'node_pinned'),
+                           over_time=True)
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

@@ -150,6 +150,21 @@ def test_load_bench_harness_measures_the_node(ros_domain_id, system, pinned, har
     assert 0 < result['p50_ms'] <= result['p99_ms'] <= result['max_ms'] < 1000, result
     assert result['cpu_percent'] > 0 and result['rss_end_mb'] > 10
     assert result['driver_cpu_percent'] > 0 and result['listener_cpu_percent'] > 0
+    assert result['timeline'] and all(rss > 10 for _, _, rss in result['timeline'])
+
+
+def test_timeline_gives_cpu_and_memory_per_tenth_of_a_run():
+    from stewart_fk_node.load_bench import timeline
+    # 20 s sampled every 0.5 s: 0.2 CPU s per s in the first half, 0.4 after; RSS +1 MB/s
+    samples, cpu = [], 0.0
+    for i in range(1, 41):
+        cpu += 0.1 if i <= 20 else 0.2
+        samples.append((0.5 * i, cpu, 100.0 + 0.5 * i))
+    spans = timeline((0.0, 0.0, 100.0), samples)
+    assert [t for t, _, _ in spans] == [2.0 * k for k in range(1, 11)]
+    assert spans[0][1] == pytest.approx(20.0) and spans[-1][1] == pytest.approx(40.0)
+    assert [rss for _, _, rss in spans] == [100.0 + 2.0 * k for k in range(1, 11)]
+    assert timeline((0.0, 0.0, 1.0), []) == []
 
 
 def test_a_stalled_node_answers_every_input_queued_meanwhile(ros_domain_id):
