@@ -311,7 +311,7 @@ def measure(system: str, rate: float, seconds: float, executor_kind: str = 'sing
 def timeline(start: Tuple[float, float, float], samples: Sequence[Tuple[float, float, float]],
              parts: int = 10) -> List[Tuple[float, float, float]]:
     """
-    The run in ``parts`` equal spans: (end s, CPU % of a core over the span, RSS MB at its end).
+    Split the run into ``parts`` spans: (end s, CPU % of a core over it, RSS MB at its end).
 
     :param start: (0, CPU s, RSS MB) when the driver started.
     :param samples: (s since start, CPU s, RSS MB), in time order.
