@@ -14,7 +14,7 @@ import platform
 import random
 import sys
 import time
-from typing import Callable, Dict, List, NamedTuple, Optional, Sequence
+from typing import Callable, Dict, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -412,6 +412,35 @@ def replay_section(seconds: float) -> str:
                   rows)
 
 
+def fuzz_section(count: int, live_count: int, seed: int) -> Tuple[str, int]:
+    """Issue 8's fuzzing, long: return the table and the number of problems found."""
+    from .fuzz import check_live_node, check_pipeline
+    from .params import defaults
+    from .pipeline import FKPipeline
+    guess, _ = load_initial_guess('', paper_preset())
+    reports = [('pipeline (FKPipeline, no ROS)',
+                check_pipeline(FKPipeline(defaults(), initial_guess=guess), count, seed))]
+    if live_count:
+        reports.append(('live node (rclpy, in-process, bursts of 50)',
+                        check_live_node(live_count, seed + 1)))
+    rows = [[label, r.messages, f'{r.poses}/{r.expected_poses}',
+             r.rejected, r.failures,
+             'n/a' if math.isnan(r.max_residual_m) else f'{r.max_residual_m:.3g}',
+             r.problem_count, f'{r.seconds:.0f}'] for label, r in reports]
+    text = _table(f'Fuzzing (stewart_fk_node/fuzz.py, seed {seed}): every published pose '
+                  'finite, inside the workspace and (pipeline) solving its input to 1e-8 m; '
+                  'every valid input solved; the live node publishing exactly what the '
+                  'pipeline solves offline',
+                  ['run', 'messages', 'poses / expected', 'rejected', 'failed solves',
+                   'max residual m', 'problems', 'seconds'], rows)
+    kinds = reports[0][1].kinds
+    text += '\nmessage kinds (pipeline run): ' + ', '.join(f'{k} {v}' for k, v in kinds.items())
+    for label, r in reports:
+        for problem in r.problems:
+            text += f'\n{label}: {problem}'
+    return text + '\n', sum(r.problem_count for _, r in reports)
+
+
 def machine_line() -> str:
     """Where and how the figures were made."""
     import os
@@ -447,11 +476,22 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                         help='--node: the serialized relay and the node, each measured with '
                              'the current harness and the former one (message-object driver, '
                              'executor listener)')
+    parser.add_argument('--fuzz', type=int, metavar='N', default=None,
+                        help='instead: N seeded fuzz messages through the pipeline and N/10 '
+                             '(at least 10,000) through the node in this process (its '
+                             'ROS_DOMAIN_ID); exit status 1 on any problem')
     parser.add_argument('--soak', action='store_true',
                         help='instead: the node stopped for a moment under load, then the long '
                              'load runs, node and bare relay at 500 Hz for 10 min and at 2 kHz '
                              'for 2 min (--quick: a tenth)')
     args = parser.parse_args(argv)
+    if args.fuzz is not None:
+        if args.fuzz < 1:
+            parser.error('--fuzz must be >= 1')
+        print(machine_line() + '\n', flush=True)
+        text, problems = fuzz_section(args.fuzz, max(10_000, args.fuzz // 10), args.seed)
+        print(text)
+        return 1 if problems else 0
     if args.soak:
         from .load_bench import soak_sections, stall_section
         print(machine_line() + '\n')

@@ -5,23 +5,23 @@ import subprocess
 import sys
 import threading
 import time
+from types import SimpleNamespace
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import numpy as np
+import pytest
 from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from ros_harness import Harness, joint_state, pose_vector, start_node, values
 from stewart_fk_node.core import inverse_kinematics, paper_preset
 from stewart_fk_node.core.trajectories import sample
-from stewart_fk_node.fuzz import messages
+from stewart_fk_node.fuzz import check_live_node, check_pipeline, KINDS
 from stewart_fk_node.initial_guess import load_initial_guess
 from stewart_fk_node.params import defaults
 from stewart_fk_node.pipeline import FKPipeline
 
 NAMES = [f'leg_{i + 1}' for i in range(6)]
 GEOMETRY = paper_preset()
-LO = GEOMETRY.workspace_min - 1e-9
-HI = GEOMETRY.workspace_max + 1e-9
 
 
 def _pipeline():
@@ -30,49 +30,43 @@ def _pipeline():
 
 
 def test_fuzz_10k_messages_through_the_pipeline():
-    pipeline = _pipeline()
-    solved = 0
-    for k, (kind, (names, positions)) in enumerate(messages(GEOMETRY, NAMES, 10_000, 2026)):
-        cycle = pipeline.process(names, positions, k)
-        if cycle.success:
-            pose = np.asarray(cycle.result.pose)
-            assert np.all(np.isfinite(pose)) and np.all(pose >= LO) and np.all(pose <= HI)
-            # whatever came before, a published pose reproduces its input
-            ordered = [positions[names.index(n)] for n in NAMES]
-            np.testing.assert_allclose(inverse_kinematics(GEOMETRY, pose), ordered, atol=1e-8)
-            solved += 1
-        else:
-            assert cycle.message, kind
-        if kind in ('valid', 'shuffled'):
-            assert cycle.success, (k, kind, cycle)
-    assert solved > 3000
-    assert pipeline.stats.total_rejected > 3000
+    report = check_pipeline(_pipeline(), 10_000, 2026)
+    assert report.problems == [], report.problems
+    assert report.poses > 3000 and report.rejected > 3000
+    assert all(report.kinds[kind] > 100 for kind in KINDS)  # every kind was sent
+    assert 0 < report.max_residual_m <= 1e-8
 
 
-def test_fuzz_through_the_live_node(graph):
-    node = start_node(graph, **{'input.queue_depth': 5000})
-    poses = graph.poses()
-    pub = graph.publisher()
-    graph.wait_for_subscriber(pub)
-    expected = 0
-    offline = _pipeline()  # the same sequence offline: how many poses the node must publish
-    stats = node.pipeline.stats
+def test_fuzz_through_the_live_node(ros_domain_id):
+    report = check_live_node(10_000, 7)
+    assert report.problems == [], report.problems
+    assert report.poses == report.expected_poses > 3000
+    assert report.rejected > 3000  # and the node is still here
 
-    def handled():
-        return stats.total_solves + stats.total_failures + stats.total_rejected
 
-    for k, (kind, (names, positions)) in enumerate(messages(GEOMETRY, NAMES, 10_000, 7)):
-        expected += offline.process(names, positions, k).success
-        pub.publish(joint_state(names, positions, sec=k))
-        if k % 50 == 49:  # bursts of 50, then let the node catch up (nothing may be dropped)
-            assert graph.spin_until(lambda: handled() == k + 1, timeout=10.0), k
-    assert graph.spin_until(lambda: len(poses) >= expected, timeout=30.0)
-    graph.spin_for(0.3)
-    assert len(poses) == expected
-    for msg in poses:
-        vec = np.asarray(pose_vector(msg))
-        assert np.all(np.isfinite(vec)) and np.all(vec >= LO - 1e-6) and np.all(vec <= HI + 1e-6)
-    assert node.pipeline.stats.total_rejected > 3000  # and the node is still here
+class _WrongPipeline:
+    """A pipeline that publishes what it must not: the checker has to say so."""
+
+    def __init__(self, pose, success=True, message=''):
+        self.geometry = GEOMETRY
+        self.joint_names = NAMES
+        self._cycle = SimpleNamespace(success=success, message=message,
+                                      result=SimpleNamespace(pose=pose))
+        self.stats = SimpleNamespace(total_rejected=0, total_failures=0)
+
+    def process(self, names, positions, stamp_ns):
+        return self._cycle
+
+
+@pytest.mark.parametrize('pipeline, found', [
+    (_WrongPipeline([np.nan] * 6), 'non-finite'),
+    (_WrongPipeline(list(GEOMETRY.workspace_max + 0.01)), 'outside the workspace'),
+    (_WrongPipeline(list(GEOMETRY.workspace_centre)), 'does not solve its input'),
+    (_WrongPipeline(None, success=False), 'not solved'),
+])
+def test_the_fuzz_checker_reports_what_must_not_be_published(pipeline, found):
+    report = check_pipeline(pipeline, 200, 1)
+    assert report.problem_count > 0 and any(found in text for text in report.problems)
 
 
 def test_stamps_backwards_and_repeated_are_solved_and_counted(graph):

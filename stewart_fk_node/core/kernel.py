@@ -486,3 +486,11 @@ def leg_table(platform_points, base_points, home_lengths) -> np.ndarray:
     return np.ascontiguousarray(np.column_stack(
         [np.asarray(platform_points, dtype=float), np.asarray(base_points, dtype=float),
          np.asarray(home_lengths, dtype=float)]))
+
+
+def quaternion_to_rpy(x: float, y: float, z: float, w: float) -> tuple:
+    """Return (roll, pitch, yaw) in rad of a unit quaternion: the inverse of eq. (2)'s above."""
+    roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    pitch = math.asin(max(-1.0, min(1.0, 2.0 * (w * y - z * x))))
+    yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return roll, pitch, yaw
