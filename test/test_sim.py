@@ -1,6 +1,8 @@
 """stewart_fk_sim and stewart_fk_demo with real rclpy: what they publish and print."""
 
 import os
+import re
+import signal
 import subprocess
 import sys
 
@@ -79,10 +81,31 @@ def test_demo_runs_the_main_job_and_summarizes(ros_domain_id):
                            '--rate', '250'], capture_output=True, text=True, timeout=120,
                           env=dict(os.environ))
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
-    summary = [line for line in done.stdout.splitlines() if line.startswith('summary:')]
-    assert summary == ['summary: 500 inputs in ' + summary[0].split(' in ')[1].split(',')[0]
-                       + ', 500 poses, 0 failures'], done.stdout[-2000:]
-    error_line = next(line for line in done.stdout.splitlines() if 'max error' in line)
-    millimetres = float(error_line.split(':')[1].split('mm')[0])
-    assert millimetres < 1e-3  # 1 um against the true pose
+    summary = re.search(r'^summary: 500 inputs in [0-9.]+ s, 500 poses, 0 failures$',
+                        done.stdout, re.MULTILINE)
+    assert summary, done.stdout[-2000:]
+    error = re.search(r'max error against the true pose: (\S+) mm, (\S+) deg', done.stdout)
+    assert float(error[1]) < 1e-3 and float(error[2]) < 1e-4, error[0]  # 1 um, 0.1 mdeg
     assert 'Traceback' not in done.stderr
+
+
+def test_demo_ctrl_c_summarizes_and_stops_its_node(ros_domain_id):
+    demo = subprocess.Popen([sys.executable, '-u', '-m', 'stewart_fk_node.demo', '--duration',
+                             '60'], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=dict(os.environ))
+    try:
+        assert 'Ctrl-C stops' in demo.stdout.readline()  # the motion starts now
+        with open(f'/proc/{demo.pid}/task/{demo.pid}/children') as handle:
+            node_pids = [int(pid) for pid in handle.read().split()]
+        assert len(node_pids) == 1  # the node's own process
+        assert 'error' in demo.stdout.readline()  # a status line: the node answers
+        demo.send_signal(signal.SIGINT)
+        out, err = demo.communicate(timeout=30)
+    finally:
+        if demo.poll() is None:
+            demo.kill()
+            demo.communicate()
+    assert demo.returncode == 0, err[-2000:]
+    assert re.search(r'^summary: \d+ inputs in [0-9.]+ s, \d+ poses', out, re.MULTILINE), out
+    assert 'Traceback' not in err
+    assert not os.path.exists(f'/proc/{node_pids[0]}')  # stopped and reaped, no orphan
