@@ -141,9 +141,9 @@ def run_listener(seconds: float, expected: int, poll_s: float = LISTENER_POLL_S)
     with ``poll_s`` > 0 it spins no executor but takes whatever arrived every ``poll_s``
     seconds. Arrival is then Fast DDS's reception timestamp (system clock, taken by its
     receive thread as the sample reaches this process), so the polling delays no figure; an
-    executor's callback would add this process's own wake-up to each (2 kHz, serialized
-    relay, 2026-12-15: p99 0.4-0.9 ms more, at twice this listener's CPU). With ``poll_s`` 0
-    it is the former listener: an EventsExecutor callback per pose, arrival = its clock.
+    executor's callback per pose would add this process's own wake-up to each, at about
+    twice this listener's CPU (``--compare-harness``; the README has a run). With ``poll_s``
+    0 it is the former listener: an EventsExecutor callback per pose, arrival = its clock.
     """
     import rclpy
     from geometry_msgs.msg import PoseStamped
@@ -349,7 +349,7 @@ SYSTEMS = {
 }
 
 
-# The former harness (until 2026-12-15 11:30): rclpy messages from the driver, an
+# The former harness (until 2026-12-15 11:00): rclpy messages from the driver, an
 # executor callback per pose in the listener. key: (label, listener_poll_s, driver_objects)
 HARNESSES = {
     'current': ('serialized driver, polling listener', LISTENER_POLL_S, False),
