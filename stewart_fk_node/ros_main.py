@@ -102,6 +102,12 @@ def spin_until(executor, done: Optional[Future] = None,
             executor.spin_until_future_complete(done, timeout_sec=min(left, 0.5))
     except ExternalShutdownException:
         pass  # the context was shut down (SIGINT, SIGTERM): the end, as documented
+    except _rclpy.RCLError:
+        # Shut down between the loop's ok() and the default executor building its next wait
+        # set, rclpy raises this instead ("the given context is not valid"; seen once on
+        # SIGTERM in the bench's relay): the same end. Any other RCLError is an error.
+        if executor.context.ok():
+            raise
 
 
 def add_dds_profile_option(parser: argparse.ArgumentParser) -> None:

@@ -105,3 +105,27 @@ def test_apply_dds_profile_exports_the_variable(monkeypatch, tmp_path):
     assert PROFILE_VARIABLE not in os.environ
     assert DDS_PROFILE in apply_dds_profile()
     assert os.environ[PROFILE_VARIABLE] == DDS_PROFILE
+
+
+@pytest.mark.parametrize('kind', EXECUTORS)
+def test_spin_until_ends_quietly_whenever_the_context_shuts_down(ros_domain_id, kind):
+    # SIGINT / SIGTERM shut the context down at any moment, also between the loop's ok()
+    # and the default executor's next wait set, where rclpy raised RCLError once in the
+    # bench's relay (a traceback at exit). A shutdown at random moments, 40 times: it
+    # returns each time (the race itself is too narrow to hit on purpose here).
+    import random
+    import threading
+    rng = random.Random(3)
+    for _ in range(40):
+        context = rclpy.Context()
+        rclpy.init(context=context, domain_id=ros_domain_id)
+        executor = make_executor(kind, context)
+        node = rclpy.create_node('spin_probe', context=context)
+        executor.add_node(node)
+        node.create_timer(0.0005, lambda: None)  # keep the executor waking
+        stopper = threading.Timer(rng.uniform(0.0, 0.005), context.try_shutdown)
+        stopper.start()
+        spin_until(executor, seconds=10.0)  # must return, not raise
+        stopper.join()
+        executor.shutdown()
+        node.destroy_node()
