@@ -5,6 +5,7 @@ import re
 import signal
 import subprocess
 import sys
+import threading
 
 from geometry_msgs.msg import PoseStamped
 import numpy as np
@@ -93,6 +94,8 @@ def test_demo_ctrl_c_summarizes_and_stops_its_node(ros_domain_id):
     demo = subprocess.Popen([sys.executable, '-u', '-m', 'stewart_fk_node.demo', '--duration',
                              '60'], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             env=dict(os.environ))
+    watchdog = threading.Timer(90.0, demo.kill)  # readline() has no timeout of its own
+    watchdog.start()
     try:
         assert 'Ctrl-C stops' in demo.stdout.readline()  # the motion starts now
         with open(f'/proc/{demo.pid}/task/{demo.pid}/children') as handle:
@@ -102,6 +105,7 @@ def test_demo_ctrl_c_summarizes_and_stops_its_node(ros_domain_id):
         demo.send_signal(signal.SIGINT)
         out, err = demo.communicate(timeout=30)
     finally:
+        watchdog.cancel()
         if demo.poll() is None:
             demo.kill()
             demo.communicate()
