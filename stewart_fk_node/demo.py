@@ -25,6 +25,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
+from .core.kernel import quaternion_to_rpy
 from .core.trajectories import TRAJECTORIES
 from .ros_main import add_dds_profile_option, apply_dds_profile
 from .sim import SimNode
@@ -32,17 +33,9 @@ from .sim import SimNode
 Stamp = Tuple[int, int]
 
 
-def quaternion_to_rpy(q) -> Tuple[float, float, float]:
-    """Return roll, pitch, yaw of a quaternion message (R = Rz Ry Rx)."""
-    roll = math.atan2(2 * (q.w * q.x + q.y * q.z), 1 - 2 * (q.x * q.x + q.y * q.y))
-    pitch = math.asin(max(-1.0, min(1.0, 2 * (q.w * q.y - q.z * q.x))))
-    yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
-    return roll, pitch, yaw
-
-
 def _vector(msg: PoseStamped) -> np.ndarray:
-    p = msg.pose.position
-    return np.array([*quaternion_to_rpy(msg.pose.orientation), p.x, p.y, p.z])
+    q, p = msg.pose.orientation, msg.pose.position
+    return np.array([*quaternion_to_rpy(q.x, q.y, q.z, q.w), p.x, p.y, p.z])
 
 
 class Monitor(Node):
