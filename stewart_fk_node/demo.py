@@ -21,13 +21,14 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 import numpy as np
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from .core.kernel import quaternion_to_rpy
 from .core.trajectories import TRAJECTORIES
-from .ros_main import add_dds_profile_option, apply_dds_profile
+from .ros_main import add_dds_profile_option, apply_dds_profile, quiet_sigint
 from .sim import SimNode
 
 Stamp = Tuple[int, int]
@@ -136,6 +137,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 
     apply_dds_profile(not args.no_dds_profile)  # for the sim here and the node it starts
     node_proc = subprocess.Popen(_node_command(args.params_file, not args.no_dds_profile))
+    interrupted = quiet_sigint()  # Ctrl-C shuts the context down: the loops below end
     rclpy.init()
     executor = SingleThreadedExecutor()
     monitor = Monitor()
@@ -148,7 +150,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     executor.add_node(sim)
     interactive = sys.stdout.isatty()
     code = 0
+    start = time.monotonic()
     try:
+        if interrupted():
+            raise ExternalShutdownException  # before init: no context was there to shut down
         deadline = time.monotonic() + 30.0
         while not sim.subscribed() or monitor.count_publishers('platform_pose') == 0:
             executor.spin_once(timeout_sec=0.05)
@@ -187,7 +192,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         print(summary(monitor, sim.sent, elapsed))
         if monitor.poses + monitor.failures < sim.sent:
             code = 1
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, ExternalShutdownException, _rclpy.RCLError) as exc:
+        # RCLError: the shutdown came between an ok() check and the next wait set.
+        if isinstance(exc, _rclpy.RCLError) and rclpy.ok():
+            raise
         if interactive:
             print()
         print(summary(monitor, sim.sent, time.monotonic() - start) if sim.sent else

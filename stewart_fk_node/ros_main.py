@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import signal
 import sys
 import time
 from typing import Callable, Mapping, Optional, Sequence, Tuple
@@ -110,6 +111,30 @@ def spin_until(executor, done: Optional[Future] = None,
             raise
 
 
+def quiet_sigint() -> Callable[[], bool]:
+    """
+    Make Ctrl-C end rclpy's spin without a KeyboardInterrupt; call before ``rclpy.init``.
+
+    rclpy's handler, installed by ``init``, shuts the context down and then calls the Python
+    handler it found. Python's own raises KeyboardInterrupt wherever the main thread is:
+    inside rclpy's pybind11 calls (``take_message`` while messages arrive) it surfaced as a
+    RuntimeError traceback and exit code 1 (2 of 20 demo Ctrl-Cs at 2 kHz). This handler
+    only takes note; the shutdown ends the spin. A second Ctrl-C raises KeyboardInterrupt,
+    so a program that does not stop can still be interrupted.
+
+    :return: a function telling whether SIGINT has arrived (also before ``rclpy.init``).
+    """
+    count = [0]
+
+    def on_sigint(signum, frame):
+        count[0] += 1
+        if count[0] > 1:
+            raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, on_sigint)
+    return lambda: count[0] > 0
+
+
 def add_dds_profile_option(parser: argparse.ArgumentParser) -> None:
     """Add ``--no-dds-profile`` (the opt-out of :func:`apply_dds_profile`) to ``parser``."""
     parser.add_argument('--no-dds-profile', action='store_true',
@@ -131,6 +156,7 @@ def run_node(prog: str, description: str, make_node: Callable[[], Node],
     add_dds_profile_option(parser)
     options = parser.parse_args(rclpy.utilities.remove_ros_args(argv)[1:])
     profile_note = apply_dds_profile(not options.no_dds_profile)
+    interrupted = quiet_sigint()
     rclpy.init(args=argv)
     node = None
     executor = make_executor(options.executor)  # after init: it takes the default context
@@ -139,7 +165,9 @@ def run_node(prog: str, description: str, make_node: Callable[[], Node],
         node.get_logger().info(profile_note)
         executor.add_node(node)
         # Nodes that end by themselves complete a Future ``done``; the others never do.
-        spin_until(executor, getattr(node, 'done', None))
+        # A Ctrl-C before init found no context to shut down: it ends the run here.
+        if not interrupted():
+            spin_until(executor, getattr(node, 'done', None))
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except _rclpy.RCLError:

@@ -1,6 +1,8 @@
 """The shared spin loop: it delivers messages, ends on its future, its time and shutdown."""
 
 import os
+import subprocess
+import sys
 import time
 
 import pytest
@@ -129,3 +131,68 @@ def test_spin_until_ends_quietly_whenever_the_context_shuts_down(ros_domain_id, 
         stopper.join()
         executor.shutdown()
         node.destroy_node()
+
+
+_SIGINT_UNDER_LOAD = """
+import os, signal, sys, threading, time
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from sensor_msgs.msg import JointState
+from stewart_fk_node.ros_main import make_executor, quiet_sigint, spin_until
+
+interrupted = quiet_sigint()
+rclpy.init()
+node = rclpy.create_node('sigint_probe')
+pub = node.create_publisher(JointState, 'probe', 10)
+got = []
+node.create_subscription(JointState, 'probe', got.append, 10)
+node.create_timer(0.0005, lambda: pub.publish(JointState(position=[1.0] * 6)))
+executor = make_executor(sys.argv[1])
+executor.add_node(node)
+threading.Timer(1.0, os.kill, (os.getpid(), signal.SIGINT)).start()
+start = time.monotonic()
+spin_until(executor, seconds=20.0)  # a KeyboardInterrupt would end the script with 1
+print(interrupted(), rclpy.ok(), len(got) > 100, time.monotonic() - start < 5.0)
+try:
+    os.kill(os.getpid(), signal.SIGINT)  # the second Ctrl-C still interrupts
+    time.sleep(5.0)
+except KeyboardInterrupt:
+    print('second')
+"""
+
+
+@pytest.mark.parametrize('kind', EXECUTORS)
+def test_ctrl_c_shuts_down_the_spin_without_a_keyboard_interrupt(ros_domain_id, kind):
+    done = subprocess.run([sys.executable, '-c', _SIGINT_UNDER_LOAD, kind], capture_output=True,
+                          text=True, timeout=60)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.split() == ['True', 'False', 'True', 'True', 'second'], done.stdout
+    assert 'Traceback' not in done.stderr
+
+
+_SIGINT_BEFORE_INIT = """
+import os, signal, sys, time
+import rclpy
+from stewart_fk_node import ros_main
+
+init = rclpy.init
+
+
+def late_init(*args, **kwargs):
+    os.kill(os.getpid(), signal.SIGINT)  # Ctrl-C while rclpy starts: no context yet
+    time.sleep(0.2)
+    init(*args, **kwargs)
+
+
+rclpy.init = late_init
+start = time.monotonic()
+code = ros_main.run_node('probe', 'probe', lambda: rclpy.create_node('sigint_probe'), ['probe'])
+print(code, time.monotonic() - start < 10.0)
+"""
+
+
+def test_ctrl_c_before_rclpy_init_still_ends_the_node(ros_domain_id):
+    done = subprocess.run([sys.executable, '-c', _SIGINT_BEFORE_INIT], capture_output=True,
+                          text=True, timeout=60)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.split() == ['0', 'True'], done.stdout + done.stderr[-2000:]

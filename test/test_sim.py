@@ -90,10 +90,14 @@ def test_demo_runs_the_main_job_and_summarizes(ros_domain_id):
     assert 'Traceback' not in done.stderr
 
 
-def test_demo_ctrl_c_summarizes_and_stops_its_node(ros_domain_id):
+@pytest.mark.parametrize('rate', ['500', '2000'])
+def test_demo_ctrl_c_summarizes_and_stops_its_node(ros_domain_id, rate):
+    # Ctrl-C used to raise KeyboardInterrupt inside rclpy's take_message now and then: a
+    # RuntimeError traceback, exit 1 (CI once at 500 Hz; 2 of 20 at 2 kHz). 2 kHz makes
+    # that more likely: each run is a fair chance to see it come back.
     demo = subprocess.Popen([sys.executable, '-u', '-m', 'stewart_fk_node.demo', '--duration',
-                             '60'], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env=dict(os.environ))
+                             '60', '--rate', rate], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=dict(os.environ))
     watchdog = threading.Timer(90.0, demo.kill)  # readline() has no timeout of its own
     watchdog.start()
     try:
