@@ -147,14 +147,21 @@ def diagnostic_fields(snapshot: Dict[str, Any], period_s: float,
 
 def _declare_one(node: Node, spec: ParamSpec, default: Any) -> Any:
     descriptor = _descriptor(spec)
-    if isinstance(default, list) and not default:
-        # rclpy cannot type an empty list: declare by type; unset means [].
-        node.declare_parameter(spec.name, _TYPES[spec.kind][1], descriptor)
-        try:
-            return list(node.get_parameter(spec.name).value)
-        except rclpy.exceptions.ParameterUninitializedException:
-            return []
-    value = node.declare_parameter(spec.name, default, descriptor).value
+    try:
+        if isinstance(default, list) and not default:
+            # rclpy cannot type an empty list: declare by type; unset means [].
+            node.declare_parameter(spec.name, _TYPES[spec.kind][1], descriptor)
+            try:
+                return list(node.get_parameter(spec.name).value)
+            except rclpy.exceptions.ParameterUninitializedException:
+                return []
+        value = node.declare_parameter(spec.name, default, descriptor).value
+    except (rclpy.exceptions.InvalidParameterValueException,
+            rclpy.exceptions.InvalidParameterTypeException) as exc:
+        # An override out of the descriptor's range or of another type: a configuration
+        # error naming the parameter, not a traceback.
+        reason = str(exc.args[0]).removesuffix(f': {spec.name}')
+        raise ValueError(f'{spec.name}: {reason}') from None
     return list(value) if isinstance(value, (list, tuple)) or hasattr(value, 'tolist') \
         else value
 

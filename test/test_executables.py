@@ -124,6 +124,8 @@ def test_node_subprocess_sigterm_and_diagnostics(graph, tmp_path):
     ('    input.length_stddev: [1.0e-5, 2.0e-5]\n', 'input.length_stddev'),
     ('    cpu_affinity: [-1]\n', 'cpu_affinity'),
     ('    cpu_affinity: [4096]\n', 'cpu_affinity'),
+    ('    solver.max_iterations: 0\n', 'solver.max_iterations: Invalid parameter value (0)'),
+    ("    solver.tolerance: 'tight'\n", 'solver.tolerance: Trying to set parameter'),
 ])
 def test_bad_configuration_stops_the_node_with_a_clear_error(tmp_path, body, message,
                                                              ros_domain_id):
