@@ -58,3 +58,5 @@ stewart_fk_node:
     diagnostics.hardware_id: 'stewart_platform'
     # CPUs to bind all the node's threads (DDS included) to at start, as ros2_control's cpu_affinity; empty = where the OS schedules them. One CPU saves the cross-CPU wake-ups between those threads (README, "Binding the node to one CPU") (int[], read-only)
     # cpu_affinity: [1]  (unset: [])
+    # SCHED_FIFO priority (1-99) of all the node's threads (DDS included) from start, as ros2_control's thread_priority; 0 = the OS's normal scheduling. Needs an rtprio limit or CAP_SYS_NICE (README, "Real-time priority") (int, read-only, range [0, 99])
+    realtime_priority: 0

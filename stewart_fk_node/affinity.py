@@ -1,5 +1,5 @@
 """
-Bind every thread of this process to chosen CPUs (the node's ``cpu_affinity``).
+Where and how every thread of this process runs (``cpu_affinity``, ``realtime_priority``).
 
 At 500 Hz each message crosses three threads of the node's process (the DDS receive thread,
 the executor thread, the DDS event thread) and its CPU time is mostly those hand-offs. A
@@ -7,11 +7,18 @@ hand-off to a thread that sleeps on another CPU costs an inter-processor interru
 it is a plain switch: the node took 3.0-4.2 points of a core less this way at 500 Hz
 (README, "The node under load"). Like ros2_control's ``cpu_affinity``, this is off unless
 asked for: the chosen CPU must have room for the node (at 2 kHz its worst stalls grew).
+
+Each of those hand-offs also waits until the OS lets the woken thread run: under the normal
+policy a busy CPU finishes its current thread's slice first, which is most of the slowest 1 %
+of latencies (README, "Real-time priority"). SCHED_FIFO threads run as soon as they are woken.
+Like ros2_control's ``thread_priority``, it needs the right to (an rtprio limit or
+CAP_SYS_NICE); unlike it, it is off unless asked for.
 """
 
 from __future__ import annotations
 
 import os
+import threading
 from typing import List, Sequence
 
 
@@ -47,11 +54,85 @@ def pin_process(cpus: Sequence[int], name: str = 'cpu_affinity') -> int:
     if missing:
         raise ValueError(f'{name}: CPU {missing} not available to this process (it may run '
                          f'on {allowed})')
-    bound = 0
+    return _each_thread(lambda tid: os.sched_setaffinity(tid, wanted))
+
+
+def _each_thread(apply) -> int:
+    """Call ``apply(tid)`` for every thread of this process; return how many it reached."""
+    done = 0
     for entry in os.listdir('/proc/self/task'):
         try:
-            os.sched_setaffinity(int(entry), wanted)
+            apply(int(entry))
         except ProcessLookupError:
             continue  # the thread ended meanwhile
-        bound += 1
-    return bound
+        done += 1
+    return done
+
+
+def _check_priority(priority: int, name: str) -> int:
+    if not hasattr(os, 'sched_setscheduler') or not os.path.isdir('/proc/self/task'):
+        raise ValueError(f'{name}: real-time scheduling of threads needs Linux')
+    top = os.sched_get_priority_max(os.SCHED_FIFO)
+    value = int(priority)
+    if not 1 <= value <= top:
+        raise ValueError(f'{name}: SCHED_FIFO priorities are 1 ... {top}, got {value}')
+    return value
+
+
+def _refusal(name: str, priority: int, exc: OSError) -> ValueError:
+    return ValueError(
+        f'{name}: the OS refused SCHED_FIFO priority {priority} ({exc.strerror}); allow it '
+        f'with an rtprio limit of at least {priority} (ulimit -r, /etc/security/limits.conf) '
+        f'or CAP_SYS_NICE, or set {name} to 0')
+
+
+def realtime_refusal(priority: int, name: str = 'realtime_priority') -> str:
+    """
+    Tell whether :func:`set_realtime_priority` would be refused, changing no running thread.
+
+    It tries on a thread of its own that ends at once.
+
+    :return: '' if allowed, else the error :func:`set_realtime_priority` would raise.
+    """
+    try:
+        value = _check_priority(priority, name)
+    except ValueError as exc:
+        return str(exc)
+    found: List[str] = []
+
+    def attempt() -> None:
+        try:
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(value))  # this thread
+        except OSError as exc:
+            found.append(str(_refusal(name, value, exc)))
+
+    probe = threading.Thread(target=attempt)
+    probe.start()
+    probe.join()
+    return found[0] if found else ''
+
+
+def set_realtime_priority(priority: int, name: str = 'realtime_priority') -> int:
+    """
+    Run every thread of this process, and so those they start later, under SCHED_FIFO.
+
+    Threads started before the call (DDS, onnxruntime) are set one by one through
+    ``/proc/self/task``; new threads inherit the policy of the thread that starts them.
+    The kernel's real-time throttling (``sched_rt_runtime_us``, 95 % by default) still
+    leaves the rest of the machine a share should a thread spin.
+
+    :param priority: 1 (lowest) ... 99 (``sched_get_priority_max``).
+    :param name: the parameter named in errors.
+    :return: the number of threads set.
+    :raises ValueError: naming ``name``, for a priority out of range, an OS without
+        SCHED_FIFO, or when the OS refuses it (the message says how to allow it).
+    """
+    value = _check_priority(priority, name)
+
+    def apply(tid: int) -> None:
+        os.sched_setscheduler(tid, os.SCHED_FIFO, os.sched_param(value))
+
+    try:
+        return _each_thread(apply)
+    except PermissionError as exc:  # the first thread already: all have the same rights
+        raise _refusal(name, value, exc) from None

@@ -28,7 +28,7 @@ from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 
 from . import cdr
-from .affinity import pin_process
+from .affinity import pin_process, set_realtime_priority
 from .core.kernel import rpy_to_quaternion
 from .fast_path import SerializedCycle
 from .initial_guess import load_initial_guess
@@ -249,15 +249,20 @@ class StewartFKNode(Node):
         # keep the garbage collector from rescanning them, which stalled cycles by ~20 ms.
         gc.collect()
         gc.freeze()
+        # Last: every thread the node needs (DDS, onnxruntime) exists by now.
         cpus = self._values['cpu_affinity']
-        if cpus:  # last: every thread the node needs (DDS, onnxruntime) exists by now
+        if cpus:
             pin_process(cpus)
+        priority = self._values['realtime_priority']
+        if priority:
+            set_realtime_priority(priority)
         geometry = self.pipeline.geometry
         self.get_logger().info(
             f'{geometry.n_legs} legs (fingerprint {geometry.fingerprint()}), joints '
             f'{self.pipeline.joint_names}, {self.pipeline.length_mode} input, frame '
             f"'{self._frame_id}', initial guess: {'network' if guess else 'workspace centre'}"
-            + (f', threads on CPU {list(cpus)}' if cpus else ''))
+            + (f', threads on CPU {list(cpus)}' if cpus else '')
+            + (f', SCHED_FIFO priority {priority}' if priority else ''))
 
     def _optional_publisher(self, key: str, msg_type, topic: str):
         def matched(info: QoSPublisherMatchedInfo) -> None:

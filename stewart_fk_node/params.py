@@ -126,6 +126,11 @@ PARAMS: Tuple[ParamSpec, ...] = (
               "ros2_control's cpu_affinity; empty = where the OS schedules them. One CPU "
               'saves the cross-CPU wake-ups between those threads (README, "Binding the '
               'node to one CPU")', example='[1]'),
+    ParamSpec('realtime_priority', 'int', 0,
+              "SCHED_FIFO priority (1-99) of all the node's threads (DDS included) from "
+              "start, as ros2_control's thread_priority; 0 = the OS's normal scheduling. "
+              'Needs an rtprio limit or CAP_SYS_NICE (README, "Real-time priority")',
+              limits=(0, 99)),
 )
 
 BY_NAME: Dict[str, ParamSpec] = {spec.name: spec for spec in PARAMS}

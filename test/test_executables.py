@@ -12,7 +12,8 @@ from geometry_msgs.msg import PoseStamped
 import numpy as np
 import pytest
 from ros_harness import joint_state, pose_vector, values
-from stewart_fk_node.affinity import available_cpus
+from sched_rights import without_realtime_rights
+from stewart_fk_node.affinity import available_cpus, realtime_refusal
 from stewart_fk_node.core import inverse_kinematics, paper_preset
 from stewart_fk_node.ros_main import DDS_PROFILE
 
@@ -44,11 +45,11 @@ def _params_file(tmp_path, body):
 
 
 @contextlib.contextmanager
-def _node_process(params_file, options=()):
+def _node_process(params_file, options=(), preexec_fn=None):
     """Run the installed node; kill it if the test leaves it running."""
     proc = subprocess.Popen([executable('stewart_fk_node'), *options, '--ros-args',
                              '--params-file', params_file], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True, preexec_fn=preexec_fn)
     try:
         yield proc
     finally:
@@ -109,6 +110,28 @@ def test_node_subprocess_binds_all_its_threads_with_cpu_affinity(graph, tmp_path
         _stop(proc, signal.SIGINT)
 
 
+def _policies(pid):
+    """Return {thread id: (scheduling policy, priority)} for every thread of ``pid``."""
+    return {tid: (os.sched_getscheduler(int(tid)), os.sched_getparam(int(tid)).sched_priority)
+            for tid in os.listdir(f'/proc/{pid}/task')}
+
+
+def test_node_subprocess_runs_all_its_threads_fifo_with_realtime_priority(graph, tmp_path):
+    refusal = realtime_refusal(5)
+    if refusal:
+        pytest.skip(f'this OS refuses real-time scheduling here: {refusal}')
+    with _node_process(_params_file(tmp_path, '    realtime_priority: 5\n')) as proc:
+        poses = graph.poses()
+        pub = graph.publisher()
+        graph.wait_for_subscriber(pub, timeout=20.0)
+        disp = inverse_kinematics(paper_preset(), np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.2]))
+        msg = joint_state([f'leg_{i + 1}' for i in range(6)], disp)
+        assert graph.publish_until(pub, msg, lambda: poses, timeout=15.0)
+        policies = _policies(proc.pid)  # every thread is running by now: DDS, executor
+        assert len(policies) > 3 and set(policies.values()) == {(os.SCHED_FIFO, 5)}, policies
+        _stop(proc, signal.SIGINT)
+
+
 def test_node_subprocess_sigterm_and_diagnostics(graph, tmp_path):
     with _node_process(_params_file(tmp_path, '    diagnostics.period: 0.2\n')) as proc:
         diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
@@ -124,12 +147,15 @@ def test_node_subprocess_sigterm_and_diagnostics(graph, tmp_path):
     ('    input.length_stddev: [1.0e-5, 2.0e-5]\n', 'input.length_stddev'),
     ('    cpu_affinity: [-1]\n', 'cpu_affinity'),
     ('    cpu_affinity: [4096]\n', 'cpu_affinity'),
+    ('    realtime_priority: 100\n', 'realtime_priority: Invalid parameter value (100)'),
     ('    solver.max_iterations: 0\n', 'solver.max_iterations: Invalid parameter value (0)'),
     ("    solver.tolerance: 'tight'\n", 'solver.tolerance: Trying to set parameter'),
+    ('    realtime_priority: 10\n', 'realtime_priority: the OS refused SCHED_FIFO priority 10'),
 ])
 def test_bad_configuration_stops_the_node_with_a_clear_error(tmp_path, body, message,
                                                              ros_domain_id):
-    with _node_process(_params_file(tmp_path, body)) as proc:
+    # The node runs without the right to real-time scheduling, as most accounts do.
+    with _node_process(_params_file(tmp_path, body), preexec_fn=without_realtime_rights) as proc:
         out, err = proc.communicate(timeout=30)
     assert proc.returncode != 0
     assert message in err
