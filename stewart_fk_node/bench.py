@@ -476,6 +476,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                         help='--node: the serialized relay and the node, each measured with '
                              'the current harness and the former one (message-object driver, '
                              'executor listener)')
+    parser.add_argument('--systems', metavar='KEY,...', default=None,
+                        help='--node: only these systems, in this order (keys of '
+                             'load_bench.SYSTEMS, e.g. relay_raw,node_events,'
+                             'relay_raw_realtime,node_realtime; default all this machine can '
+                             'run)')
     parser.add_argument('--fuzz', type=int, metavar='N', default=None,
                         help='instead: N seeded fuzz messages through the pipeline and N/10 '
                              '(at least 10,000) through the node in this process (its '
@@ -500,16 +505,28 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             print(section, flush=True)
         return 0
     if args.node:
-        from .load_bench import node_section
+        from .load_bench import available_systems, node_section, SYSTEMS
         seconds = args.node_seconds or (3.0 if args.quick else 10.0)
         if not seconds > 0 or not args.node_rate > 0:
             parser.error('--node-seconds and --node-rate must be > 0')
+        systems = tuple(SYSTEMS)
+        if args.systems is not None:
+            systems = tuple(key.strip() for key in args.systems.split(',') if key.strip())
+            unknown = [key for key in systems if key not in SYSTEMS]
+            if unknown or not systems:
+                parser.error(f'--systems: unknown {unknown or "(none given)"}; the keys are '
+                             f'{", ".join(SYSTEMS)}')
+            left_out = [key for key in systems if key not in available_systems(systems)]
+            if left_out:
+                parser.error(f'--systems: this machine cannot run {left_out} (pinned ones '
+                             'need 2 CPUs, real-time ones the right to SCHED_FIFO)')
         print(machine_line() + '\n')
         if args.compare_harness:
             print(node_section(args.node_rate, seconds, args.rounds or 1,
-                               ('relay_raw', 'node_events'), ('current', 'former')))
+                               ('relay_raw', 'node_events') if args.systems is None
+                               else systems, ('current', 'former')))
         else:
-            print(node_section(args.node_rate, seconds, args.rounds or 1))
+            print(node_section(args.node_rate, seconds, args.rounds or 1, systems))
         return 0
     rounds = args.rounds or (1 if args.quick else 3)
     if rounds < 1:

@@ -21,7 +21,7 @@ from typing import Dict, Iterator, List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import cdr
-from .affinity import available_cpus, pin_process
+from .affinity import available_cpus, pin_process, realtime_refusal, set_realtime_priority
 from .ros_main import make_executor, spin_until
 
 ROLES = ('driver', 'relay', 'relay_raw', 'listener')
@@ -36,13 +36,15 @@ def _spin(executor, seconds: float) -> None:
         pass  # terminated by the bench
 
 
-def run_driver(rate: float, seconds: float, settle: float, serialized: bool = True) -> None:
+def run_driver(rate: float, seconds: float, settle: float, serialized: bool = True,
+               priority: int = 0) -> None:
     """
     Publish eq. (23) JointStates at ``rate`` Hz once subscribed; print the count.
 
     :param serialized: publish bytes from :class:`cdr.JointStateWriter` (as cheap as a C++
         driver's publish, nearly) rather than rclpy message objects, which cost this process
         ~40 % of a core at 2 kHz here, on the 2 cores it shares with the system under test.
+    :param priority: run this process's threads under SCHED_FIFO at this priority (0: not).
     """
     import rclpy
     from sensor_msgs.msg import JointState
@@ -52,6 +54,8 @@ def run_driver(rate: float, seconds: float, settle: float, serialized: bool = Tr
     rclpy.init()
     node = rclpy.create_node('load_driver')
     pub = node.create_publisher(JointState, 'joint_states', 100)
+    if priority:
+        set_realtime_priority(priority, '--priority')
     count = int(round(rate * seconds))
     block = min(count, int(rate * 20))
     disp, _ = sample('eq23', paper_preset(), np.arange(block) / rate)
@@ -89,13 +93,14 @@ def run_driver(rate: float, seconds: float, settle: float, serialized: bool = Tr
 
 
 def run_relay(seconds: float, executor_kind: str, raw: bool = False,
-              cpus: Sequence[int] = ()) -> None:
+              cpus: Sequence[int] = (), priority: int = 0) -> None:
     """
     Republish each JointState as a PoseStamped with its stamp, no solving.
 
     :param raw: take and publish serialized messages, copying the stamp's bytes (the node's
         I/O path without its work: the floor of rclpy and DDS on the machine).
     :param cpus: bind the relay's threads to these CPUs, as the node's ``cpu_affinity``.
+    :param priority: SCHED_FIFO priority of its threads, as the node's ``realtime_priority``.
     """
     import rclpy
     from geometry_msgs.msg import PoseStamped
@@ -124,6 +129,8 @@ def run_relay(seconds: float, executor_kind: str, raw: bool = False,
     executor.add_node(node)
     if cpus:
         pin_process(cpus, '--cpu')
+    if priority:
+        set_realtime_priority(priority, '--priority')
     _spin(executor, seconds)
     node.destroy_node()
     rclpy.try_shutdown()
@@ -132,7 +139,8 @@ def run_relay(seconds: float, executor_kind: str, raw: bool = False,
 LISTENER_POLL_S = 0.002
 
 
-def run_listener(seconds: float, expected: int, poll_s: float = LISTENER_POLL_S) -> None:
+def run_listener(seconds: float, expected: int, poll_s: float = LISTENER_POLL_S,
+                 priority: int = 0) -> None:
     """
     Record the latency of each pose, stamp to arrival; print the figures as JSON.
 
@@ -144,6 +152,8 @@ def run_listener(seconds: float, expected: int, poll_s: float = LISTENER_POLL_S)
     executor's callback per pose would add this process's own wake-up to each, at about
     twice this listener's CPU (``--compare-harness``; the README has a run). With ``poll_s``
     0 it is the former listener: an EventsExecutor callback per pose, arrival = its clock.
+    ``priority`` > 0 runs its threads under SCHED_FIFO, the receive thread that stamps the
+    arrival among them.
     """
     import rclpy
     from geometry_msgs.msg import PoseStamped
@@ -166,6 +176,8 @@ def run_listener(seconds: float, expected: int, poll_s: float = LISTENER_POLL_S)
 
     subscription = node.create_subscription(
         PoseStamped, 'platform_pose', lambda raw: record(raw, time.time_ns()), 1000, raw=True)
+    if priority:
+        set_realtime_priority(priority, '--priority')
     stop = []
     signal.signal(signal.SIGINT, lambda *_: stop.append(True))  # from measure(): report
     deadline = time.monotonic() + 60.0
@@ -224,7 +236,8 @@ def measure(system: str, rate: float, seconds: float, executor_kind: str = 'sing
             settle: float = 3.0, cpu: Optional[int] = None, node_params: Sequence[str] = (),
             stall: Optional[Tuple[float, float]] = None,
             node_options: Sequence[str] = (), listener_poll_s: float = LISTENER_POLL_S,
-            driver_objects: bool = False) -> Dict[str, float]:
+            driver_objects: bool = False,
+            realtime_priority: Optional[int] = None) -> Dict[str, float]:
     """
     One run: driver + system under test + listener; returns the figures.
 
@@ -237,6 +250,9 @@ def measure(system: str, rate: float, seconds: float, executor_kind: str = 'sing
     :param node_options: the node's own options (e.g. ``--no-dds-profile``).
     :param listener_poll_s: see :func:`run_listener` (0: the former, executor-driven one).
     :param driver_objects: the driver publishes rclpy messages (the former driver).
+    :param realtime_priority: run the driver, the listener and the system under test (the
+        node's ``realtime_priority``) under SCHED_FIFO at this priority, as on a real-time
+        setup where the platform's driver and the controller are real-time too.
 
     The result holds the driver's and the listener's CPU too (``driver_cpu_percent``,
     ``listener_cpu_percent``): what the measuring side takes of the 2 cores.
@@ -249,24 +265,29 @@ def measure(system: str, rate: float, seconds: float, executor_kind: str = 'sing
                    str(total + 1.0), '--executor', executor_kind]
         if cpu is not None:
             sut_cmd += ['--cpu', str(cpu)]
+        if realtime_priority:
+            sut_cmd += ['--priority', str(realtime_priority)]
     else:
         sut_cmd = [python, '-m', 'stewart_fk_node.node', '--executor', executor_kind,
                    *node_options, '--ros-args', '--log-level', 'warn']
         if cpu is not None:
             sut_cmd += ['-p', f'cpu_affinity:=[{cpu}]']
+        if realtime_priority:
+            sut_cmd += ['-p', f'realtime_priority:={realtime_priority}']
         for param in node_params:
             sut_cmd += ['-p', param]
+    priority = ['--priority', str(realtime_priority)] if realtime_priority else []
     expected = int(round(rate * seconds))
     sut = subprocess.Popen(sut_cmd, env=env, stdout=subprocess.DEVNULL)
     listener = subprocess.Popen([python, '-m', 'stewart_fk_node.load_bench', 'listener',
                                  '--seconds', str(total), '--expected', str(expected),
-                                 '--poll', str(listener_poll_s)],
+                                 '--poll', str(listener_poll_s), *priority],
                                 env=env, stdout=subprocess.PIPE, text=True)
     listener.stdout.readline()  # matched with the system under test (or gave up after 60 s)
     driver = subprocess.Popen([python, '-m', 'stewart_fk_node.load_bench', 'driver',
                                '--rate', str(rate), '--seconds', str(seconds), '--settle',
-                               str(settle - 1.0)] + (['--message-objects'] if driver_objects
-                                                     else []),
+                               str(settle - 1.0), *priority]
+                              + (['--message-objects'] if driver_objects else []),
                               env=env, stdout=subprocess.PIPE, text=True)
     try:
         driver.stdout.readline()  # the driver starts publishing now
@@ -331,22 +352,46 @@ def timeline(start: Tuple[float, float, float], samples: Sequence[Tuple[float, f
     return out
 
 
+# SCHED_FIFO priority of the real-time systems: low, above every normal thread, below the
+# kernel's own real-time threads (threaded interrupts run at 50).
+REALTIME_PRIORITY = 10
+
 # key: (label, system, executor, pinned: threads on one CPU, see pinned_cpu(), the node's
-# options). The relays run as any rclpy program does: without the node's DDS profile.
+# options, realtime: the driver, the system and the listener all under SCHED_FIFO at
+# REALTIME_PRIORITY). The relays run as any rclpy program does: without the node's DDS
+# profile.
 SYSTEMS = {
-    'relay_single': ('bare relay, default executor', 'relay', 'single', False, ()),
-    'relay_events': ('bare relay, EventsExecutor', 'relay', 'events', False, ()),
+    'relay_single': ('bare relay, default executor', 'relay', 'single', False, (), False),
+    'relay_events': ('bare relay, EventsExecutor', 'relay', 'events', False, (), False),
     'relay_raw': ('bare relay, serialized I/O, EventsExecutor', 'relay_raw', 'events', False,
-                  ()),
+                  (), False),
     'relay_raw_pinned': ('bare relay, serialized I/O, EventsExecutor, on one CPU',
-                         'relay_raw', 'events', True, ()),
-    'node_single': ('stewart_fk_node, default executor', 'node', 'single', False, ()),
+                         'relay_raw', 'events', True, (), False),
+    'relay_raw_realtime': ('bare relay, serialized I/O, EventsExecutor; all SCHED_FIFO',
+                           'relay_raw', 'events', False, (), True),
+    'node_single': ('stewart_fk_node, default executor', 'node', 'single', False, (), False),
     'node_no_profile': ('stewart_fk_node, EventsExecutor, --no-dds-profile', 'node', 'events',
-                        False, ('--no-dds-profile',)),
-    'node_events': ('stewart_fk_node, EventsExecutor (default)', 'node', 'events', False, ()),
+                        False, ('--no-dds-profile',), False),
+    'node_events': ('stewart_fk_node, EventsExecutor (default)', 'node', 'events', False, (),
+                    False),
     'node_pinned': ('stewart_fk_node, EventsExecutor, cpu_affinity [one CPU]', 'node',
-                    'events', True, ()),
+                    'events', True, (), False),
+    'node_realtime': ('stewart_fk_node, EventsExecutor, realtime_priority; all SCHED_FIFO',
+                      'node', 'events', False, (), True),
 }
+
+
+def available_systems(keys: Sequence[str]) -> List[str]:
+    """
+    Return the ``keys`` this machine can run, in order.
+
+    Pinned systems need a second CPU (the driver and the listener keep the others); the
+    real-time ones need the right to SCHED_FIFO (:func:`affinity.realtime_refusal`).
+    """
+    pinned_ok = pinned_cpu() is not None
+    realtime_ok = not realtime_refusal(REALTIME_PRIORITY)
+    return [key for key in keys if (pinned_ok or not SYSTEMS[key][3])
+            and (realtime_ok or not SYSTEMS[key][5])]
 
 
 # The former harness (until 2026-12-15 11:00): rclpy messages from the driver, an
@@ -370,22 +415,22 @@ def node_section(rate: float, seconds: float, rounds: int,
     """
     from .bench import _table
     cpu = pinned_cpu()
-    chosen = [SYSTEMS[key] for key in systems if cpu is not None or not SYSTEMS[key][3]]
+    chosen = [SYSTEMS[key] for key in available_systems(systems)]
     runs_of: List[Tuple[str, tuple, tuple]] = []
-    for label, system, kind, pinned, options in chosen:
+    for label, system, kind, pinned, options, realtime in chosen:
         label = label.replace('[one CPU]', f'[{cpu}]') if pinned else label
         for key in harnesses:
             harness = HARNESSES[key]
             runs_of.append((label if len(harnesses) == 1 else f'{label}; {harness[0]}',
-                            (system, kind, pinned, options), harness))
+                            (system, kind, pinned, options, realtime), harness))
     results: Dict[str, List[Dict]] = {label: [] for label, _, _ in runs_of}
     for k in range(rounds):
-        for label, (system, kind, pinned, options), harness in (
+        for label, (system, kind, pinned, options, realtime), harness in (
                 runs_of if k % 2 == 0 else reversed(runs_of)):
-            results[label].append(measure(system, rate, seconds, kind,
-                                          cpu=cpu if pinned else None, node_options=options,
-                                          listener_poll_s=harness[1],
-                                          driver_objects=harness[2]))
+            results[label].append(measure(
+                system, rate, seconds, kind, cpu=cpu if pinned else None,
+                node_options=options, listener_poll_s=harness[1], driver_objects=harness[2],
+                realtime_priority=REALTIME_PRIORITY if realtime else None))
     rows = []
     for label, runs in results.items():
         def mean(key):
@@ -401,7 +446,9 @@ def node_section(rate: float, seconds: float, rounds: int,
     text = _table(f'The node under load: {rate:g} Hz for {seconds:g} s x {rounds} rounds '
                   '(driver, system and listener in separate processes; latency = stamp to '
                   "arrival in the listener's process; \"one CPU\": all the threads of the "
-                  'system under test bound to that CPU, driver and listener unbound)',
+                  'system under test bound to that CPU, driver and listener unbound; "all '
+                  'SCHED_FIFO": every thread of the driver, the system and the listener at '
+                  f'real-time priority {REALTIME_PRIORITY})',
                   ['system', 'poses / inputs', 'p50 ms', 'p99 ms', 'max ms', 'CPU % of a core',
                    'driver + listener CPU %', 'RSS after warm-up MB',
                    'RSS growth after warm-up MB'], rows)
@@ -447,10 +494,11 @@ def soak_sections(scale: float = 1.0) -> Iterator[str]:
 
     Each table is yielded as soon as it is measured: the 500 Hz one is 40 minutes in.
     """
-    for rate, seconds in ((500.0, 600.0), (2000.0, 120.0)):
-        yield node_section(rate, seconds * scale, 1,
-                           ('relay_events', 'relay_raw', 'node_events', 'node_pinned'),
-                           over_time=True)
+    systems = ('relay_events', 'relay_raw', 'node_events', 'node_pinned')
+    # 2 kHz is where scheduling is most of the tail: the real-time pair too.
+    for rate, seconds, more in ((500.0, 600.0, ()),
+                                (2000.0, 120.0, ('relay_raw_realtime', 'node_realtime'))):
+        yield node_section(rate, seconds * scale, 1, systems + more, over_time=True)
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
@@ -468,13 +516,17 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                         help='driver: publish rclpy messages, not serialized bytes')
     parser.add_argument('--cpu', type=int, action='append', default=[],
                         help='relay: bind its threads to this CPU (repeatable)')
+    parser.add_argument('--priority', type=int, default=0,
+                        help='run its threads under SCHED_FIFO at this priority (0: not)')
     args = parser.parse_args(argv)
     if args.role == 'driver':
-        run_driver(args.rate, args.seconds, args.settle, not args.message_objects)
+        run_driver(args.rate, args.seconds, args.settle, not args.message_objects,
+                   args.priority)
     elif args.role in ('relay', 'relay_raw'):
-        run_relay(args.seconds, args.executor, raw=args.role == 'relay_raw', cpus=args.cpu)
+        run_relay(args.seconds, args.executor, raw=args.role == 'relay_raw', cpus=args.cpu,
+                  priority=args.priority)
     else:
-        run_listener(args.seconds, args.expected, args.poll)
+        run_listener(args.seconds, args.expected, args.poll, args.priority)
     return 0
 
 

@@ -96,15 +96,20 @@ def _allowed_cpus(pid):
     return masks
 
 
+def _answer_one_input(graph):
+    """Publish one input until the node answers: by then all its threads run."""
+    poses = graph.poses()
+    pub = graph.publisher()
+    graph.wait_for_subscriber(pub, timeout=20.0)
+    disp = inverse_kinematics(paper_preset(), np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.2]))
+    msg = joint_state([f'leg_{i + 1}' for i in range(6)], disp)
+    assert graph.publish_until(pub, msg, lambda: poses, timeout=15.0)
+
+
 def test_node_subprocess_binds_all_its_threads_with_cpu_affinity(graph, tmp_path):
     cpu = available_cpus()[-1]
     with _node_process(_params_file(tmp_path, f'    cpu_affinity: [{cpu}]\n')) as proc:
-        poses = graph.poses()
-        pub = graph.publisher()
-        graph.wait_for_subscriber(pub, timeout=20.0)
-        disp = inverse_kinematics(paper_preset(), np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.2]))
-        msg = joint_state([f'leg_{i + 1}' for i in range(6)], disp)
-        assert graph.publish_until(pub, msg, lambda: poses, timeout=15.0)
+        _answer_one_input(graph)
         masks = _allowed_cpus(proc.pid)  # every thread is running by now: DDS, executor
         assert len(masks) > 3 and set(masks.values()) == {str(cpu)}, masks
         _stop(proc, signal.SIGINT)
@@ -121,12 +126,7 @@ def test_node_subprocess_runs_all_its_threads_fifo_with_realtime_priority(graph,
     if refusal:
         pytest.skip(f'this OS refuses real-time scheduling here: {refusal}')
     with _node_process(_params_file(tmp_path, '    realtime_priority: 5\n')) as proc:
-        poses = graph.poses()
-        pub = graph.publisher()
-        graph.wait_for_subscriber(pub, timeout=20.0)
-        disp = inverse_kinematics(paper_preset(), np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.2]))
-        msg = joint_state([f'leg_{i + 1}' for i in range(6)], disp)
-        assert graph.publish_until(pub, msg, lambda: poses, timeout=15.0)
+        _answer_one_input(graph)
         policies = _policies(proc.pid)  # every thread is running by now: DDS, executor
         assert len(policies) > 3 and set(policies.values()) == {(os.SCHED_FIFO, 5)}, policies
         _stop(proc, signal.SIGINT)
@@ -162,15 +162,21 @@ def test_bad_configuration_stops_the_node_with_a_clear_error(tmp_path, body, mes
     assert 'Traceback' not in err
 
 
-@pytest.mark.parametrize('system, pinned, harness', [('node', False, 'current'),
-                                                     ('relay_raw', True, 'current'),
-                                                     ('node', False, 'former')])
-def test_load_bench_harness_measures_the_node(ros_domain_id, system, pinned, harness):
-    from stewart_fk_node.load_bench import HARNESSES, measure
+@pytest.mark.parametrize('system, pinned, harness, realtime', [
+    ('node', False, 'current', False), ('relay_raw', True, 'current', False),
+    ('node', False, 'former', False), ('node', False, 'current', True),
+])
+def test_load_bench_harness_measures_the_node(ros_domain_id, system, pinned, harness,
+                                              realtime):
+    from stewart_fk_node.load_bench import HARNESSES, measure, REALTIME_PRIORITY
+    refusal = realtime_refusal(REALTIME_PRIORITY) if realtime else ''
+    if refusal:
+        pytest.skip(f'this OS refuses real-time scheduling here: {refusal}')
     _, poll_s, objects = HARNESSES[harness]
     result = measure(system, rate=100.0, seconds=2.0, executor_kind='events', settle=2.0,
                      cpu=available_cpus()[-1] if pinned else None, listener_poll_s=poll_s,
-                     driver_objects=objects)
+                     driver_objects=objects,
+                     realtime_priority=REALTIME_PRIORITY if realtime else None)
     assert result['sent'] == 200
     # A smoke test of the harness, not a performance test: latencies in ms from one clock
     # (a unit or clock mix-up gives seconds or years), each process's CPU read.
@@ -179,6 +185,17 @@ def test_load_bench_harness_measures_the_node(ros_domain_id, system, pinned, har
     assert result['cpu_percent'] > 0 and result['rss_end_mb'] > 10
     assert result['driver_cpu_percent'] > 0 and result['listener_cpu_percent'] > 0
     assert result['timeline'] and all(rss > 10 for _, _, rss in result['timeline'])
+
+
+@pytest.mark.parametrize('systems, message', [
+    ('relay_raw,nodes', "unknown ['nodes']"),
+    (',', 'unknown (none given)'),
+])
+def test_bench_refuses_systems_it_does_not_know(systems, message):
+    done = subprocess.run([executable('stewart_fk_bench'), '--node', '--systems', systems],
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2
+    assert f'--systems: {message}; the keys are relay_single' in done.stderr
 
 
 def test_timeline_gives_cpu_and_memory_per_tenth_of_a_run():
