@@ -136,7 +136,6 @@ def test_spin_until_ends_quietly_whenever_the_context_shuts_down(ros_domain_id, 
 _SIGINT_UNDER_LOAD = """
 import os, signal, sys, threading, time
 import rclpy
-from rclpy.executors import ExternalShutdownException
 from sensor_msgs.msg import JointState
 from stewart_fk_node.ros_main import make_executor, quiet_sigint, spin_until
 
