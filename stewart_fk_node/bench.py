@@ -516,7 +516,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             if unknown or not systems:
                 parser.error(f'--systems: unknown {unknown or "(none given)"}; the keys are '
                              f'{", ".join(SYSTEMS)}')
-            left_out = [key for key in systems if key not in available_systems(systems)]
+            runnable = available_systems(systems)  # probes SCHED_FIFO once
+            left_out = [key for key in systems if key not in runnable]
             if left_out:
                 parser.error(f'--systems: this machine cannot run {left_out} (pinned ones '
                              'need 2 CPUs, real-time ones the right to SCHED_FIFO)')

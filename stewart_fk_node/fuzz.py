@@ -107,12 +107,11 @@ class _Problems(list):
             self.append(text)
 
 
-def _pose_problem(geometry: Geometry, pose: np.ndarray, slack: float = 1e-12) -> str:
+def _pose_problem(geometry: Geometry, pose: np.ndarray) -> str:
     """Return why a published pose (roll, pitch, yaw rad, x, y, z m) is wrong, or ''."""
     if not np.all(np.isfinite(pose)):
         return f'non-finite pose {pose.tolist()}'
-    if np.any(pose < geometry.workspace_min - slack) or np.any(
-            pose > geometry.workspace_max + slack):
+    if not geometry.in_workspace(pose):  # the bounds the solver holds its poses to
         return f'pose outside the workspace {pose.tolist()}'
     return ''
 
@@ -228,8 +227,7 @@ def check_live_node(count: int, seed: int, domain_id: Optional[int] = None,
                 q = msg.pose.orientation
                 p = msg.pose.position
                 pose = np.array([*quaternion_to_rpy(q.x, q.y, q.z, q.w), p.x, p.y, p.z])
-                # slack: the quaternion round trip of a pose on the workspace's edge
-                why = _pose_problem(geometry, pose, slack=1e-6)
+                why = _pose_problem(geometry, pose)
                 if why:
                     problems.add(f'pose of stamp {msg.header.stamp.sec}: {why}')
             checked = len(poses)
