@@ -137,6 +137,8 @@ def test_a_refused_priority_says_how_to_allow_it_and_changes_nothing():
     assert found['error'].startswith('realtime_priority: the OS refused SCHED_FIFO priority 7')
     assert 'ulimit -r' in found['error'] and 'CAP_SYS_NICE' in found['error']
     assert found['count'] == 0
-    assert found['policies'] == found['untouched']
-    assert all(policy == [os.SCHED_OTHER, 0] for policy in found['policies'])
+    # Nothing changed. Compared as sets: a thread that just ended (the refusal's probe,
+    # ``after``) may be listed in one of the two snapshots and not the other.
+    assert {tuple(p) for p in found['policies']} == {tuple(p) for p in found['untouched']} \
+        == {(os.SCHED_OTHER, 0)}
     assert found['later'] == os.SCHED_OTHER
