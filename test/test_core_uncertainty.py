@@ -16,7 +16,8 @@
 
 import numpy as np
 import pytest
-from stewart_fk_node.core import FKSolver, inverse_kinematics, paper_preset, rotation_matrix
+from stewart_fk_node.core import (estimates, FKSolver, inverse_kinematics, kernel,
+                                  paper_preset, rotation_matrix)
 from stewart_fk_node.core.uncertainty import (length_variances, pose_covariance,
                                               pose_sensitivity, twist_from_poses,
                                               twist_from_rates)
@@ -31,10 +32,28 @@ def _rotation_vector(rot):
     return skew * (angle / np.sin(angle)) if angle > 1e-12 else skew
 
 
-def test_covariance_matches_monte_carlo_spread_of_solutions():
+def _compiled_covariance(variances):
+    """Return the covariance as the node's compiled cycle computes it (core.estimates)."""
+    n = GEOMETRY.n_legs
+    est = estimates.estimate_array(n)
+    legs = kernel.leg_table(GEOMETRY.platform_points, GEOMETRY.base_points,
+                            GEOMETRY.home_lengths)
+    empty = np.zeros((n, 6))
+    assert estimates.serving_pinv(legs, POSE, empty, empty, False, est,
+                                  np.zeros((6, 6 + n))) == estimates.OWN_C
+    out = np.zeros(36)
+    estimates.covariance(est[n:2 * n], POSE, variances, np.zeros((6, 6 + n)), out)
+    return out.reshape(6, 6)
+
+
+@pytest.mark.parametrize('implementation', ['numpy', 'compiled'])
+def test_covariance_matches_monte_carlo_spread_of_solutions(implementation):
     sigma = np.array([2e-4, 1e-4, 3e-4, 1e-4, 2e-4, 1e-4])
-    sens, _ = pose_sensitivity(GEOMETRY, POSE)
-    expected = pose_covariance(sens, POSE, length_variances(sigma, 6))
+    variances = length_variances(sigma, 6)
+    if implementation == 'numpy':
+        expected = pose_covariance(pose_sensitivity(GEOMETRY, POSE)[0], POSE, variances)
+    else:
+        expected = _compiled_covariance(variances)
     rng = np.random.default_rng(3)
     exact = inverse_kinematics(GEOMETRY, POSE)
     solver = FKSolver(GEOMETRY, tolerance_m=1e-12, max_iterations=50)
