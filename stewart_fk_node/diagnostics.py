@@ -26,6 +26,7 @@ from typing import Any, Dict, List, Optional, Tuple
 
 from .core import Status
 from .pipeline import Cycle, FAILURE_STATUSES, REJECT_REASONS
+from .wire.text import fixed_text, general_text
 
 # diagnostic_msgs/DiagnosticStatus levels (its byte constants).
 LEVEL_OK = b'\x00'
@@ -197,7 +198,8 @@ def stats_fields(cycle: Cycle, threshold_m: float) -> Tuple[bool, str, Tuple[str
     """
     Return (ok, message, values as strings in STATS_KEYS order) for one cycle.
 
-    A rejected input has empty values and the reason in the message.
+    A rejected input has empty values and the reason in the message. The numbers are
+    formatted as the compiled cycle formats them (:mod:`stewart_fk_node.wire.text`).
     """
     result = cycle.result
     if result is None:
@@ -207,6 +209,6 @@ def stats_fields(cycle: Cycle, threshold_m: float) -> Tuple[bool, str, Tuple[str
     return ok, message, (
         str(result.iterations), str(result.gnrmd_iterations),
         str(result.simplified_iterations), str(result.factorizations),
-        f'{cycle.solve_time_s * 1e6:.1f}', f'{result.residual_max_m:.3g}',
-        str(result.cold_start), result.guess, f'{threshold_m:g}', f'{result.condition:.4g}',
-        result.jump)
+        fixed_text(cycle.solve_time_s * 1e6, 1), general_text(result.residual_max_m, 3),
+        str(result.cold_start), result.guess, general_text(threshold_m, 6),
+        general_text(result.condition, 4), result.jump)
