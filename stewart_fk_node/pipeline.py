@@ -29,6 +29,7 @@ from typing import Any, Dict, List, Mapping, NamedTuple, Optional, Sequence, Tup
 import numpy as np
 
 from .core import FKResult, FKSolver, Residual, Status
+from .core.estimates import NO_STAMP, track_arrays, track_interval, track_push, TRACKED
 from .core.solvers import NOT_NUMBERS
 from .core.tuning import calibrate, ThresholdTuner
 from .core.uncertainty import (length_variances, pose_covariance, sensitivity,
@@ -222,8 +223,9 @@ class FKPipeline:
         for spec in PARAMS:  # the run-time settings, by the table
             if spec.sets:
                 self.configure(spec.name, values[spec.name])
-        self._current: Optional[Tuple[Tuple[float, ...], Optional[int]]] = None
-        self._previous: Optional[Tuple[Tuple[float, ...], Optional[int]]] = None
+        # The last two solved poses and their stamps, for a twist from pose differences:
+        # arrays that the compiled cycle (wire.fast_path) pushes onto too.
+        self.track, self.track_stamps = track_arrays()
         # The names the solver's leg order was made from (None after a mismatch), and a count
         # of the times the order was made or dropped: a caller that cached the layout of
         # those names (the serialized path) tells by it that they no longer hold.
@@ -255,7 +257,7 @@ class FKPipeline:
     def reject(self, reason: str, message: str) -> Cycle:
         """Count an input that cannot be solved (a REJECT_REASONS entry); the next starts cold."""
         self.solver.reset()  # the next good input starts cold
-        self._current = self._previous = None
+        self.track_stamps[TRACKED] = 0
         cycle = Cycle(None, reason, message, 0.0)
         self.stats.record(cycle)
         return cycle
@@ -318,10 +320,10 @@ class FKPipeline:
         cycle = Cycle(result, '', result.message, elapsed_s)
         self.stats.record(cycle)
         if result.status is Status.CONVERGED:
-            self._previous = self._current
-            self._current = (result.pose, stamp_ns)
+            track_push(self.track, self.track_stamps, np.asarray(result.pose, dtype=float),
+                       NO_STAMP if stamp_ns is None else stamp_ns)
         else:
-            self._current = self._previous = None
+            self.track_stamps[TRACKED] = 0
         return cycle
 
     def count_warm(self, result: Tuple, stamp_ns: Optional[int], elapsed_s: float) -> None:
@@ -330,8 +332,8 @@ class FKPipeline:
 
         What :meth:`finish` does for that case, without the result objects: the interface of
         the serialized path (:mod:`stewart_fk_node.wire.fast_path`), which hands every other
-        kernel result to :meth:`FKSolver.resume` and :meth:`finish`. Poses are not kept for a
-        twist from pose differences: that takes :meth:`process` or :meth:`finish`.
+        kernel result to :meth:`FKSolver.resume` and :meth:`finish`. The caller has pushed
+        the pose onto :attr:`track` itself.
 
         :param result: a :class:`KernelResult`, or the kernel's tuple in its field order.
         """
@@ -340,7 +342,6 @@ class FKPipeline:
         if self._tuner is not None:
             self._tune(gnrmd + simplified, factorizations)
         self.stats.record_solved(gnrmd, simplified, worst, condition, elapsed_s)
-        self._current = self._previous = None
 
     def _tune(self, iterations: int, factorizations: int) -> None:
         """Feed the threshold tuner one cycle's work; apply its threshold."""
@@ -354,6 +355,11 @@ class FKPipeline:
     def sensitivity(self, pose: Sequence[float]) -> Tuple[np.ndarray, float]:
         """Return J+ at ``pose`` (6, n) and the 2-norm condition number of J (eq. 8)."""
         return sensitivity(self._residual.jacobian_rows(pose))
+
+    @property
+    def variances_m2(self) -> np.ndarray:
+        """Return the leg measurements' variances (n,), m^2, from ``input.length_stddev``."""
+        return self._variances
 
     def covariance(self, pose: Sequence[float], pinv: np.ndarray) -> np.ndarray:
         """Pose covariance, ROS order (x, y, z, rot X, rot Y, rot Z), from the leg noise."""
@@ -385,10 +391,7 @@ class FKPipeline:
                 linear, angular = twist_from_rates(pinv, pose, rates)
                 return linear, angular, TWIST_FROM_VELOCITY
             self.stats.bad_velocities += 1
-        previous = self._previous
-        if previous is None or previous[1] is None or self._current[1] is None:
-            return None
-        found = twist_from_poses(previous[0], pose, (self._current[1] - previous[1]) * 1e-9)
+        found = twist_from_poses(self.track[0], pose, track_interval(self.track_stamps))
         if found is None:
             return None
         return found[0], found[1], TWIST_FROM_POSES

@@ -16,7 +16,8 @@
 
 import math
 
-from geometry_msgs.msg import PoseStamped
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, TwistStamped
 import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
@@ -25,7 +26,9 @@ from stewart_fk_node.core import inverse_kinematics, paper_preset
 from stewart_fk_node.core.trajectories import sample
 from stewart_fk_node.pipeline import FKPipeline
 from stewart_fk_node.wire import cdr
-from stewart_fk_node.wire.fast_path import SerializedCycle
+from stewart_fk_node.wire.fast_path import SerializedCycle, WRITTEN_OUT
+from stewart_fk_node.wire.outputs import MARKERS_PERIOD_NS, OutputPlan
+from visualization_msgs.msg import MarkerArray
 
 NAMES = [f'leg_{i + 1}' for i in range(6)]
 
@@ -59,6 +62,8 @@ def _messages():
         add(row, frame='base_link_of_a_long_name')  # the names move in the message
     for row in smooth[300:340]:
         add(row, velocity=np.full(6, 0.01))
+    add(smooth[340], velocity=np.full(5, 0.01))  # velocities of the wrong count
+    add(smooth[340], velocity=[math.inf] + [0.01] * 5)
     add([math.nan] + list(smooth[340, 1:]))
     add(smooth[341])
     add(smooth[342] + 1.0)  # no pose reaches these lengths
@@ -75,35 +80,88 @@ def _messages():
     return out
 
 
-def test_serialized_path_gives_the_general_paths_poses_and_counts(graph):
-    fast = start_node(graph)
-    general = start_node(graph)
-    general._pose_only = False  # as while an optional output is subscribed
+OUTPUTS = ('pose', 'cov', 'twist', 'stats', 'markers')
+# The estimates' stated accuracy (core.estimates): J+ within 2 rho, rho <= 1e-3.
+TWIST_RTOL = 2e-3
+COVARIANCE_RTOL = 4e-3
+
+
+def _capture(node):
+    """Return every output's published bytes, by output, caught at the node's publishers."""
+    out = {name: [] for name in OUTPUTS}
+    for name in OUTPUTS:
+        getattr(node, f'_{name}_pub').publish = out[name].append
+        node._wants.want(name, True)  # as while subscribed
+    node._wants.control[MARKERS_PERIOD_NS] = 0  # every pose: comparable message by message
+    return out
+
+
+def _values(raw):
+    status = deserialize_message(raw, DiagnosticArray).status[0]
+    return status, {kv.key: kv.value for kv in status.values}
+
+
+def _same_message(name, fast, general):
+    """Assert that two published messages agree, to the accuracy each output states."""
+    msg_type = {'pose': PoseStamped, 'cov': PoseWithCovarianceStamped, 'twist': TwistStamped,
+                'markers': MarkerArray}.get(name)
+    if msg_type is None:
+        (a, a_values), (b, b_values) = _values(fast), _values(general)
+        assert (a.level, a.name, a.message, a.hardware_id) == \
+            (b.level, b.name, b.message, b.hardware_id)
+        del a_values['solve_time_us'], b_values['solve_time_us']  # timings of two runs
+        assert a_values == b_values
+        return
+    a, b = (deserialize_message(raw, msg_type) for raw in (fast, general))
+    if name == 'markers':
+        for x, y in zip(a.markers, b.markers):
+            assert x.header == y.header and x.ns == y.ns
+            np.testing.assert_allclose([(p.x, p.y, p.z) for p in x.points],
+                                       [(p.x, p.y, p.z) for p in y.points], atol=1e-12)
+        return
+    assert a.header == b.header
+    if name == 'pose':
+        np.testing.assert_allclose(pose_vector(a), pose_vector(b), rtol=0, atol=1e-12)
+    elif name == 'cov':
+        np.testing.assert_allclose(pose_vector(a.pose), pose_vector(b.pose), atol=1e-12)
+        reference = np.asarray(b.pose.covariance)
+        error = np.abs(np.asarray(a.pose.covariance) - reference).max()
+        assert error <= COVARIANCE_RTOL * np.abs(reference).max()
+    else:
+        twist = [np.array([v.x, v.y, v.z]) for v in (a.twist.linear, a.twist.angular)]
+        reference = [np.array([v.x, v.y, v.z]) for v in (b.twist.linear, b.twist.angular)]
+        error = np.linalg.norm(np.concatenate(twist) - np.concatenate(reference))
+        assert error <= TWIST_RTOL * np.linalg.norm(np.concatenate(reference)) + 1e-15
+
+
+def test_serialized_path_gives_the_general_paths_outputs_and_counts(graph):
+    fast = start_node(graph, **{'input.length_stddev': [1e-5, 2e-5, 1e-5, 3e-5, 1e-5, 2e-5]})
+    general = start_node(graph, **{'input.length_stddev': [1e-5, 2e-5, 1e-5, 3e-5, 1e-5, 2e-5]})
+    general._serialized.run = lambda raw: None  # never the compiled call
     taken = []
     run = fast._serialized.run
 
     def counted(raw):
         out = run(raw)
-        taken.append(out.__class__ is bytes)
+        taken.append(out is WRITTEN_OUT)
         return out
 
     fast._serialized.run = counted
-    outputs = {id(fast): [], id(general): []}
-    for node in (fast, general):
-        node._pose_pub.publish = outputs[id(node)].append
+    outputs = {id(node): _capture(node) for node in (fast, general)}
     messages = _messages()
     for k, raw in enumerate(messages):
-        before = [len(outputs[id(node)]) for node in (fast, general)]
+        before = {id(node): {name: len(out) for name, out in outputs[id(node)].items()}
+                  for node in (fast, general)}
         fast._on_joint_state(raw)
         general._on_joint_state(raw)
-        counts = [len(outputs[id(node)]) - b for node, b in zip((fast, general), before)]
-        assert counts[0] == counts[1], f'message {k}: published {counts}'
-        if counts[0]:
-            a, b = (deserialize_message(outputs[id(node)][-1], PoseStamped)
-                    for node in (fast, general))
-            assert a.header == b.header
-            np.testing.assert_allclose(pose_vector(a), pose_vector(b), rtol=0, atol=1e-12)
+        for name in OUTPUTS:
+            new = [outputs[id(node)][name][before[id(node)][name]:] for node in (fast, general)]
+            assert len(new[0]) == len(new[1]), f'message {k}: {name} published {new}'
+            for a, b in zip(*new):
+                _same_message(name, a, b)
     assert sum(taken) > 0.8 * len(messages)  # the steady state took the compiled call
+    published = outputs[id(fast)]
+    assert all(len(published[name]) > 0.8 * len(messages) for name in OUTPUTS)
     snapshots = [node.pipeline.stats.snapshot() for node in (fast, general)]
     for key in ('time_mean_us', 'time_p99_us', 'time_max_us'):
         for snapshot in snapshots:
@@ -116,6 +174,7 @@ def test_serialized_path_gives_the_general_paths_poses_and_counts(graph):
     assert counted_kinds['rejected']['malformed'] == 1
     assert counted_kinds['stamps_repeated'] == 1 and counted_kinds['stamps_backwards'] == 1
     assert counted_kinds['jumps']['input'] > 0
+    assert counted_kinds['bad_velocities'] == 2
     assert counted_kinds['solves'] > 0.9 * len(messages)
 
 
@@ -123,7 +182,8 @@ def test_serialized_path_gives_the_general_paths_poses_and_counts(graph):
 def cycle():
     pipeline = FKPipeline({})
     reader = cdr.JointStateReader()
-    return pipeline, reader, SerializedCycle(pipeline, reader, cdr.PoseStampedWriter('base'))
+    plan = OutputPlan.of('base', 'platform', pipeline.variances_m2)
+    return pipeline, reader, SerializedCycle(pipeline, reader, plan)
 
 
 def _general(pipeline, reader, raw):
@@ -143,8 +203,11 @@ def test_not_armed_until_the_pipeline_matched_the_names(cycle):
     assert _general(pipeline, reader, good).success
     serialized.arm()
     assert serialized.armed
-    pose = serialized.run(serialize_message(joint_state(NAMES, np.full(6, 0.171), sec=7)))
-    msg = deserialize_message(pose, PoseStamped)
+    assert serialized.run(serialize_message(joint_state(NAMES, np.full(6, 0.171), sec=7))) \
+        is WRITTEN_OUT
+    written = serialized.plan.written()
+    assert list(written) == ['pose']  # nothing else wanted
+    msg = deserialize_message(written['pose'], PoseStamped)
     assert msg.header.stamp.sec == 7 and msg.header.frame_id == 'base'
     np.testing.assert_allclose(inverse_kinematics(geometry, pose_vector(msg)), 0.171,
                                atol=1e-7)
@@ -165,12 +228,12 @@ def test_a_cold_solver_is_solved_through_the_solver_from_the_same_bytes(cycle):
     solved = serialized.run(serialize_message(joint_state(NAMES, np.full(6, 0.17))))
     assert solved.success and solved.result.cold_start  # a Cycle: solved cold, not warm
     assert serialized.run(serialize_message(joint_state(NAMES, np.full(6, 0.1701)))) \
-        .__class__ is bytes
+        is WRITTEN_OUT
 
 
 def test_names_changed_while_an_optional_output_was_subscribed(graph):
-    # The general way runs while e.g. ~/solver_stats has a subscriber; names that change then
-    # change the leg order, and the compiled way must not read the old names in the new order.
+    # Names that change change the leg order, and the compiled way must not read the old
+    # names in the new order, whichever outputs are wanted meanwhile.
     geometry = paper_preset()
     node = start_node(graph)
     published = []
@@ -185,9 +248,9 @@ def test_names_changed_while_an_optional_output_was_subscribed(graph):
 
     node._on_joint_state(message(NAMES, 1))
     node._on_joint_state(message(NAMES, 2))
-    node._pose_only = False  # a subscriber came
+    node._wants.want('stats', True)  # a subscriber came
     node._on_joint_state(message([NAMES[k] for k in order], 3))
-    node._pose_only = True  # ... and went
+    node._wants.want('stats', False)  # ... and went
     node._on_joint_state(message(NAMES, 4))
     node._on_joint_state(message(NAMES, 5))
     assert len(published) == 5

@@ -22,16 +22,18 @@ closed LINE_STRIPs through their joints, all in ``frame_id``.
 
 from __future__ import annotations
 
+import struct
 from typing import Sequence
 
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Point
 import numpy as np
+from rclpy.serialization import serialize_message
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
-from ..core import Geometry
-from ..core.kinematics import platform_joints
+from ..core import Geometry, kernel
+from ..wire.outputs import put_markers
 
 # A viewer redraws at display rate: 30 markers a second look continuous, and at 500 Hz or
 # 2 kHz sending one per pose would cost the node and the viewer for nothing seen.
@@ -47,37 +49,66 @@ _STYLE = {  # namespace: (type, colour r, g, b)
 
 class PlatformMarkers:
     """
-    Build the MarkerArray of a pose, reusing the message.
+    The MarkerArray of a pose as CDR bytes: a template whose moving numbers get written.
+
+    The template is rclpy's serialization of the three markers; :func:`outputs.put_markers`
+    (compiled, the node's compiled cycle writes the same way) writes the stamps and R A_i + Q
+    at the offsets found here.
 
     :param geometry: the platform.
     :param frame_id: the base frame, in which every point is given.
     """
 
     def __init__(self, geometry: Geometry, frame_id: str) -> None:
-        self._geometry = geometry
-        self.message = MarkerArray()
+        self._legs = kernel.leg_table(geometry.platform_points, geometry.base_points,
+                                      geometry.home_lengths)
+        n = geometry.n_legs
+        message = MarkerArray()
         for namespace, (kind, rgb) in _STYLE.items():
             marker = Marker(ns=namespace, id=0, type=kind, action=Marker.ADD)
             marker.header.frame_id = frame_id
             marker.pose.orientation.w = 1.0
             marker.scale.x = LINE_WIDTH_M
             marker.color = ColorRGBA(r=rgb[0], g=rgb[1], b=rgb[2], a=1.0)
-            self.message.markers.append(marker)
-        self.message.markers[1].points = _points(_closed(geometry.base_points))  # fixed
-
-    def update(self, pose: Sequence[float], sec: int, nanosec: int) -> MarkerArray:
-        """Return the markers of ``pose`` (rad, m), stamped like its input."""
-        legs, base, platform = self.message.markers
-        joints = platform_joints(self._geometry, pose)
-        pairs = np.empty((2 * len(joints), 3))
-        pairs[0::2] = self._geometry.base_points
-        pairs[1::2] = joints
+            message.markers.append(marker)
+        legs, base, platform = message.markers
+        # Marks where the moving numbers go: values no geometry has, found in the bytes.
+        moving = _SENTINEL + np.arange(3 * (n + 1), dtype=float).reshape(n + 1, 3)
+        pairs = np.empty((2 * n, 3))
+        pairs[0::2] = geometry.base_points
+        pairs[1::2] = moving[:n] + 3 * (n + 1)
         legs.points = _points(pairs)
-        platform.points = _points(_closed(joints))
-        stamp = Time(sec=sec, nanosec=nanosec)
-        for marker in self.message.markers:
-            marker.header.stamp = stamp
-        return self.message
+        base.points = _points(_closed(geometry.base_points))
+        platform.points = _points(moving)
+        for k, marker in enumerate(message.markers):
+            marker.header.stamp = Time(sec=_STAMP_SEC + k, nanosec=_STAMP_NANOSEC)
+        raw = serialize_message(message)
+        offsets = [_find(raw, struct.pack('<iI', _STAMP_SEC + k, _STAMP_NANOSEC))
+                   for k in range(3)]
+        offsets.append(_find(raw, struct.pack('<3d', *pairs[1])) - 24)  # B_0 comes first
+        offsets.append(_find(raw, struct.pack('<3d', *moving[0])))
+        self.template = raw
+        self.offsets = np.array(offsets, dtype=np.int64)
+        self._buffer = np.frombuffer(raw, dtype=np.uint8).copy()
+        self._numbers = np.zeros(3 * (n + 1))
+
+    def update(self, pose: Sequence[float], sec: int, nanosec: int) -> bytes:
+        """Return the serialized markers of ``pose`` (rad, m), stamped like its input."""
+        put_markers(self._buffer, 0, self.offsets, self._legs,
+                    np.ascontiguousarray(pose, dtype=float), sec, nanosec, self._numbers)
+        return self._buffer.tobytes()
+
+
+_SENTINEL = 7.25e5
+_STAMP_SEC = 0x7A5A0000
+_STAMP_NANOSEC = 0x2B3C4D5E
+
+
+def _find(raw: bytes, pattern: bytes) -> int:
+    at = raw.find(pattern)
+    if at < 0 or raw.find(pattern, at + 1) >= 0:
+        raise RuntimeError('markers template: a mark is missing or not unique')
+    return at
 
 
 def _closed(points: np.ndarray) -> np.ndarray:

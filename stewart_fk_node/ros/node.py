@@ -52,7 +52,9 @@ from ..interface import (DIAGNOSTICS, JOINT_STATES, MARKERS, PLATFORM_POSE,
 from ..params import check_value, geometry_from_params
 from ..pipeline import Cycle, FKPipeline
 from ..wire import cdr
-from ..wire.fast_path import SerializedCycle
+from ..wire.fast_path import SerializedCycle, WRITTEN_OUT
+from ..wire.outputs import (MARKERS_DUE_NS, MARKERS_PERIOD_NS, OutputPlan, SLOT_NAMES, START,
+                            WRITTEN)
 
 
 class FKShell:
@@ -90,11 +92,11 @@ class FKShell:
         self._status_name = f'{self.get_name()}: forward kinematics'
         self._joint_states = cdr.JointStateReader()
         self._pose_writer = cdr.PoseStampedWriter(self._frame_id)
-        self._serialized = SerializedCycle(self.pipeline, self._joint_states, self._pose_writer)
         self._markers = PlatformMarkers(geometry, self._frame_id)
         self._tf_writer = cdr.TFMessageWriter(self._frame_id,
                                               self._values['platform_frame_id'])
         self._make_writers()
+        self._serialized = SerializedCycle(self.pipeline, self._joint_states, self._plan())
         self.get_logger().info(
             f'{geometry.n_legs} legs (fingerprint {geometry.fingerprint()}), joints '
             f'{self.pipeline.joint_names}, {self.pipeline.length_mode} input, frame '
@@ -106,6 +108,12 @@ class FKShell:
         self._twist_writer = cdr.TwistStampedWriter(self._frame_id)
         self._stats_name = f'{self.get_name()}: solver_stats'
 
+    def _plan(self) -> OutputPlan:
+        """Return the slots of every output for the compiled cycle."""
+        return OutputPlan.of(self._frame_id, self._values['platform_frame_id'],
+                             self.pipeline.variances_m2, self._stats_name, self._hardware_id,
+                             (self._markers.template, self._markers.offsets), MARKER_PERIOD_S)
+
     def activate(self) -> None:
         """Create the publishers, the subscription and the diagnostics timer."""
         qos_options = QoSOverridingOptions.with_default_policies()
@@ -114,8 +122,8 @@ class FKShell:
         # The optional outputs are computed only while subscribed. Their subscriber counts
         # follow the publishers' matched events: asking rcl for them every cycle cost more
         # than the solve.
-        self._subscribed = {'cov': False, 'twist': False, 'stats': False}
-        self._pose_only = True
+        self._wants = self._serialized.plan
+        self._wants.want('pose', True)
         self._cov_pub = self._optional_publisher('cov', PoseWithCovarianceStamped,
                                                  PLATFORM_POSE_COV.name)
         self._twist_pub = self._optional_publisher('twist', TwistStamped, PLATFORM_TWIST.name)
@@ -123,11 +131,16 @@ class FKShell:
                                                    SOLVER_STATS.name)
         self._diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS.name, 10,
                                                qos_overriding_options=qos_options)
-        self._markers_wanted = False
-        self._markers_due_ns = 0
-        self._markers_pub = self._optional_publisher('markers', MarkerArray, MARKERS.name,
-                                                     general=False)
+        self._markers_pub = self._optional_publisher('markers', MarkerArray, MARKERS.name)
         self._tf_pub = self._tf_publisher()
+        self._wants.want('tf', self._tf_pub is not None)
+        slots = self._wants.slots
+        self._slot_starts = slots[:, START].tolist()
+        self._slot_publishers = [
+            (SLOT_NAMES.index(name), publisher) for name, publisher in (
+                ('pose', self._pose_pub), ('tf', self._tf_pub), ('cov', self._cov_pub),
+                ('twist', self._twist_pub), ('stats', self._stats_pub),
+                ('markers', self._markers_pub)) if publisher is not None]
         # input.queue_depth is the default; qos_overrides./joint_states.subscription.* win.
         qos = QoSProfile(depth=self._values['input.queue_depth'],
                          reliability=qos_profile_sensor_data.reliability,
@@ -192,27 +205,15 @@ class FKShell:
         """Return the table's parameters in force now, by dotted name (a copy)."""
         return dict(self._values)
 
-    def _optional_publisher(self, key: str, msg_type, topic: str, general: bool = True):
-        """
-        Publish ``topic`` while subscribed; ``general``: its contents need the general way.
-
-        The markers do not: they come from the pose alone, a few times a second.
-        """
+    def _optional_publisher(self, key: str, msg_type, topic: str):
+        """Publish ``topic`` (the plan's slot ``key``) while subscribed."""
         def matched(info: QoSPublisherMatchedInfo) -> None:
-            if not general:
-                self._markers_wanted = info.current_count > 0
-                return
-            self._subscribed[key] = info.current_count > 0
-            self._pose_only = not any(self._subscribed.values())
+            self._wants.want(key, info.current_count > 0)
 
         publisher = self.create_publisher(
             msg_type, topic, 10, event_callbacks=PublisherEventCallbacks(matched=matched),
             qos_overriding_options=QoSOverridingOptions.with_default_policies())
-        if general:
-            self._subscribed[key] = publisher.get_subscription_count() > 0
-            self._pose_only = not any(self._subscribed.values())
-        else:
-            self._markers_wanted = publisher.get_subscription_count() > 0
+        self._wants.want(key, publisher.get_subscription_count() > 0)
         return publisher
 
     # -- parameters -------------------------------------------------------------------------
@@ -240,65 +241,75 @@ class FKShell:
 
     def _on_joint_state(self, raw: bytes) -> None:
         # Raw in, serialized out: rclpy's message objects cost more CPU than the solve
-        # (docs/design.md). While only the pose is wanted, the steady state is
-        # one compiled call (fast_path); the optional outputs need the general way's results.
-        if self._pose_only:
-            out = self._serialized.run(raw)
-            if out is not None:
-                self._last_input_ns = time.monotonic_ns()
-                if out.__class__ is bytes:
-                    self._pose_pub.publish(out)
-                    if self._tf_pub is not None or self._markers_wanted:
-                        self._publish_frames(*cdr.stamp(raw), self._serialized.last_pose)
-                elif out.success:  # read, but solved past a failed warm cycle
-                    self._publish_pose(*cdr.stamp(raw), out)
-                return
-        try:
-            decoded = self._joint_states.read(raw)
-        except ValueError as exc:
-            decoded = self._deserialize(raw, str(exc))
-        else:
-            if decoded is None:
-                decoded = self._deserialize(raw, 'not little-endian CDR')
+        # (docs/design.md). In the steady state one compiled call writes every wanted
+        # output (fast_path); the rest goes the general way.
+        out = self._serialized.run(raw)
+        if out is WRITTEN_OUT:
+            self._last_input_ns = time.monotonic_ns()
+            lengths = self._wants.slots[:, WRITTEN].tolist()
+            buffer = self._wants.buffer
+            starts = self._slot_starts
+            for slot, publisher in self._slot_publishers:
+                if lengths[slot]:
+                    start = starts[slot]
+                    publisher.publish(buffer[start:start + lengths[slot]].tobytes())
+            return
+        decoded = self._decode(raw)
+        if out is not None:  # read, and solved past a failed warm cycle
+            self._last_input_ns = time.monotonic_ns()
+            self._publish_cycle(*cdr.stamp(raw), out, decoded[4] if decoded else ())
+            return
         if decoded is None:  # undecodable: counted as malformed
             self._last_input_ns = time.monotonic_ns()
             return
         sec, nanosec, names, positions, velocities = decoded
         cycle = self.pipeline.process(names, positions, sec * 1_000_000_000 + nanosec)
         self._last_input_ns = time.monotonic_ns()
-        # For these names if the pipeline matched them, else disarmed: also while the general
-        # way runs for a subscriber, as the names (and so the leg order) may change meanwhile.
+        # For these names if the pipeline matched them, else disarmed: the names (and so the
+        # leg order) may change from one message to the next.
         self._serialized.arm()
+        self._publish_cycle(sec, nanosec, cycle, velocities)
+
+    def _decode(self, raw: bytes):
+        """Return (sec, nanosec, names, positions, velocities), or None (counted malformed)."""
+        try:
+            decoded = self._joint_states.read(raw)
+        except ValueError as exc:
+            return self._deserialize(raw, str(exc))
+        if decoded is None:
+            return self._deserialize(raw, 'not little-endian CDR')
+        return decoded
+
+    def _publish_cycle(self, sec: int, nanosec: int, cycle: Cycle, velocities) -> None:
+        """Publish the general way's outputs of a cycle: its pose and estimates, if solved."""
+        wants = self._wants
         if cycle.success:
             quaternion = self._publish_pose(sec, nanosec, cycle)
             # The estimator outputs cost a Jacobian at the pose: only while subscribed.
-            want_cov = self._subscribed['cov']
-            want_twist = self._subscribed['twist']
+            want_cov = wants.wanted('cov')
+            want_twist = wants.wanted('twist')
             if want_cov or want_twist:
                 self._publish_estimates(sec, nanosec, cycle, quaternion, velocities,
                                         want_cov, want_twist)
-        if self._subscribed['stats']:
+        if wants.wanted('stats'):
             self._publish_stats(sec, nanosec, cycle)
 
     def _publish_pose(self, sec: int, nanosec: int, cycle: Cycle) -> Tuple[float, ...]:
         """Publish a solved cycle's pose (and its /tf, markers); return its quaternion."""
-        roll, pitch, yaw, x, y, z = cycle.result.pose
+        pose = cycle.result.pose
+        roll, pitch, yaw, x, y, z = pose
         quaternion = rpy_to_quaternion(roll, pitch, yaw)
         self._pose_pub.publish(self._pose_writer.write(sec, nanosec, x, y, z, *quaternion))
-        if self._tf_pub is not None or self._markers_wanted:
-            self._publish_frames(sec, nanosec, (x, y, z, *quaternion))
-        return quaternion
-
-    def _publish_frames(self, sec: int, nanosec: int, pose7) -> None:
-        """Publish /tf for the pose (x, y, z, quaternion), and the markers when due."""
         if self._tf_pub is not None:
-            self._tf_pub.publish(self._tf_writer.write(sec, nanosec, *pose7))
-        if self._markers_wanted:
-            now = time.monotonic_ns()
-            if now >= self._markers_due_ns:
-                self._markers_due_ns = now + int(MARKER_PERIOD_S * 1e9)
-                pose = self.pipeline.solver.previous_pose  # the pose just solved
+            self._tf_pub.publish(self._tf_writer.write(sec, nanosec, x, y, z, *quaternion))
+        wants = self._wants
+        if wants.wanted('markers'):
+            now = time.monotonic_ns()  # the clock of the compiled cycle's markers
+            control = wants.control
+            if now >= control[MARKERS_DUE_NS]:
+                control[MARKERS_DUE_NS] = now + control[MARKERS_PERIOD_NS]
                 self._markers_pub.publish(self._markers.update(pose, sec, nanosec))
+        return quaternion
 
     def _deserialize(self, raw: bytes, problem: str):
         """Decode what the fast reader does not (big-endian CDR), or count it as malformed."""
@@ -307,7 +318,7 @@ class FKShell:
         except RuntimeError as exc:  # rmw's RMWError: Fast CDR refused the bytes
             cycle = self.pipeline.reject('malformed', f'undecodable JointState ({problem}; '
                                          f'{type(exc).__name__})')
-            if self._subscribed['stats']:
+            if self._wants.wanted('stats'):
                 self._publish_stats(0, 0, cycle)  # no stamp to copy
             return None
         return (msg.header.stamp.sec, msg.header.stamp.nanosec, list(msg.name),

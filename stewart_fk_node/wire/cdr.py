@@ -277,14 +277,14 @@ class PoseStampedWriter:
     def __init__(self, frame_id: str) -> None:
         self.template = pose_stamped(0, 0, frame_id, (0.0,) * 7)
         self._buffer = bytearray(self.template)
-        self.pose_offset = len(self.template) - _POSE.size  # where x, y, z, qx ... qw go
+        self.data_offset = len(self.template) - _POSE.size  # where x, y, z, qx ... qw go
 
     def write(self, sec: int, nanosec: int, x: float, y: float, z: float, qx: float,
               qy: float, qz: float, qw: float) -> bytes:
         """Return the serialized message: the position (m), then the quaternion x, y, z, w."""
         buffer = self._buffer
         _TIME.pack_into(buffer, 4, sec, nanosec)
-        _POSE.pack_into(buffer, self.pose_offset, x, y, z, qx, qy, qz, qw)
+        _POSE.pack_into(buffer, self.data_offset, x, y, z, qx, qy, qz, qw)
         return bytes(buffer)
 
 
@@ -310,8 +310,9 @@ class TFMessageWriter:
     """Serialize the TFMessage frame_id -> child_frame_id of one pose into a reused buffer."""
 
     def __init__(self, frame_id: str, child_frame_id: str) -> None:
-        self._buffer = bytearray(tf_message(0, 0, frame_id, child_frame_id, (0.0,) * 7))
-        self._transform_at = len(self._buffer) - _POSE.size
+        self.template = tf_message(0, 0, frame_id, child_frame_id, (0.0,) * 7)
+        self._buffer = bytearray(self.template)
+        self._transform_at = self.data_offset = len(self._buffer) - _POSE.size
 
     def write(self, sec: int, nanosec: int, x: float, y: float, z: float, qx: float,
               qy: float, qz: float, qw: float) -> bytes:
@@ -329,7 +330,8 @@ class PoseWithCovarianceWriter:
         out = bytearray(pose_stamped(0, 0, frame_id, (0.0,) * 7))
         out += _COVARIANCE.pack(*([0.0] * 36))  # the pose's doubles end 8-aligned
         self._buffer = out
-        self._pose_at = len(out) - _COVARIANCE.size - _POSE.size
+        self.template = bytes(out)
+        self._pose_at = self.data_offset = len(out) - _COVARIANCE.size - _POSE.size
 
     def write(self, sec: int, nanosec: int, pose7: Sequence[float],
               covariance: Sequence[float]) -> bytes:
@@ -350,9 +352,10 @@ class TwistStampedWriter:
         pad = -(len(out) - 4) % 8
         if pad:
             out += b'\x00' * pad
-        self._twist_at = len(out)
+        self._twist_at = self.data_offset = len(out)
         out += _TWIST.pack(*([0.0] * 6))
         self._buffer = out
+        self.template = bytes(out)
 
     def write(self, sec: int, nanosec: int, linear: Sequence[float],
               angular: Sequence[float]) -> bytes:

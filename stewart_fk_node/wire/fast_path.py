@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-The node's steady state in one compiled call: serialized JointState in, PoseStamped out.
+The node's steady state in one compiled call: serialized JointState in, every output out.
 
 At 500 Hz every message meets cold caches, and each Python call then costs microseconds: the
 CDR decoding, the solver's result objects, the quaternion and the CDR encoding cost ~60 us
@@ -21,9 +21,10 @@ of CPU per message in the node's callback, three times the warm cycle itself. Wh
 sends the same names in the same layout and the solver is warm, :func:`joint_state_cycle`
 does all of it in one call into machine code: it reads the positions into the solver's input
 buffer, runs the solver's own warm cycle (:func:`kernel.warm_cycle`, not a copy) and writes
-the pose into a PoseStamped buffer. Anything else (the first message, other names, a
-malformed message, a failed warm cycle) goes the general way: :class:`cdr.JointStateReader`
-and :meth:`FKPipeline.process`, or the solver's own handling of the kernel's result.
+the pose and every other wanted output into their slots (:mod:`.outputs`). Anything else
+(the first message, other names, a malformed message, a failed warm cycle) goes the general
+way: :class:`cdr.JointStateReader` and :meth:`FKPipeline.process`, or the solver's own
+handling of the kernel's result.
 """
 
 from __future__ import annotations
@@ -35,8 +36,10 @@ from typing import Union
 from numba import njit, types
 import numpy as np
 
-from . import cdr
-from ..core import kernel
+from . import cdr, outputs
+from .clock import monotonic_ns
+from .outputs import OutputPlan, POSE, SIZE, START, TF, TWIST, WANT, WRITTEN
+from ..core import estimates, kernel
 from ..core.kernel import KernelResult
 from ..pipeline import Cycle, FKPipeline
 
@@ -55,33 +58,17 @@ def _u32(raw, offset):
             | (np.uint32(raw[offset + 2]) << 16) | (np.uint32(raw[offset + 3]) << 24))
 
 
-_RESULT = types.Tuple((types.int64, types.float64, types.float64, types.float64, types.int64,
-                      types.int64, types.int64))
-
-
-@njit(types.Tuple((_RESULT, types.int64))(
-    _BYTES, types.int64, types.uint8[::1], types.uint8[::1], types.int64,
-    types.float64[::1], types.float64[:, ::1], types.float64[:, ::1], types.float64[::1],
-    types.float64[::1], types.int64[::1], types.float64[:, ::1], types.float64[:, ::1],
-    types.float64[:, ::1]), cache=True, nogil=True)
-def joint_state_cycle(raw, names_at, names, out, pose_at, pose7, legs, vectors, settings,
-                      values, order, cols, jac, work):
+@njit(types.UniTuple(types.int64, 3)(_BYTES, types.int64, types.uint8[::1], types.int64),
+      cache=True, nogil=True)
+def _layout(raw, names_at, names, n):
     """
-    Decode, solve warm and encode one serialized sensor_msgs/msg/JointState.
+    Return (where the n positions start, the velocities' count, where they start) or -1s.
 
-    The message must be little-endian CDR with the armed names: the bytes ``names`` (the
-    names sequence, its count included) at offset ``names_at``, then exactly n positions, and
-    velocity and effort sequences that end inside the message. Then the positions go into
-    ``values`` (the solver's input buffer) and :func:`kernel.warm_cycle` runs on the solver's
-    arrays; when it converges, the input's stamp and the pose (position, then the quaternion
-    of eq. 2) go into the serialized PoseStamped ``out`` (the pose's 7 doubles at
-    ``pose_at``; ``pose7`` is their scratch).
-
-    :return: (warm_cycle's result, the header stamp in ns); its code :data:`MISS` when
-        nothing was read or changed (decode it the general way).
+    Not -1 only for little-endian CDR with the bytes ``names`` at ``names_at``, exactly n
+    positions, and velocity and effort sequences that end inside the message.
     """
     size = len(raw)
-    miss = ((MISS, 0.0, 0.0, 0.0, 0, 0, 0), np.int64(0))
+    miss = (np.int64(-1), np.int64(-1), np.int64(-1))
     if size < 17 or raw[0] != 0 or raw[1] != 1 or names_at < 0:
         return miss
     offset = 16 + np.int64(_u32(raw, 12))  # after the frame_id
@@ -94,40 +81,115 @@ def joint_state_cycle(raw, names_at, names, out, pose_at, pose7, legs, vectors, 
             return miss
     offset += n_bytes
     offset += (-(offset - 4)) % 4  # positions: count, then 8-aligned doubles
-    n = values.shape[0]
     if offset + 4 > size or np.int64(_u32(raw, offset)) != n:
         return miss
     start = offset + 4
     start += (-(start - 4)) % 8
     offset = start + 8 * n
-    for _ in range(2):  # velocity, effort: their ends must lie inside the message
+    velocities = (np.int64(0), np.int64(0))
+    for sequence in range(2):  # velocity, effort: their ends must lie inside the message
         if offset + 4 > size:
             return miss
         count = np.int64(_u32(raw, offset))
         offset += 4
         if count:
             offset += (-(offset - 4)) % 8
+            if sequence == 0:
+                velocities = (count, offset)
             offset += 8 * count
             if offset > size:
                 return miss
+    return start, velocities[0], velocities[1]
+
+
+@njit(types.int64(_BYTES, types.int64, types.int64, types.int64[::1], types.float64[:, ::1],
+                  types.float64[::1]), cache=True, nogil=True)
+def _rates(raw, count, at, order, per_leg, numbers):
+    """Read the velocities into ``per_leg[0]`` in leg order; return an outputs.RATES_* code."""
+    n = order.shape[0]
+    if count == 0:
+        return outputs.RATES_NONE
+    if count != n:
+        return outputs.RATES_BAD
+    scratch = numbers.view(np.uint8)
+    for k in range(8 * n):
+        scratch[k] = raw[at + k]
+    for i in range(n):
+        rate = numbers[order[i]]
+        if not abs(rate) < np.inf:
+            return outputs.RATES_BAD
+        per_leg[0, i] = rate
+    return outputs.RATES_VALID
+
+
+_RESULT = types.Tuple((types.int64, types.float64, types.float64, types.float64, types.int64,
+                      types.int64, types.int64))
+_I1 = types.int64[::1]
+_F1 = types.float64[::1]
+_F2 = types.float64[:, ::1]
+_TEXT = types.Array(types.uint8, 1, 'C', readonly=True)
+
+
+@njit(types.Tuple((_RESULT, types.int64))(
+    _BYTES, types.int64, types.uint8[::1], types.uint8[::1], types.int64[:, ::1], _I1, _F2, _F1,
+    _TEXT, _I1, _I1, _F2, _F2, _I1, _F2, _F2, _F1, _F1, _I1, _F2, _F2, _F2), cache=True,
+    nogil=True)
+def joint_state_cycle(raw, names_at, names, buffer, slots, control, per_leg, numbers, keys,
+                      key_offsets, marker_offsets, est, track, stamps, legs, vectors, settings,
+                      values, order, cols, jac, work):
+    """
+    Decode, solve warm and write every wanted output of one serialized JointState.
+
+    The message must have the armed layout (see :func:`_layout`). Then the positions go into
+    ``values`` (the solver's input buffer) and :func:`kernel.warm_cycle` runs on the solver's
+    arrays (``legs`` ... ``work``); when it converges, the pose goes on the pipeline's
+    ``track`` and into the pose slot, and the other wanted slots are written
+    (:mod:`.outputs`: ``buffer`` ... ``marker_offsets``; ``est``: the estimator's J+).
+
+    :return: (warm_cycle's result, the header stamp in ns); its code :data:`MISS` when
+        nothing was read or changed (decode it the general way).
+    """
+    for slot in range(slots.shape[0]):
+        slots[slot, WRITTEN] = 0
+    n = values.shape[0]
+    start, velocity_count, velocity_at = _layout(raw, names_at, names, n)
+    if start < 0:
+        return (MISS, 0.0, 0.0, 0.0, 0, 0, 0), np.int64(0)
     sec = np.int64(np.int32(_u32(raw, 4)))
-    stamp_ns = sec * 1_000_000_000 + np.int64(_u32(raw, 8))
+    nanosec = np.int64(_u32(raw, 8))
+    stamp_ns = sec * 1_000_000_000 + nanosec
     value_bytes = values.view(np.uint8)
     for k in range(8 * n):
         value_bytes[k] = raw[start + k]
+    began = monotonic_ns()
     result = kernel.warm_cycle(legs, vectors, settings, values, order, cols, jac, work)
-    if result[0] == kernel.CONVERGED:
-        for k in range(4, 12):  # the stamp, after the encapsulation header
-            out[k] = raw[k]
-        pose = vectors[kernel.POSE]
-        pose7[0] = pose[3]
-        pose7[1] = pose[4]
-        pose7[2] = pose[5]
-        pose7[3], pose7[4], pose7[5], pose7[6] = kernel.quaternion(pose[0], pose[1], pose[2])
-        pose_bytes = pose7.view(np.uint8)
-        for k in range(56):
-            out[pose_at + k] = pose_bytes[k]
+    control[outputs.SOLVE_NS] = monotonic_ns() - began
+    if result[0] != kernel.CONVERGED:
+        return result, stamp_ns
+    pose = vectors[kernel.POSE, :6]
+    estimates.track_push(track, stamps, pose, stamp_ns)
+    rates_state = outputs.RATES_NONE
+    if slots[TWIST, WANT] != 0:
+        rates_state = _rates(raw, velocity_count, velocity_at, order, per_leg, numbers)
+    control[outputs.BAD_VELOCITIES] = rates_state == outputs.RATES_BAD
+    outputs.put_stamp(buffer, slots[POSE, START] + 4, sec, nanosec)
+    outputs.put_pose7(buffer, slots[POSE, outputs.DATA_AT], pose, numbers)
+    slots[POSE, WRITTEN] = slots[POSE, SIZE]
+    if slots[TF, WANT] != 0:  # after the encapsulation and the transforms' count
+        outputs.put_stamp(buffer, slots[TF, START] + 8, sec, nanosec)
+        outputs.put_doubles(buffer, slots[TF, outputs.DATA_AT], numbers, 0, 7)
+        slots[TF, WRITTEN] = slots[TF, SIZE]
+    outputs.write_estimates(buffer, slots, sec, nanosec, legs, pose, cols, jac, work,
+                            vectors[kernel.STATE, kernel.HAVE_COLS] != 0.0, rates_state,
+                            per_leg, est, track, stamps, numbers)
+    outputs.write_others(buffer, slots, control, sec, nanosec, legs, pose, keys, key_offsets,
+                         marker_offsets, numbers, result[4], result[5], result[6], result[1],
+                         result[3], settings[kernel.THRESHOLD])
     return result, stamp_ns
+
+
+# SerializedCycle.run's answer when the compiled call wrote the outputs (the plan holds them).
+WRITTEN_OUT = True
 
 
 class SerializedCycle:
@@ -139,28 +201,26 @@ class SerializedCycle:
     (else it returns None); :meth:`arm` after every message that went the general way keeps
     it armed for the names in force.
 
-    :param pipeline: the pipeline that owns the solver and the statistics.
+    :param pipeline: the pipeline that owns the solver, the track and the statistics.
     :param reader: the reader of the general way (its cached layout is what gets armed).
-    :param writer: the PoseStamped writer whose frame_id the output carries.
+    :param plan: the outputs' slots (which are wanted is set on the plan).
     """
 
     def __init__(self, pipeline: FKPipeline, reader: cdr.JointStateReader,
-                 writer: cdr.PoseStampedWriter) -> None:
+                 plan: OutputPlan) -> None:
         self._pipeline = pipeline
         self._reader = reader
-        self._out = np.frombuffer(writer.template, dtype=np.uint8).copy()
-        self._pose_at = writer.pose_offset
-        self._pose7 = np.zeros(7)
+        self.plan = plan
         self._names_at = -1
         self._armed_version = -1  # the pipeline's order_version when armed
         self._names_bytes = b''
         self._names = np.zeros(0, dtype=np.uint8)
-        self._arrays = pipeline.solver.kernel_arrays  # the solver's interface for this
-
-    @property
-    def last_pose(self) -> np.ndarray:
-        """Return x, y, z (m) and the quaternion x, y, z, w of the last pose :meth:`run` wrote."""
-        return self._pose7
+        n = pipeline.geometry.n_legs
+        self.estimates = estimates.estimate_array(n)
+        self._arrays = (plan.buffer, plan.slots, plan.control, plan.per_leg, plan.numbers,
+                        plan.keys, plan.key_offsets, plan.marker_offsets, self.estimates,
+                        pipeline.track, pipeline.track_stamps,
+                        *pipeline.solver.kernel_arrays)  # the solver's interface for this
 
     @property
     def armed(self) -> bool:
@@ -173,7 +233,7 @@ class SerializedCycle:
         names = pipeline.matched_names
         layout = self._reader.names_layout
         if (names is None or layout is None or layout[2] != names or not _LITTLE_ENDIAN_HOST
-                or len(names) != self._arrays.values.shape[0]):  # other joints: the general way
+                or len(names) != pipeline.geometry.n_legs):  # other joints: the general way
             self._names_at = -1
             self._armed_version = -1
         elif (pipeline.order_version != self._armed_version or layout[1] != self._names_bytes
@@ -183,27 +243,29 @@ class SerializedCycle:
             self._names = np.frombuffer(layout[1], dtype=np.uint8).copy()
             self._names_at = layout[0]
 
-    def run(self, raw: bytes) -> Union[bytes, Cycle, None]:
+    def run(self, raw: bytes) -> Union[bool, Cycle, None]:
         """
         Solve one message if it has the armed layout.
 
-        :return: the serialized PoseStamped of a converged warm cycle (counted in the
-            pipeline's statistics); a :class:`Cycle` when the message was read but the warm
-            cycle did not converge or was not possible (the solver went on as in
-            :meth:`FKSolver.solve`; publish its pose when ``cycle.success``); None when the
-            message is not in the armed layout (nothing read: take the general way).
+        :return: :data:`WRITTEN_OUT` for a converged warm cycle (counted in the pipeline's
+            statistics; the plan's slots hold its outputs); a :class:`Cycle` when the
+            message was read but the warm cycle did not converge or was not possible (the
+            solver went on as in :meth:`FKSolver.solve`; publish its outputs when
+            ``cycle.success``); None when the message is not in the armed layout (nothing
+            read: take the general way).
         """
         pipeline = self._pipeline
         if pipeline.order_version != self._armed_version:
             return None  # the leg order was made again since arm(): not for the armed bytes
-        start = time.perf_counter()
-        out, stamp_ns = joint_state_cycle(raw, self._names_at, self._names, self._out,
-                                          self._pose_at, self._pose7, *self._arrays)
-        elapsed = time.perf_counter() - start
+        out, stamp_ns = joint_state_cycle(raw, self._names_at, self._names, *self._arrays)
         code = out[0]
+        control = self.plan.control
+        elapsed = control[outputs.SOLVE_NS] * 1e-9
         if code == kernel.CONVERGED:  # the steady state: no KernelResult made
             pipeline.count_warm(out, stamp_ns, elapsed)
-            return self._out.tobytes()
+            if control[outputs.BAD_VELOCITIES]:
+                pipeline.stats.bad_velocities += 1
+            return WRITTEN_OUT
         if code == MISS:
             return None
         pipeline.note_stamp(stamp_ns)
