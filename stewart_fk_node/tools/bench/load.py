@@ -423,6 +423,7 @@ OUTPUT_TYPES = {
     'platform_pose_cov': _type('geometry_msgs.msg', 'PoseWithCovarianceStamped'),
     'platform_twist': _type('geometry_msgs.msg', 'TwistStamped'),
     'stewart_fk_node/markers': _type('visualization_msgs.msg', 'MarkerArray'),
+    '/diagnostics': _type('diagnostic_msgs.msg', 'DiagnosticArray'),
 }
 # Sets of outputs subscribed (--outputs), the pose always.
 OUTPUT_SETS = {
@@ -495,6 +496,7 @@ def node_section(rate: float, seconds: float, rounds: int,
     cpu = pinned_cpu()
     chosen = [SYSTEMS[key] for key in available_systems(systems)]
     runs_of: List[Tuple[str, tuple, tuple]] = []
+    base_of: Dict[str, str] = {}  # a row's pose-only row, for the CPU ratio
     for label, system, kind, pinned, options, realtime in chosen:
         label = label.replace('[one CPU]', f'[{cpu}]') if pinned else label
         sets = output_sets if system == 'node' else ('pose',)
@@ -507,6 +509,8 @@ def node_section(rate: float, seconds: float, rounds: int,
                         else f'{name}; subscribed: pose'
                 runs_of.append((name, (system, kind, pinned, options, realtime,
                                        OUTPUT_SETS[outputs]), harness))
+                base_of[name] = name.replace(f'; subscribed: pose + {outputs}',
+                                             '; subscribed: pose')
     results: Dict[str, List[Dict]] = {label: [] for label, _, _ in runs_of}
     for k in range(rounds):
         for label, (system, kind, pinned, options, realtime, subscribe), harness in (
@@ -518,16 +522,10 @@ def node_section(rate: float, seconds: float, rounds: int,
                 subscribe=subscribe))
     rows = []
     for label, runs in results.items():
-        def mean(key):
-            values = [r[key] for r in runs if r.get(key) is not None]
-            return float(np.mean(values)) if values else float('nan')
-        sent = sum(r['sent'] for r in runs)
-        got = sum(r['unique'] for r in runs)
-        rows.append([label, f'{got}/{sent}', f"{mean('p50_ms'):.3f}", f"{mean('p99_ms'):.3f}",
-                     f"{max(r['max_ms'] or 0 for r in runs):.2f}", f"{mean('cpu_percent'):.1f}",
-                     f"{mean('driver_cpu_percent'):.0f} + {mean('listener_cpu_percent'):.0f}",
-                     f"{mean('rss_warm_mb'):.1f}",
-                     f"{mean('rss_end_mb') - mean('rss_warm_mb'):+.1f}"])
+        base = base_of.get(label, label)
+        ratio = _mean(runs, 'cpu_percent') / _mean(results[base], 'cpu_percent') \
+            if base != label and base in results else None
+        rows.append(_node_row(label, runs, ratio))
     text = table(f'The node under load: {rate:g} Hz for {seconds:g} s x {rounds} rounds '
                  '(driver, system and listener in separate processes; latency = stamp to '
                  "arrival in the listener's process; \"one CPU\": all the threads of the "
@@ -535,7 +533,7 @@ def node_section(rate: float, seconds: float, rounds: int,
                  'SCHED_FIFO": every thread of the driver, the system and the listener at '
                  f'real-time priority {REALTIME_PRIORITY})',
                  ['system', 'poses / inputs', 'p50 ms', 'p99 ms', 'max ms', 'CPU % of a core',
-                  'driver + listener CPU %', 'RSS after warm-up MB',
+                  'CPU / pose only', 'driver + listener CPU %', 'RSS after warm-up MB',
                   'RSS growth after warm-up MB'], rows)
     if over_time:
         spans = {label: runs[0]['timeline'] for label, runs in results.items()}
@@ -547,6 +545,25 @@ def node_section(rate: float, seconds: float, rounds: int,
                              f'{seconds:g} s run, and resident memory (MB) at its end',
                              header, rows)
     return text
+
+
+def _mean(runs: List[Dict], key: str) -> float:
+    values = [r[key] for r in runs if r.get(key) is not None]
+    return float(np.mean(values)) if values else float('nan')
+
+
+def _node_row(label: str, runs: List[Dict], cpu_ratio: Optional[float]) -> list:
+    """Return a row of node_section's table: the runs' figures, the CPU over pose-only's."""
+    sent = sum(r['sent'] for r in runs)
+    got = sum(r['unique'] for r in runs)
+    return [label, f'{got}/{sent}', f"{_mean(runs, 'p50_ms'):.3f}",
+            f"{_mean(runs, 'p99_ms'):.3f}", f"{max(r['max_ms'] or 0 for r in runs):.2f}",
+            f"{_mean(runs, 'cpu_percent'):.1f}",
+            '' if cpu_ratio is None else f'{cpu_ratio:.2f}',
+            f"{_mean(runs, 'driver_cpu_percent'):.0f} + "
+            f"{_mean(runs, 'listener_cpu_percent'):.0f}",
+            f"{_mean(runs, 'rss_warm_mb'):.1f}",
+            f"{_mean(runs, 'rss_end_mb') - _mean(runs, 'rss_warm_mb'):+.1f}"]
 
 
 # (rate Hz, stall s, input.queue_depth): 100 was the default before 1000; the last row is
