@@ -49,11 +49,11 @@ PLATFORM_POSE = Topic(
 PLATFORM_POSE_COV = Topic(
     'platform_pose_cov', 'geometry_msgs/msg/PoseWithCovarianceStamped', 'out',
     'the pose with its covariance from the actuator noise `input.length_stddev` (first '
-    'order; within 0.4 % of the exact Jacobian\'s), while subscribed')
+    "order; within 0.4 % of the exact Jacobian's), while subscribed")
 PLATFORM_TWIST = Topic(
     'platform_twist', 'geometry_msgs/msg/TwistStamped', 'out',
     'velocity in base-frame axes: linear = rate of the platform origin, angular = angular '
-    'velocity; from the input\'s `velocity` (within 0.2 %), else from pose differences; '
+    "velocity; from the input's `velocity` (within 0.2 %), else from pose differences; "
     'while subscribed')
 SOLVER_STATS = Topic(
     '~/solver_stats', 'diagnostic_msgs/msg/DiagnosticArray', 'out',
