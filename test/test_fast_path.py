@@ -26,7 +26,7 @@ from stewart_fk_node.core import inverse_kinematics, paper_preset
 from stewart_fk_node.core.trajectories import sample
 from stewart_fk_node.pipeline import FKPipeline
 from stewart_fk_node.wire import cdr
-from stewart_fk_node.wire.fast_path import SerializedCycle, WRITTEN_OUT
+from stewart_fk_node.wire.fast_path import names_pattern, SerializedCycle, WRITTEN_OUT
 from stewart_fk_node.wire.outputs import MARKERS_PERIOD_NS, OutputPlan
 from visualization_msgs.msg import MarkerArray
 
@@ -257,3 +257,22 @@ def test_names_changed_while_an_optional_output_was_subscribed(graph):
     for data in published:
         np.testing.assert_allclose(pose_vector(deserialize_message(data, PoseStamped)), pose,
                                    atol=1e-7)
+
+
+def test_padding_bytes_between_names_do_not_leave_the_compiled_call(cycle):
+    # Fast CDR need not clear the padding after each name's NUL: same names, other bytes.
+    pipeline, reader, serialized = cycle
+    assert _general(pipeline, reader, serialize_message(
+        joint_state(NAMES, np.full(6, 0.17)))).success
+    serialized.arm()
+    names_at, names_bytes, _ = reader.names_layout
+    pattern = names_pattern(names_bytes, names_at)
+    padding = names_at + np.flatnonzero(pattern < 0)
+    assert padding.size == 5 * 2  # between six names: 'leg_k' + NUL, 10 bytes, padded to 12
+    raw = bytearray(serialize_message(joint_state(NAMES, np.full(6, 0.1701))))
+    raw[padding[0]:padding[0] + 1] = b'\xa5'
+    for at in padding[1:]:
+        raw[at] = 0x66
+    assert serialized.run(bytes(raw)) is WRITTEN_OUT
+    raw[names_at + 8] ^= 1  # a name's byte: not the armed names
+    assert serialized.run(bytes(raw)) is None

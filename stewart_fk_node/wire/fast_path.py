@@ -58,14 +58,15 @@ def _u32(raw, offset):
             | (np.uint32(raw[offset + 2]) << 16) | (np.uint32(raw[offset + 3]) << 24))
 
 
-@njit(types.UniTuple(types.int64, 3)(_BYTES, types.int64, types.uint8[::1], types.int64),
+@njit(types.UniTuple(types.int64, 3)(_BYTES, types.int64, types.int16[::1], types.int64),
       cache=True, nogil=True)
 def _layout(raw, names_at, names, n):
     """
     Return (where the n positions start, the velocities' count, where they start) or -1s.
 
-    Not -1 only for little-endian CDR with the bytes ``names`` at ``names_at``, exactly n
-    positions, and velocity and effort sequences that end inside the message.
+    Not -1 only for little-endian CDR with the bytes ``names`` at ``names_at`` (-1: a
+    padding byte, any value), exactly n positions, and velocity and effort sequences that
+    end inside the message.
     """
     size = len(raw)
     miss = (np.int64(-1), np.int64(-1), np.int64(-1))
@@ -77,7 +78,7 @@ def _layout(raw, names_at, names, n):
     if offset != names_at or offset + n_bytes > size:
         return miss
     for k in range(n_bytes):
-        if raw[offset + k] != names[k]:
+        if raw[offset + k] != names[k] and names[k] >= 0:
             return miss
     offset += n_bytes
     offset += (-(offset - 4)) % 4  # positions: count, then 8-aligned doubles
@@ -131,7 +132,7 @@ _TEXT = types.Array(types.uint8, 1, 'C', readonly=True)
 
 
 @njit(types.Tuple((_RESULT, types.int64))(
-    _BYTES, types.int64, types.uint8[::1], types.uint8[::1], types.int64[:, ::1], _I1, _F2, _F1,
+    _BYTES, types.int64, types.int16[::1], types.uint8[::1], types.int64[:, ::1], _I1, _F2, _F1,
     _TEXT, _I1, _I1, _F2, _F2, _I1, _F2, _F2, _F1, _F1, _I1, _F2, _F2, _F2), cache=True,
     nogil=True)
 def joint_state_cycle(raw, names_at, names, buffer, slots, control, per_leg, numbers, keys,
@@ -188,6 +189,27 @@ def joint_state_cycle(raw, names_at, names, buffer, slots, control, per_leg, num
     return result, stamp_ns
 
 
+def names_pattern(names_bytes: bytes, names_at: int) -> np.ndarray:
+    """
+    Return the bytes of a names sequence to match, -1 where CDR pads (int16).
+
+    Serializers need not clear the padding between strings (Fast CDR leaves what its buffer
+    held), so two messages with the same names can differ there.
+
+    :param names_bytes: from the sequence's count to the last name's NUL.
+    :param names_at: where they start in the message (alignment counts from byte 4).
+    """
+    pattern = np.frombuffer(names_bytes, dtype=np.uint8).astype(np.int16)
+    count = int.from_bytes(names_bytes[:4], 'little')
+    pos = 4
+    for _ in range(count):
+        while (names_at + pos - 4) % 4:
+            pattern[pos] = -1
+            pos += 1
+        pos += 4 + int.from_bytes(names_bytes[pos:pos + 4], 'little')
+    return pattern
+
+
 # SerializedCycle.run's answer when the compiled call wrote the outputs (the plan holds them).
 WRITTEN_OUT = True
 
@@ -214,7 +236,7 @@ class SerializedCycle:
         self._names_at = -1
         self._armed_version = -1  # the pipeline's order_version when armed
         self._names_bytes = b''
-        self._names = np.zeros(0, dtype=np.uint8)
+        self._names = np.zeros(0, dtype=np.int16)
         n = pipeline.geometry.n_legs
         self.estimates = estimates.estimate_array(n)
         self._arrays = (plan.buffer, plan.slots, plan.control, plan.per_leg, plan.numbers,
@@ -240,7 +262,7 @@ class SerializedCycle:
               or layout[0] != self._names_at):
             self._armed_version = pipeline.order_version
             self._names_bytes = layout[1]
-            self._names = np.frombuffer(layout[1], dtype=np.uint8).copy()
+            self._names = names_pattern(layout[1], layout[0])
             self._names_at = layout[0]
 
     def run(self, raw: bytes) -> Union[bool, Cycle, None]:
