@@ -82,3 +82,38 @@ def test_nothing_unwanted_is_written_and_a_slot_without_template_is_never_wanted
     assert list(plan.written()) == ['pose']
     plan.want('markers', True)  # no markers template in this plan
     assert not plan.wanted('markers')
+
+
+def test_no_estimate_is_written_at_a_singular_pose():
+    # The platform in the base plane: every leg horizontal, J singular. The compiled cycle
+    # writes no covariance and no twist from rates; the general way publishes none either.
+    from stewart_fk_node.core import estimates, kernel, paper_preset
+    from stewart_fk_node.wire import outputs
+    geometry = paper_preset()
+    plan = OutputPlan.of('base', 'platform', np.full(6, 1e-10))
+    plan.want('cov', True)
+    plan.want('twist', True)
+    legs = kernel.leg_table(geometry.platform_points, geometry.base_points,
+                            geometry.home_lengths)
+    flat = np.array([0.0, 0.0, 0.0, 0.0, 0.0, geometry.base_points[0, 2]])
+    plan.per_leg[0] = 0.01  # leg rates
+    track, stamps = estimates.track_arrays()
+    empty = np.zeros((6, 6))
+    outputs.write_estimates(plan.buffer, plan.slots, 1, 2, legs, flat, empty, empty,
+                            np.zeros((6, 12)), False, outputs.RATES_VALID, plan.per_leg,
+                            estimates.estimate_array(6), track, stamps, plan.numbers)
+    assert plan.written() == {}
+
+
+def test_the_general_way_publishes_no_estimate_at_a_singular_pose(graph):
+    from ros_harness import start_node
+    from stewart_fk_node.core import paper_preset
+    from stewart_fk_node.core.solvers import warm_result
+    from stewart_fk_node.pipeline import Cycle
+    node = start_node(graph)
+    published = []
+    node._cov_pub.publish = node._twist_pub.publish = published.append
+    flat = (0.0, 0.0, 0.0, 0.0, 0.0, float(paper_preset().base_points[0, 2]))
+    cycle = Cycle(warm_result(flat, (0, 0.0, 0.0, 1.0, 1, 0, 1)), '', '', 0.0)
+    node._publish_estimates(1, 2, cycle, (0.0, 0.0, 0.0, 1.0), [0.01] * 6, True, True)
+    assert published == []

@@ -27,6 +27,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, TwistStamped
+import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.event_handler import (PublisherEventCallbacks, QoSPublisherMatchedInfo,
                                  SubscriptionEventCallbacks)
@@ -327,17 +328,22 @@ class FKShell:
     def _publish_estimates(self, sec: int, nanosec: int, cycle: Cycle, quaternion,
                            velocities, want_cov: bool, want_twist: bool) -> None:
         # Encoded to CDR directly, as the pose: rclpy message objects cost more than the maths.
+        # At a singular J there is no estimate (inf entries): nothing is published, as the
+        # compiled cycle does (core.estimates.NO_C).
         pose = cycle.result.pose
         pinv = None
         if want_cov:
             pinv, _ = self.pipeline.sensitivity(pose)
-            self._cov_pub.publish(self._cov_writer.write(
-                sec, nanosec, (pose[3], pose[4], pose[5], *quaternion),
-                self.pipeline.covariance(pose, pinv).ravel().tolist()))
+            covariance = self.pipeline.covariance(pose, pinv).ravel()
+            if np.all(np.isfinite(covariance)):
+                self._cov_pub.publish(self._cov_writer.write(
+                    sec, nanosec, (pose[3], pose[4], pose[5], *quaternion),
+                    covariance.tolist()))
         if not want_twist:
             return
         twist = self.pipeline.twist(cycle, velocities, pinv)
-        if twist is not None:
+        if twist is not None and np.all(np.isfinite(twist[0])) and np.all(
+                np.isfinite(twist[1])):
             linear, angular, _ = twist
             self._twist_pub.publish(self._twist_writer.write(sec, nanosec, linear.tolist(),
                                                              angular.tolist()))
