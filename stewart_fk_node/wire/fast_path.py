@@ -38,7 +38,8 @@ import numpy as np
 
 from . import cdr, outputs
 from .clock import monotonic_ns
-from .outputs import OutputPlan, POSE, SIZE, START, TF, TWIST, WANT, WRITTEN
+from .outputs import (COV, MARKERS, OutputPlan, POSE, SIZE, START, STATS, TF, TWIST, WANT,
+                      WRITTEN)
 from ..core import estimates, kernel
 from ..core.kernel import KernelResult
 from ..pipeline import Cycle, FKPipeline
@@ -131,7 +132,7 @@ _F2 = types.float64[:, ::1]
 _TEXT = types.Array(types.uint8, 1, 'C', readonly=True)
 
 
-@njit(types.Tuple((_RESULT, types.int64))(
+@njit(types.Tuple((_RESULT, types.int64, types.int64, types.boolean))(
     _BYTES, types.int64, types.int16[::1], types.uint8[::1], types.int64[:, ::1], _I1, _F2, _F1,
     _TEXT, _I1, _I1, _F2, _F2, _I1, _F2, _F2, _F1, _F1, _I1, _F2, _F2, _F2), cache=True,
     nogil=True)
@@ -147,15 +148,16 @@ def joint_state_cycle(raw, names_at, names, buffer, slots, control, per_leg, num
     ``track`` and into the pose slot, and the other wanted slots are written
     (:mod:`.outputs`: ``buffer`` ... ``marker_offsets``; ``est``: the estimator's J+).
 
-    :return: (warm_cycle's result, the header stamp in ns); its code :data:`MISS` when
-        nothing was read or changed (decode it the general way).
+    :return: (warm_cycle's result, the header stamp in ns, the time in the warm cycle in ns,
+        whether the velocities were bad: counted, and the twist from poses); the result's
+        code :data:`MISS` when nothing was read or changed (decode it the general way).
     """
     for slot in range(slots.shape[0]):
         slots[slot, WRITTEN] = 0
     n = values.shape[0]
     start, velocity_count, velocity_at = _layout(raw, names_at, names, n)
     if start < 0:
-        return (MISS, 0.0, 0.0, 0.0, 0, 0, 0), np.int64(0)
+        return (MISS, 0.0, 0.0, 0.0, 0, 0, 0), np.int64(0), np.int64(0), False
     sec = np.int64(np.int32(_u32(raw, 4)))
     nanosec = np.int64(_u32(raw, 8))
     stamp_ns = sec * 1_000_000_000 + nanosec
@@ -164,15 +166,15 @@ def joint_state_cycle(raw, names_at, names, buffer, slots, control, per_leg, num
         value_bytes[k] = raw[start + k]
     began = monotonic_ns()
     result = kernel.warm_cycle(legs, vectors, settings, values, order, cols, jac, work)
-    control[outputs.SOLVE_NS] = monotonic_ns() - began
+    solve_ns = monotonic_ns() - began
+    control[outputs.SOLVE_NS] = solve_ns
     if result[0] != kernel.CONVERGED:
-        return result, stamp_ns
+        return result, stamp_ns, solve_ns, False
     pose = vectors[kernel.POSE, :6]
     estimates.track_push(track, stamps, pose, stamp_ns)
     rates_state = outputs.RATES_NONE
     if slots[TWIST, WANT] != 0:
         rates_state = _rates(raw, velocity_count, velocity_at, order, per_leg, numbers)
-    control[outputs.BAD_VELOCITIES] = rates_state == outputs.RATES_BAD
     outputs.put_stamp(buffer, slots[POSE, START] + 4, sec, nanosec)
     outputs.put_pose7(buffer, slots[POSE, outputs.DATA_AT], pose, numbers)
     slots[POSE, WRITTEN] = slots[POSE, SIZE]
@@ -180,13 +182,15 @@ def joint_state_cycle(raw, names_at, names, buffer, slots, control, per_leg, num
         outputs.put_stamp(buffer, slots[TF, START] + 8, sec, nanosec)
         outputs.put_doubles(buffer, slots[TF, outputs.DATA_AT], numbers, 0, 7)
         slots[TF, WRITTEN] = slots[TF, SIZE]
-    outputs.write_estimates(buffer, slots, sec, nanosec, legs, pose, cols, jac, work,
-                            vectors[kernel.STATE, kernel.HAVE_COLS] != 0.0, rates_state,
-                            per_leg, est, track, stamps, numbers)
-    outputs.write_others(buffer, slots, control, sec, nanosec, legs, pose, keys, key_offsets,
-                         marker_offsets, numbers, result[4], result[5], result[6], result[1],
-                         result[3], settings[kernel.THRESHOLD])
-    return result, stamp_ns
+    if slots[COV, WANT] != 0 or slots[TWIST, WANT] != 0:
+        outputs.write_estimates(buffer, slots, sec, nanosec, legs, pose, cols, jac, work,
+                                vectors[kernel.STATE, kernel.HAVE_COLS] != 0.0, rates_state,
+                                per_leg, est, track, stamps, numbers)
+    if slots[STATS, WANT] != 0 or slots[MARKERS, WANT] != 0:
+        outputs.write_others(buffer, slots, control, sec, nanosec, legs, pose, keys,
+                             key_offsets, marker_offsets, numbers, result[4], result[5],
+                             result[6], result[1], result[3], settings[kernel.THRESHOLD])
+    return result, stamp_ns, solve_ns, rates_state == outputs.RATES_BAD
 
 
 def names_pattern(names_bytes: bytes, names_at: int) -> np.ndarray:
@@ -279,13 +283,13 @@ class SerializedCycle:
         pipeline = self._pipeline
         if pipeline.order_version != self._armed_version:
             return None  # the leg order was made again since arm(): not for the armed bytes
-        out, stamp_ns = joint_state_cycle(raw, self._names_at, self._names, *self._arrays)
+        out, stamp_ns, solve_ns, bad_velocities = joint_state_cycle(
+            raw, self._names_at, self._names, *self._arrays)
         code = out[0]
-        control = self.plan.control
-        elapsed = control[outputs.SOLVE_NS] * 1e-9
+        elapsed = solve_ns * 1e-9
         if code == kernel.CONVERGED:  # the steady state: no KernelResult made
             pipeline.count_warm(out, stamp_ns, elapsed)
-            if control[outputs.BAD_VELOCITIES]:
+            if bad_velocities:
                 pipeline.stats.bad_velocities += 1
             return WRITTEN_OUT
         if code == MISS:

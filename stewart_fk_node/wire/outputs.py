@@ -43,11 +43,10 @@ SLOT_NAMES = ('pose', 'tf', 'cov', 'twist', 'stats', 'markers')
 START, SIZE, DATA_AT, WANT, WRITTEN = range(5)
 
 # control entries
-SOLVE_NS = 0           # time in the warm cycle, ns (out)
+SOLVE_NS = 0           # time in the warm cycle, ns (out, for the stats)
 MARKERS_DUE_NS = 1     # monotonic time from which the markers are due again
 MARKERS_PERIOD_NS = 2  # their period
-BAD_VELOCITIES = 3     # velocity fields of the wrong count or not finite (out, 0 or 1)
-CONTROL_SIZE = 4
+CONTROL_SIZE = 3
 
 # The markers slot's offsets (relative to its start): three header stamps, the legs' points
 # (B_i, then R A_i + Q, 24 bytes each) and the platform outline's (n + 1 points).
