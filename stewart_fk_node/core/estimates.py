@@ -124,28 +124,35 @@ def serving_pinv(legs, pose, cols, jac, have_cols, est, work):
     return OWN_C
 
 
+@njit('UniTuple(float64, 6)(float64, float64, float64[::1])', cache=True, nogil=True,
+      inline='always')
+def _ros_order(pitch, yaw, p):
+    """
+    Return M p for p in pose order (d roll, d pitch, d yaw, dx, dy, dz) (or their rates).
+
+    ROS order: x, y, z, then rotations about the base axes X, Y, Z: E(q) times the Euler
+    parts, whose columns are the roll axis (c2 c3, c2 s3, -s2), the pitch axis (-s3, c3, 0)
+    and the yaw axis e_z.
+    """
+    c2 = math.cos(pitch)
+    s2 = math.sin(pitch)
+    c3 = math.cos(yaw)
+    s3 = math.sin(yaw)
+    return (p[3], p[4], p[5], c2 * c3 * p[0] - s3 * p[1], c2 * s3 * p[0] + c3 * p[1],
+            -s2 * p[0] + p[2])
+
+
 @njit(f'void({_A2}, {_A1}, {_A1}, {_A2}, {_A1})', cache=True, nogil=True)
 def covariance(cols, pose, variances, scratch, out):
     """
     Write Sigma = M C diag(var) C^T M^T (ROS order, 6 x 6 row by row) into ``out`` (36,).
 
-    M maps (d roll, d pitch, d yaw, dx, dy, dz) to (x, y, z, rot X, rot Y, rot Z): the position
-    rows of C, then E(q) times its Euler-rate rows. ``scratch``: (6, >= n), holds M C.
+    M: :func:`_ros_order`. ``scratch``: (6, >= n), holds M C.
     """
     n = cols.shape[0]
-    c2 = math.cos(pose[1])
-    s2 = math.sin(pose[1])
-    c3 = math.cos(pose[2])
-    s3 = math.sin(pose[2])
     for j in range(n):
-        col = cols[j]
-        scratch[0, j] = col[3]
-        scratch[1, j] = col[4]
-        scratch[2, j] = col[5]
-        # E(q): columns roll axis (c2 c3, c2 s3, -s2), pitch axis (-s3, c3, 0), yaw axis e_z
-        scratch[3, j] = c2 * c3 * col[0] - s3 * col[1]
-        scratch[4, j] = c2 * s3 * col[0] + c3 * col[1]
-        scratch[5, j] = -s2 * col[0] + col[2]
+        (scratch[0, j], scratch[1, j], scratch[2, j], scratch[3, j], scratch[4, j],
+         scratch[5, j]) = _ros_order(pose[1], pose[2], cols[j])
     for a in range(6):
         for b in range(a, 6):
             acc = 0.0
@@ -160,7 +167,7 @@ def twist_from_rates(cols, pose, rates, out):
     """
     Write the twist (linear m/s, then angular rad/s, base axes) of leg rates into ``out`` (6,).
 
-    P_dot = C L_dot (``rates`` in leg order, m/s); omega = E(q) (roll, pitch, yaw rates).
+    P_dot = C L_dot (``rates`` in leg order, m/s), in ROS order by :func:`_ros_order`.
     """
     for k in range(6):
         out[k] = 0.0
@@ -168,19 +175,7 @@ def twist_from_rates(cols, pose, rates, out):
         rate = rates[j]
         for k in range(6):
             out[k] += cols[j, k] * rate
-    roll_dot = out[0]
-    pitch_dot = out[1]
-    yaw_dot = out[2]
-    c2 = math.cos(pose[1])
-    s2 = math.sin(pose[1])
-    c3 = math.cos(pose[2])
-    s3 = math.sin(pose[2])
-    out[0] = out[3]
-    out[1] = out[4]
-    out[2] = out[5]
-    out[3] = c2 * c3 * roll_dot - s3 * pitch_dot
-    out[4] = c2 * s3 * roll_dot + c3 * pitch_dot
-    out[5] = -s2 * roll_dot + yaw_dot
+    out[0], out[1], out[2], out[3], out[4], out[5] = _ros_order(pose[1], pose[2], out)
 
 
 @njit(f'boolean({_A1}, {_A1}, float64, {_A1})', cache=True, nogil=True)

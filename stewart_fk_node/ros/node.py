@@ -54,8 +54,7 @@ from ..params import check_value, geometry_from_params
 from ..pipeline import Cycle, FKPipeline
 from ..wire import cdr
 from ..wire.fast_path import SerializedCycle, WRITTEN_OUT
-from ..wire.outputs import (MARKERS_DUE_NS, MARKERS_PERIOD_NS, OutputPlan, SLOT_NAMES, START,
-                            WRITTEN)
+from ..wire.outputs import markers_due, OutputPlan, SLOT_NAMES, START, WRITTEN
 
 
 class FKShell:
@@ -304,12 +303,8 @@ class FKShell:
         if self._tf_pub is not None:
             self._tf_pub.publish(self._tf_writer.write(sec, nanosec, x, y, z, *quaternion))
         wants = self._wants
-        if wants.wanted('markers'):
-            now = time.monotonic_ns()  # the clock of the compiled cycle's markers
-            control = wants.control
-            if now >= control[MARKERS_DUE_NS]:
-                control[MARKERS_DUE_NS] = now + control[MARKERS_PERIOD_NS]
-                self._markers_pub.publish(self._markers.update(pose, sec, nanosec))
+        if wants.wanted('markers') and markers_due(wants.control):  # as the compiled cycle
+            self._markers_pub.publish(self._markers.update(pose, sec, nanosec))
         return quaternion
 
     def _deserialize(self, raw: bytes, problem: str):
@@ -342,8 +337,7 @@ class FKShell:
         if not want_twist:
             return
         twist = self.pipeline.twist(cycle, velocities, pinv)
-        if twist is not None and np.all(np.isfinite(twist[0])) and np.all(
-                np.isfinite(twist[1])):
+        if twist is not None and np.isfinite(np.concatenate(twist[:2])).all():
             linear, angular, _ = twist
             self._twist_pub.publish(self._twist_writer.write(sec, nanosec, linear.tolist(),
                                                              angular.tolist()))

@@ -167,7 +167,6 @@ def joint_state_cycle(raw, names_at, names, buffer, slots, control, per_leg, num
     began = monotonic_ns()
     result = kernel.warm_cycle(legs, vectors, settings, values, order, cols, jac, work)
     solve_ns = monotonic_ns() - began
-    control[outputs.SOLVE_NS] = solve_ns
     if result[0] != kernel.CONVERGED:
         return result, stamp_ns, solve_ns, False
     pose = vectors[kernel.POSE, :6]
@@ -189,7 +188,8 @@ def joint_state_cycle(raw, names_at, names, buffer, slots, control, per_leg, num
     if slots[STATS, WANT] != 0 or slots[MARKERS, WANT] != 0:
         outputs.write_others(buffer, slots, control, sec, nanosec, legs, pose, keys,
                              key_offsets, marker_offsets, numbers, result[4], result[5],
-                             result[6], result[1], result[3], settings[kernel.THRESHOLD])
+                             result[6], solve_ns, result[1], result[3],
+                             settings[kernel.THRESHOLD])
     return result, stamp_ns, solve_ns, rates_state == outputs.RATES_BAD
 
 
@@ -242,9 +242,9 @@ class SerializedCycle:
         self._names_bytes = b''
         self._names = np.zeros(0, dtype=np.int16)
         n = pipeline.geometry.n_legs
-        self.estimates = estimates.estimate_array(n)
         self._arrays = (plan.buffer, plan.slots, plan.control, plan.per_leg, plan.numbers,
-                        plan.keys, plan.key_offsets, plan.marker_offsets, self.estimates,
+                        plan.keys, plan.key_offsets, plan.marker_offsets,
+                        estimates.estimate_array(n),
                         pipeline.track, pipeline.track_stamps,
                         *pipeline.solver.kernel_arrays)  # the solver's interface for this
 

@@ -16,9 +16,11 @@
 Every output of a converged warm cycle as CDR bytes, written by compiled code in one call.
 
 The node's outputs have fixed layouts once the frames and the node's name are known: a
-template per message in one buffer (a *slot*), into which :func:`write_outputs` writes the
-stamp and the numbers of the wanted ones: the pose, /tf, the pose with covariance, the twist,
-the per-cycle stats (their text values appended) and, when due, the markers. The estimates
+template per message in one buffer (a *slot*), into which the compiled cycle
+(:func:`stewart_fk_node.wire.fast_path.joint_state_cycle`, with :func:`write_estimates` and
+:func:`write_others`) writes the stamp and the numbers of the wanted ones: the pose, /tf, the
+pose with covariance, the twist, the per-cycle stats (their text values appended) and, when
+due, the markers. The estimates
 come from :mod:`stewart_fk_node.core.estimates` (the J+ that serves, see there).
 
 ``slots`` (int64, one row per slot, :data:`SLOT_NAMES` order): :data:`START` and
@@ -43,10 +45,9 @@ SLOT_NAMES = ('pose', 'tf', 'cov', 'twist', 'stats', 'markers')
 START, SIZE, DATA_AT, WANT, WRITTEN = range(5)
 
 # control entries
-SOLVE_NS = 0           # time in the warm cycle, ns (out, for the stats)
-MARKERS_DUE_NS = 1     # monotonic time from which the markers are due again
-MARKERS_PERIOD_NS = 2  # their period
-CONTROL_SIZE = 3
+MARKERS_DUE_NS = 0     # monotonic time from which the markers are due again
+MARKERS_PERIOD_NS = 1  # their period
+CONTROL_SIZE = 2
 
 # The markers slot's offsets (relative to its start): three header stamps, the legs' points
 # (B_i, then R A_i + Q, 24 bytes each) and the platform outline's (n + 1 points).
@@ -55,7 +56,6 @@ LEGS_POINTS = 3
 PLATFORM_POINTS = 4
 
 # The stats' fixed values in the steady state (Status.CONVERGED, a warm start).
-_CONVERGED = np.frombuffer(b'converged', dtype=np.uint8)
 _FALSE = np.frombuffer(b'False', dtype=np.uint8)
 _PREVIOUS = np.frombuffer(b'previous', dtype=np.uint8)
 _EMPTY = np.zeros(0, dtype=np.uint8)
@@ -161,14 +161,14 @@ def put_stats_values(out, pos, gnrmd, simplified, factorizations, solve_ns, wors
     return pos
 
 
-# Where write_outputs keeps its numbers in the ``numbers`` scratch: the pose's 7, the
+# Where the writers keep their numbers in the ``numbers`` scratch: the pose's 7, the
 # covariance's 36, the twist's 6; the markers reuse it from 0 once the others are written.
 _POSE7 = 0
 _COVARIANCE = 7
 _TWIST = 43
 _NUMBERS = 49
 
-# rates_state of write_outputs: the message's velocities, in leg order in ``rates``.
+# rates_state of write_estimates: the message's velocities, in leg order in ``rates``.
 RATES_VALID = 1
 RATES_NONE = 0
 RATES_BAD = -1  # of the wrong count or not finite: counted, and the twist from poses
@@ -212,27 +212,34 @@ def write_estimates(buffer, slots, sec, nanosec, legs, pose, cols, jac, work, ha
     slots[TWIST, WRITTEN] = slots[TWIST, SIZE]
 
 
+@njit(types.boolean(_I1), cache=True, nogil=True)
+def markers_due(control):
+    """Tell whether the markers are due now; if so, they are next due a period later."""
+    now = clock.monotonic_ns()
+    if now < control[MARKERS_DUE_NS]:
+        return False
+    control[MARKERS_DUE_NS] = now + control[MARKERS_PERIOD_NS]
+    return True
+
+
 @njit(types.void(_OUT, _I2, _I1, types.int64, types.int64, _F2, _F1, _TEXT, _I1, _I1, _F1,
-                 types.int64, types.int64, types.int64, types.float64, types.float64,
-                 types.float64), cache=True, nogil=True)
+                 types.int64, types.int64, types.int64, types.int64, types.float64,
+                 types.float64, types.float64), cache=True, nogil=True)
 def write_others(buffer, slots, control, sec, nanosec, legs, pose, keys, key_offsets,
-                 marker_offsets, numbers, gnrmd, simplified, factorizations, worst, condition,
-                 threshold):
+                 marker_offsets, numbers, gnrmd, simplified, factorizations, solve_ns, worst,
+                 condition, threshold):
     """Write the wanted stats and, when due, the markers (see the module)."""
     if slots[STATS, WANT] != 0:
         start = slots[STATS, START]
         put_stamp(buffer, start + 4, sec, nanosec)
         end = put_stats_values(buffer, slots[STATS, DATA_AT], gnrmd, simplified,
-                               factorizations, control[SOLVE_NS], worst,
+                               factorizations, solve_ns, worst,
                                threshold, condition, keys, key_offsets)
         slots[STATS, WRITTEN] = end - start
-    if slots[MARKERS, WANT] != 0:
-        now = clock.monotonic_ns()
-        if now >= control[MARKERS_DUE_NS]:
-            control[MARKERS_DUE_NS] = now + control[MARKERS_PERIOD_NS]
-            put_markers(buffer, slots[MARKERS, START], marker_offsets, legs, pose, sec,
-                        nanosec, numbers)
-            slots[MARKERS, WRITTEN] = slots[MARKERS, SIZE]
+    if slots[MARKERS, WANT] != 0 and markers_due(control):
+        put_markers(buffer, slots[MARKERS, START], marker_offsets, legs, pose, sec, nanosec,
+                    numbers)
+        slots[MARKERS, WRITTEN] = slots[MARKERS, SIZE]
 
 
 class OutputPlan:
@@ -320,13 +327,3 @@ class OutputPlan:
                 start = int(self.slots[slot, START])
                 out[SLOT_NAMES[slot]] = self.buffer[start:start + length].tobytes()
         return out
-
-    def markers(self, legs: np.ndarray, pose: Sequence[float], sec: int,
-                nanosec: int) -> Optional[bytes]:
-        """Return the markers of ``pose`` (rad, m) as the compiled cycle writes them."""
-        start, size = (int(v) for v in self.slots[MARKERS, [START, SIZE]])
-        if not size:
-            return None
-        put_markers(self.buffer, start, self.marker_offsets, legs,
-                    np.ascontiguousarray(pose, dtype=float), sec, nanosec, self.numbers)
-        return self.buffer[start:start + size].tobytes()
