@@ -14,6 +14,9 @@
 
 """The initial-guess network: training, the ONNX export, onnxruntime, and its use."""
 
+import json
+import math
+
 import numpy as np
 import pytest
 from stewart_fk_node.core import FKSolver, inverse_kinematics, paper_preset, symmetric_geometry
@@ -128,8 +131,53 @@ def test_training_command_reproduces_the_bundled_model(tmp_path):
     inputs, _ = training_data(paper_preset(), 200, seed=5)
     again = NetworkGuess(str(out))
     bundled = NetworkGuess(bundled_model_path())
-    assert again.metadata == bundled.metadata
-    np.testing.assert_allclose(again.predict(inputs), bundled.predict(inputs), atol=1e-9)
+    assert_same_metadata(again.metadata, bundled.metadata)
+    # Another CPU's BLAS sums in another order: the same training to rounding, not to the bit.
+    np.testing.assert_allclose(again.predict(inputs), bundled.predict(inputs), atol=1e-8)
+
+
+def assert_same_metadata(got: dict, expected: dict, rtol: float = 1e-9) -> None:
+    """Hold two models' metadata equal: texts exactly, every number within ``rtol``."""
+    assert sorted(got) == sorted(expected)
+    for key in expected:
+        assert_close_tree(_parsed(got[key]), _parsed(expected[key]), rtol, key)
+
+
+def _parsed(text: str):
+    try:
+        return json.loads(text)
+    except ValueError:
+        return text
+
+
+def assert_close_tree(got, expected, rtol: float, where: str) -> None:
+    """Compare nested JSON values: floats to ``rtol``, everything else exactly."""
+    if isinstance(expected, float) or isinstance(got, float):
+        assert math.isclose(got, expected, rel_tol=rtol, abs_tol=1e-300), where
+    elif isinstance(expected, dict):
+        assert sorted(got) == sorted(expected), where
+        for key in expected:
+            assert_close_tree(got[key], expected[key], rtol, f'{where}.{key}')
+    elif isinstance(expected, list):
+        assert len(got) == len(expected), where
+        for i, (a, b) in enumerate(zip(got, expected)):
+            assert_close_tree(a, b, rtol, f'{where}[{i}]')
+    else:
+        assert got == expected, where
+
+
+@pytest.mark.parametrize('got, expected, equal', [
+    ('{"p99": 7.595662763118142e-05}', '{"p99": 7.595662763229764e-05}', True),
+    ('{"p99": 7.6e-05}', '{"p99": 7.5e-05}', False),
+    ('["a", 1]', '["a", 2]', False),
+    ('abc', 'abd', False),
+])
+def test_metadata_comparison_tolerates_rounding_only(got, expected, equal):
+    if equal:
+        assert_same_metadata({'validation': got}, {'validation': expected})
+    else:
+        with pytest.raises(AssertionError):
+            assert_same_metadata({'validation': got}, {'validation': expected})
 
 
 def test_training_command_rejects_bad_arguments(tmp_path, capsys):
