@@ -2,7 +2,7 @@
 # leg lengths from its driver under its own joint names. Copy it, put in your platform's
 # numbers, then check it without DDS:  stewart_fk_node --check-params my_platform.yaml
 # Units are SI and radians; frames: base {L} (z up) and platform {U} (REP 103).
-stewart_fk_node:
+/**:  # any namespace: /robot1/stewart_fk_node: would apply to that node alone
   ros__parameters:
     # B_i, the base joints: x1, y1, z1, x2, ... (m, base frame). Six legs here; any n >= 6.
     geometry.base_points: [0.2462, -0.0434, -0.2903, 0.2462, 0.0434, -0.2903,

@@ -2,7 +2,9 @@
 # Generated from stewart_fk_node/params.py (the one table); units are SI.
 # Use: ros2 run stewart_fk_node stewart_fk_node --ros-args --params-file F
 #      stewart_fk_replay IN_BAG OUT_BAG --params-file F
-stewart_fk_node:
+# Keyed /** so that it applies under any namespace; /robot1/stewart_fk_node:
+# would apply to that node alone.
+/**:
   ros__parameters:
     # explicit base joints B_i as x1, y1, z1, x2, ... (m, base frame); empty = the symmetric layout (double[], read-only)
     # geometry.base_points: [x1, y1, z1, x2, ...]  (unset: [])

@@ -16,9 +16,10 @@
 The parameter table: one list drives declaration, descriptors, validation and the docs.
 
 Plain data (no ROS import): the node turns each entry into a declared parameter with a
-ParameterDescriptor, the pipeline applies the run-time ones by their ``sets``, the replay tool
-reads the same names from a ``--params-file``, and ``make docs`` writes the README's table
-and config/stewart_fk.yaml from it (a test holds them equal).
+ParameterDescriptor, the pipeline applies the run-time ones by their ``sets``, the other
+executables read the same names from a ``--params-file`` (:mod:`.params_file`), and
+``make docs`` writes the README's table and config/stewart_fk.yaml from it (a test holds
+them equal).
 """
 
 from __future__ import annotations
@@ -300,73 +301,6 @@ def format_default(spec: ParamSpec) -> str:
     return str(spec.default).lower() if isinstance(spec.default, bool) else str(spec.default)
 
 
-def _flatten(tree: Mapping[str, Any], prefix: str = '') -> Dict[str, Any]:
-    flat: Dict[str, Any] = {}
-    for key, value in tree.items():
-        name = f'{prefix}{key}'
-        if isinstance(value, Mapping):
-            flat.update(_flatten(value, name + '.'))
-        else:
-            flat[name] = value
-    return flat
-
-
-def load_params_file(path: str, node_name: str = NODE_NAME) -> Dict[str, Any]:
-    """
-    Read this node's parameters from a ROS 2 ``--params-file`` YAML.
-
-    Sections ``/**``, ``node_name`` and ``/node_name`` are merged in that order; nested keys
-    become dotted names. Values are checked against the table.
-
-    :raises ValueError: naming the file or the parameter.
-    """
-    import yaml
-    try:
-        with open(path, encoding='utf-8') as handle:
-            document = yaml.safe_load(handle)
-    except OSError as exc:
-        raise ValueError(f'params file {path!r}: {exc.strerror}') from None
-    except yaml.YAMLError as exc:
-        raise ValueError(f'params file {path!r}: not valid YAML ({exc})') from None
-    if not isinstance(document, Mapping):
-        raise ValueError(f'params file {path!r}: expected a mapping of node names')
-    values: Dict[str, Any] = {}
-    for section in ('/**', node_name, '/' + node_name):
-        body = document.get(section)
-        if body is None:
-            continue
-        params = body.get('ros__parameters') if isinstance(body, Mapping) else None
-        if not isinstance(params, Mapping):
-            raise ValueError(f'params file {path!r}: {section} has no ros__parameters')
-        values.update(_flatten(params))
-    for name, value in values.items():
-        spec = BY_NAME.get(name)
-        if spec is None:
-            raise ValueError(f'params file {path!r}: unknown parameter {name!r}')
-        if spec.kind == 'double' and isinstance(value, int) and not isinstance(value, bool):
-            values[name] = float(value)
-        elif spec.kind == 'double[]' and isinstance(value, list):
-            values[name] = [float(v) if isinstance(v, int) else v for v in value]
-        if not _has_kind(values[name], spec.kind):
-            raise ValueError(f'params file {path!r}: {name} must be {spec.kind}, got '
-                             f'{value!r}')
-        problem = check_value(name, values[name]) or check_limits(name, values[name])
-        if problem:
-            raise ValueError(f'params file {path!r}: {problem}')
-    return values
-
-
-def _has_kind(value: Any, kind: str) -> bool:
-    scalar = {'double': float, 'int': int, 'bool': bool, 'string': str}
-    if kind in scalar:
-        if kind == 'int' and isinstance(value, bool):
-            return False
-        return isinstance(value, scalar[kind])
-    item = {'double[]': float, 'int[]': int, 'string[]': str}[kind]
-    return isinstance(value, list) and all(
-        isinstance(v, item) and not isinstance(v, bool) for v in value)
-
-
 def yaml_value(value: Any) -> str:
     """Return ``value`` as the config file writes it (YAML that rclpy and PyYAML read)."""
     if isinstance(value, bool):
@@ -391,7 +325,9 @@ def render_yaml() -> str:
              '# Generated from stewart_fk_node/params.py (the one table); units are SI.',
              '# Use: ros2 run stewart_fk_node stewart_fk_node --ros-args --params-file F',
              '#      stewart_fk_replay IN_BAG OUT_BAG --params-file F',
-             'stewart_fk_node:', '  ros__parameters:']
+             '# Keyed /** so that it applies under any namespace; /robot1/stewart_fk_node:',
+             '# would apply to that node alone.',
+             '/**:', '  ros__parameters:']
     for spec in PARAMS:
         access = 'read-only' if spec.read_only else 'settable at run time'
         limits = f', range [{spec.limits[0]:g}, {spec.limits[1]:g}]' if spec.limits else ''
@@ -399,7 +335,7 @@ def render_yaml() -> str:
         if spec.default is None:
             lines.append(f'    {spec.name}: {yaml_value(default_joint_names(6))}')
         elif spec.default == []:
-            # ROS 2's params-file parser refuses empty lists: unset means [].
+            # The example, not [] (which rcl reads as untyped): unset means [].
             lines.append(f'    # {spec.name}: {spec.example}  (unset: [])')
         else:
             lines.append(f'    {spec.name}: {yaml_value(spec.default)}')

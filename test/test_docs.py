@@ -20,7 +20,8 @@ import subprocess
 
 from package_info import executables
 import pytest
-from stewart_fk_node.params import load_params_file, PARAMS, render_yaml
+from stewart_fk_node.params import PARAMS, render_yaml
+from stewart_fk_node.params_file import load_params_file
 from stewart_fk_node.tools.docs import regenerate, SECTIONS
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]

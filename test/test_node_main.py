@@ -26,7 +26,7 @@ from stewart_fk_node.ros.node_main import main
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 EXAMPLE = os.path.join(ROOT, 'config', 'own_platform_example.yaml')
-HEADER = 'stewart_fk_node:\n  ros__parameters:\n'
+HEADER = '/**:\n  ros__parameters:\n'
 
 
 @pytest.mark.parametrize('argv, kept', [
@@ -70,7 +70,6 @@ def test_check_params_of_the_default_config_uses_the_bundled_network(capsys):
 
 @pytest.mark.parametrize('body, problem', [
     (None, "params file '{path}': No such file"),
-    ('    solver.speed: 1.0\n', "unknown parameter 'solver.speed'"),
     ('    solver.max_iterations: 0\n', 'solver.max_iterations must be in [1, 1000]'),
     ('    joint_names: [a, b]\n', 'joint_names: 2 names for 6 legs'),
     ('    geometry.home_length: 0.1\n', 'geometry.'),

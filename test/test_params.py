@@ -20,16 +20,10 @@ import numpy as np
 import pytest
 from stewart_fk_node.core import FKSolver, inverse_kinematics, paper_preset
 from stewart_fk_node.params import (BY_NAME, check_limits, check_value, defaults,
-                                    geometry_from_params, load_params_file, merged, PARAMS)
+                                    geometry_from_params, merged, PARAMS)
 from stewart_fk_node.pipeline import FKPipeline
 
 RUNTIME = [spec for spec in PARAMS if spec.sets]
-
-
-def _file(tmp_path, text):
-    path = tmp_path / 'params.yaml'
-    path.write_text(text)
-    return str(path)
 
 
 def test_every_run_time_parameter_names_what_it_sets():
@@ -84,39 +78,6 @@ def test_merged_refuses_unknown_names_and_values_out_of_range():
     with pytest.raises(ValueError, match='solver.tolerance must be in'):
         merged({'solver.tolerance': 1.0})
     assert merged({'solver.tolerance': 1e-9})['solver.tolerance'] == 1e-9
-
-
-def test_params_file_sections_merge_in_order_and_ints_become_doubles(tmp_path):
-    path = _file(tmp_path, "/**:\n  ros__parameters:\n    frame_id: 'a'\n"
-                           '    solver:\n      threshold: 1\n'
-                           "stewart_fk_node:\n  ros__parameters:\n    frame_id: 'b'\n")
-    values = load_params_file(path)
-    assert values == {'frame_id': 'b', 'solver.threshold': 1.0}
-    assert isinstance(values['solver.threshold'], float)
-
-
-@pytest.mark.parametrize('text, problem', [
-    ('stewart_fk_node:\n  ros__parameters:\n    solver.speed: 1.0\n',
-     "unknown parameter 'solver.speed'"),
-    ("stewart_fk_node:\n  ros__parameters:\n    solver.tolerance: 'tight'\n",
-     'solver.tolerance must be double'),
-    ('stewart_fk_node:\n  ros__parameters:\n    solver.max_iterations: 0\n',
-     'solver.max_iterations must be in [1, 1000]'),
-    ('stewart_fk_node:\n  other: 1\n', 'stewart_fk_node has no ros__parameters'),
-    ('[1, 2]\n', 'expected a mapping of node names'),
-    ('a: [\n', 'not valid YAML'),
-])
-def test_a_bad_params_file_is_a_value_error_naming_the_file(tmp_path, text, problem):
-    path = _file(tmp_path, text)
-    with pytest.raises(ValueError) as caught:
-        load_params_file(path)
-    assert str(caught.value).startswith(f'params file {path!r}: ')
-    assert problem in str(caught.value)
-
-
-def test_a_missing_params_file_is_a_value_error(tmp_path):
-    with pytest.raises(ValueError, match='No such file'):
-        load_params_file(str(tmp_path / 'none.yaml'))
 
 
 def test_geometry_from_params_explicit_points_equal_the_preset():

@@ -140,10 +140,31 @@ def test_garbage_sqlite_file(tmp_path, capsys):
 def test_bad_params_file(tmp_path, capsys):
     write_bag(tmp_path / 'in', seconds=0.1)
     params = tmp_path / 'p.yaml'
-    params.write_text('stewart_fk_node:\n  ros__parameters:\n    solver.threshhold: 1.0\n')
+    params.write_text('stewart_fk_node:\n  ros__parameters:\n    solver.threshold: 1\n')
     _fails(capsys, [str(tmp_path / 'in'), str(tmp_path / 'out'), '--params-file',
-                    str(params)], 'unknown parameter')
-    assert os.path.exists(tmp_path / 'in')
+                    str(params)], 'solver.threshold must be double, got 1')
+    assert os.path.exists(tmp_path / 'in') and not os.path.exists(tmp_path / 'out')
+
+
+def test_a_params_file_for_another_node_name_stops_the_replay(tmp_path, capsys):
+    write_bag(tmp_path / 'in', seconds=0.1)
+    params = tmp_path / 'p.yaml'
+    params.write_text("/robot1/stewart_fk_node:\n  ros__parameters:\n    frame_id: 'a'\n")
+    _fails(capsys, [str(tmp_path / 'in'), str(tmp_path / 'out'), '--params-file',
+                    str(params)], 'no section applies to /stewart_fk_node')
+
+
+def test_a_name_the_node_does_not_have_is_a_warning(tmp_path, capsys):
+    write_bag(tmp_path / 'in', seconds=0.1)
+    params = tmp_path / 'p.yaml'
+    params.write_text('/**:\n  ros__parameters:\n    solver.threshhold: 1.0\n'
+                      '    use_sim_time: true\n')
+    assert main([str(tmp_path / 'in'), str(tmp_path / 'out'), '--params-file', str(params),
+                 '--no-progress']) == 0
+    err = capsys.readouterr().err
+    assert err.startswith('stewart_fk_replay: warning: params file ') and \
+        'not parameters of /stewart_fk_node (ignored, as rclpy ignores them): ' \
+        'solver.threshhold\n' in err, err
 
 
 def test_the_default_output_is_mcap_named_as_rosbag2_names_it(tmp_path):

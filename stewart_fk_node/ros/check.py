@@ -28,18 +28,22 @@ import numpy as np
 from .threads import check_cpus, realtime_refusal
 from ..core import inverse_kinematics
 from ..initial_guess import load_initial_guess
-from ..params import defaults, geometry_from_params, load_params_file, PARAMS, yaml_value
+from ..params import defaults, geometry_from_params, PARAMS, yaml_value
+from ..params_file import DEFAULT_NODE_NAME, read_params_file
 from ..pipeline import FKPipeline
 
 
-def check_params_file(path: str) -> List[str]:
+def check_params_file(path: str, node_name: str = DEFAULT_NODE_NAME) -> List[str]:
     """
-    Check ``path`` as the node would read it; return the report's lines.
+    Check ``path`` as the node ``node_name`` (fully qualified) would read it.
 
-    :raises ValueError: naming the parameter (or the file) that is wrong.
+    :return: the report's lines.
+    :raises ValueError: naming the parameter (or the file) that is wrong, or the file's
+        sections when none applies to ``node_name``.
     """
+    given = read_params_file(path, node_name).require_section()
     values = defaults()
-    values.update(load_params_file(path))
+    values.update(given.values)
     geometry = geometry_from_params(values)
     guess, note = load_initial_guess(values['initial_guess.model_path'], geometry)
     pipeline = FKPipeline(values, initial_guess=guess)
@@ -50,7 +54,8 @@ def check_params_file(path: str) -> List[str]:
         refusal = realtime_refusal(values['realtime_priority'])
         if refusal:
             raise ValueError(refusal)
-    lines = [f'{path}: {geometry.n_legs} legs, geometry {geometry.fingerprint()}, '
+    lines = [f'{path} for {given.node_name} (sections {", ".join(given.applied)}): '
+             f'{geometry.n_legs} legs, geometry {geometry.fingerprint()}, '
              f'joints {pipeline.joint_names}, {pipeline.length_mode} input']
     lines.append('initial guess: ' + (f'network {guess.path}' if guess else
                                       f'workspace centre ({note})'))
@@ -61,6 +66,9 @@ def check_params_file(path: str) -> List[str]:
                         np.zeros(geometry.n_legs), None))
     lines.append('resolved parameters:')
     lines += [f'  {spec.name}: {_shown(values[spec.name])}' for spec in PARAMS]
+    lines += [f'  {name}: {_shown(value)} (rclpy)' for name, value in given.passthrough.items()]
+    if given.unknown:
+        lines.append('warning: ' + given.unknown_warning())
     return lines
 
 

@@ -54,6 +54,20 @@ def strip_ros_args(argv: Sequence[str]) -> List[str]:
     return kept
 
 
+def params_files_of(argv: Sequence[str]) -> List[str]:
+    """Return the files of every ``--params-file F`` among the ROS arguments of ``argv``."""
+    files: List[str] = []
+    inside = False
+    for k, arg in enumerate(argv):
+        if arg == '--ros-args':
+            inside = True
+        elif inside and arg == '--':
+            inside = False
+        elif inside and arg == '--params-file' and k + 1 < len(argv):
+            files.append(argv[k + 1])
+    return files
+
+
 def make_parser(prog: str, description: str,
                 default_executor: str = 'single') -> argparse.ArgumentParser:
     """Return the options every node executable takes (``--executor``, ``--no-dds-profile``)."""

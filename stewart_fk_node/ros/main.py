@@ -125,28 +125,51 @@ def spin_until(executor, done: Optional[Future] = None,
             raise
 
 
-def quiet_sigint() -> Callable[[], bool]:
+# A SIGINT this soon after the first is the same request: ``ros2 launch`` forwards its own
+# SIGINT to a process group that the terminal's Ctrl-C reached already.
+REPEATED_SIGINT_S = 5.0
+
+
+def quiet_sigint(prog: str = '',
+                 repeat_window_s: float = REPEATED_SIGINT_S) -> Callable[[], bool]:
     """
     Make Ctrl-C end rclpy's spin without a KeyboardInterrupt; call before ``rclpy.init``.
 
     rclpy's handler, installed by ``init``, shuts the context down and then calls the Python
     handler it found. Python's own raises KeyboardInterrupt wherever the main thread is:
     inside rclpy's pybind11 calls (``take_message`` while messages arrive) it surfaced as a
-    RuntimeError traceback and exit code 1 (2 of 20 demo Ctrl-Cs at 2 kHz). This handler
-    only takes note; the shutdown ends the spin. A second Ctrl-C raises KeyboardInterrupt,
-    so a program that does not stop can still be interrupted.
+    RuntimeError traceback and exit code 1. This handler only takes note; the shutdown ends
+    the spin. A SIGINT within ``repeat_window_s`` of the first is the same request (the
+    terminal's and ``ros2 launch``'s); a later one ends a process that does not stop, at
+    once, with one line and exit code 130.
 
     :return: a function telling whether SIGINT has arrived (also before ``rclpy.init``).
     """
-    count = [0]
+    first = []
 
     def on_sigint(signum, frame):
-        count[0] += 1
-        if count[0] > 1:
-            raise KeyboardInterrupt
+        now = time.monotonic()
+        if not first:
+            first.append(now)
+        elif now - first[0] > repeat_window_s:
+            print(f'{prog or "stewart_fk_node"}: interrupted again while stopping: exiting '
+                  'now', file=sys.stderr, flush=True)
+            os._exit(130)
 
     signal.signal(signal.SIGINT, on_sigint)
-    return lambda: count[0] > 0
+    return lambda: bool(first)
+
+
+def end_process_quietly(code: int) -> int:
+    """
+    Return ``code`` for ``sys.exit``, with SIGINT ignored from now on.
+
+    The interpreter puts the default SIGINT action back while it finalizes, so a repeated
+    Ctrl-C (``ros2 launch`` forwards one) that came then would kill the ending process
+    (exit -2). Only the executables call this, as the last thing their ``main`` does.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    return code
 
 
 def run_node(prog: str, description: str, make_node: Callable[[], Node],
@@ -168,7 +191,7 @@ def run_node(prog: str, description: str, make_node: Callable[[], Node],
         parser = make_parser(prog, description, default_executor)
         options = parser.parse_args(strip_ros_args(argv)[1:])
     profile_note = apply_dds_profile(not options.no_dds_profile)
-    interrupted = quiet_sigint()
+    interrupted = quiet_sigint(prog)
     rclpy.init(args=argv)
     node = None
     executor = make_executor(options.executor)  # after init: it takes the default context

@@ -40,6 +40,7 @@ from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import MarkerArray
 
+from .cli import params_files_of
 from .main import run_node
 from .markers import MARKER_PERIOD_S, PlatformMarkers
 from .parameters import declare_from_table
@@ -51,6 +52,7 @@ from ..initial_guess import load_initial_guess
 from ..interface import (DIAGNOSTICS, JOINT_STATES, MARKERS, PLATFORM_POSE,
                          PLATFORM_POSE_COV, PLATFORM_TWIST, SOLVER_STATS, TF)
 from ..params import check_value, geometry_from_params
+from ..params_file import read_params_file
 from ..pipeline import Cycle, FKPipeline
 from ..wire import cdr
 from ..wire.fast_path import SerializedCycle, WRITTEN_OUT
@@ -67,13 +69,33 @@ class FKShell:
     first three at once; :class:`StewartFKLifecycleNode` on its transitions.
     """
 
-    def declare(self) -> None:
-        """Declare the parameter table and register the parameter callbacks."""
+    def declare(self, params_files: Sequence[str] = ()) -> None:
+        """
+        Declare the parameter table and register the parameter callbacks.
+
+        :param params_files: the ``--params-file`` files the node was started with: one none
+            of whose sections applies to this node's name is warned about.
+        """
         self._values = declare_from_table(self)
+        for path in params_files:
+            self._report_params_file(path)
         self.pipeline: Optional[FKPipeline] = None
         self._active = False
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
+
+    def _report_params_file(self, path: str) -> None:
+        """Warn about a params file that gives this node nothing (a namespace it misses)."""
+        try:
+            given = read_params_file(path, self.get_fully_qualified_name())
+        except ValueError as exc:  # rcl took it, so this is what rcl reads otherwise
+            self.get_logger().warning(str(exc))
+            return
+        warning = given.stray_warning()
+        if warning:
+            self.get_logger().warning(warning + '; running with the defaults')
+        elif given.unknown:
+            self.get_logger().warning(given.unknown_warning())
 
     def configure(self) -> None:
         """
@@ -89,7 +111,7 @@ class FKShell:
         self.pipeline = FKPipeline(self._values, initial_guess=guess)
         self._frame_id = self._values['frame_id']
         self._hardware_id = self._values['diagnostics.hardware_id']
-        self._status_name = f'{self.get_name()}: forward kinematics'
+        self._status_name = f'{self.display_name}: forward kinematics'
         self._joint_states = cdr.JointStateReader()
         self._pose_writer = cdr.PoseStampedWriter(self._frame_id)
         self._markers = PlatformMarkers(geometry, self._frame_id)
@@ -106,7 +128,7 @@ class FKShell:
         """Make the CDR writers of the optional outputs (fixed layouts, reused buffers)."""
         self._cov_writer = cdr.PoseWithCovarianceWriter(self._frame_id)
         self._twist_writer = cdr.TwistStampedWriter(self._frame_id)
-        self._stats_name = f'{self.get_name()}: solver_stats'
+        self._stats_name = f'{self.display_name}: solver_stats'
 
     def _plan(self) -> OutputPlan:
         """Return the slots of every output for the compiled cycle."""
@@ -199,6 +221,11 @@ class FKShell:
         """Release the pipeline, the model and the serialized path."""
         self.pipeline = None
         self._serialized = None
+
+    @property
+    def display_name(self) -> str:
+        """Return the name in the status names: the fully qualified one, without the '/'."""
+        return self.get_fully_qualified_name().lstrip('/')
 
     @property
     def parameter_values(self) -> Dict[str, Any]:
@@ -377,9 +404,9 @@ class StewartFKNode(FKShell, Node):
     :raises ValueError: for a bad configuration (the message names the parameter).
     """
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, params_files: Sequence[str] = (), **kwargs) -> None:
         Node.__init__(self, 'stewart_fk_node', **kwargs)
-        self.declare()
+        self.declare(params_files or params_files_of(kwargs.get('cli_args') or ()))
         self.configure()
         self.activate()
 
@@ -393,9 +420,9 @@ class StewartFKLifecycleNode(FKShell, LifecycleNode):
     A bad configuration fails the configure transition with the reason in the log.
     """
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, params_files: Sequence[str] = (), **kwargs) -> None:
         LifecycleNode.__init__(self, 'stewart_fk_node', **kwargs)
-        self.declare()
+        self.declare(params_files or params_files_of(kwargs.get('cli_args') or ()))
         self.get_logger().info('unconfigured: configure and activate me through '
                                f'{self.get_fully_qualified_name()}/change_state')
 
@@ -461,5 +488,7 @@ def settle_process(node: FKShell) -> None:
 
 def run(args: Sequence[str], options) -> int:
     """Run the node with the options :mod:`.node_main` parsed (``args``: the whole argv)."""
-    make = StewartFKLifecycleNode if options.lifecycle else StewartFKNode
-    return run_node('stewart_fk_node', '', make, args, settle=settle_process, options=options)
+    kind = StewartFKLifecycleNode if options.lifecycle else StewartFKNode
+    files = params_files_of(args)
+    return run_node('stewart_fk_node', '', lambda: kind(params_files=files), args,
+                    settle=settle_process, options=options)

@@ -40,6 +40,9 @@ def _parser():
     parser.add_argument('--check-params', metavar='FILE',
                         help='check a parameters file as the node reads it (no DDS): exit 0, '
                              'or 2 with "configuration error: ..."')
+    parser.add_argument('--node-name', metavar='/NS/NAME', default='/stewart_fk_node',
+                        help='with --check-params: check the sections a node of this fully '
+                             'qualified name gets (default %(default)s)')
     parser.add_argument('--precompile', action='store_true',
                         help='compile the solver kernels now (once after install) and exit')
     parser.add_argument('--lifecycle', action='store_true',
@@ -67,15 +70,16 @@ def main(args: Optional[Sequence[str]] = None) -> int:
             print(f'{PROG}: the solver kernels are compiled and cached')
             return 0
         if options.check_params:
-            return _check(options.check_params)
+            return _check(options.check_params, options.node_name)
+        from .main import end_process_quietly
         from .node import run
-    return run(argv, options)
+    return end_process_quietly(run(argv, options))
 
 
-def _check(path: str) -> int:
+def _check(path: str, node_name: str) -> int:
     from .check import check_params_file
     try:
-        lines = check_params_file(path)
+        lines = check_params_file(path, node_name)
     except ValueError as exc:
         print(f'{PROG}: configuration error: {exc}', file=sys.stderr)
         return 2

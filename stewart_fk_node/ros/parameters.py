@@ -56,12 +56,7 @@ def _declare_one(node: Node, spec: ParamSpec, default: Any) -> Any:
     descriptor = descriptor_of(spec)
     try:
         if isinstance(default, list) and not default:
-            # rclpy cannot type an empty list: declare by type; unset means [].
-            node.declare_parameter(spec.name, _TYPES[spec.kind][1], descriptor)
-            try:
-                return list(node.get_parameter(spec.name).value)
-            except rclpy.exceptions.ParameterUninitializedException:
-                return []
+            return _declare_empty_list(node, spec, descriptor)
         value = node.declare_parameter(spec.name, default, descriptor).value
     except (rclpy.exceptions.InvalidParameterValueException,
             rclpy.exceptions.InvalidParameterTypeException) as exc:
@@ -71,6 +66,28 @@ def _declare_one(node: Node, spec: ParamSpec, default: Any) -> Any:
         raise ValueError(f'{spec.name}: {reason}') from None
     return list(value) if isinstance(value, (list, tuple)) or hasattr(value, 'tolist') \
         else value
+
+
+def _declare_empty_list(node: Node, spec: ParamSpec, descriptor: ParameterDescriptor) -> list:
+    """
+    Declare a list parameter whose default is empty, with a typed value.
+
+    rclpy types a default from its value, and ``[]`` has none; declared by type alone the
+    parameter stays unset, and rclpy answers a request for every parameter at once (``ros2
+    param dump``) with nothing. So: declared by type (a params file's list wins; its ``[]``
+    is untyped and leaves it unset), given a typed ``[]`` if still unset, then made
+    read-only by its descriptor.
+    """
+    writable = ParameterDescriptor()
+    writable.type = descriptor.type
+    node.declare_parameter(spec.name, _TYPES[spec.kind][1], writable)
+    try:
+        value = list(node.get_parameter(spec.name).value)
+    except rclpy.exceptions.ParameterUninitializedException:
+        value = []
+        node.set_parameters([Parameter(spec.name, _TYPES[spec.kind][1], value)])
+    node.set_descriptor(spec.name, descriptor)
+    return value
 
 
 def declare_from_table(node: Node, prefixes: Sequence[str] = ('',),

@@ -33,12 +33,13 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
 from sensor_msgs.msg import JointState
 
-from .main import run_node
+from .main import end_process_quietly, run_node
 from .parameters import declare_from_table
 from ..core import FKSolver, Geometry
 from ..core.trajectories import sample, TRAJECTORIES
 from ..core.transforms import rpy_to_quaternion
-from ..params import geometry_from_params, joint_names_of, load_params_file
+from ..params import geometry_from_params, joint_names_of, NODE_NAME
+from ..params_file import read_params_file
 from ..wire import cdr
 
 # The node's parameters the driver takes too (by these prefixes): the platform it simulates.
@@ -53,7 +54,8 @@ SIM_PARAMS = {
     'reliability': ('reliable', "QoS of joint_states: 'reliable' or 'best_effort'"),
     'frame_id': ('stewart_base', 'frame of the true pose'),
     'node_params_file': ('', "the node's parameters file: the platform (geometry, "
-                             'joint_names, input.length_mode) from its stewart_fk_node section'),
+                             'joint_names, input.length_mode) from the sections that apply '
+                             'to stewart_fk_node in this namespace'),
 }
 
 
@@ -76,10 +78,7 @@ class SimNode(Node):
             sim[name] = self.declare_parameter(
                 name, default, ParameterDescriptor(description=description,
                                                    read_only=True)).value
-        given = {}
-        if sim['node_params_file']:  # the platform from the node's own file
-            given = load_params_file(sim['node_params_file'])
-        values = declare_from_table(self, NODE_PARAMETERS, given)
+        values = declare_from_table(self, NODE_PARAMETERS, self._node_file(sim))
         if sim['trajectory'] not in TRAJECTORIES:
             raise ValueError(f'trajectory: one of {sorted(TRAJECTORIES)}, got '
                              f"{sim['trajectory']!r}")
@@ -122,6 +121,17 @@ class SimNode(Node):
             f"publishing '{self._trajectory}' at {self._rate:g} Hz as {self._length_mode}s "
             f'of {self._names}')
 
+    def _node_file(self, sim: Dict[str, Any]) -> Dict[str, Any]:
+        """Return what the node's file gives the node beside this sim (its namespace)."""
+        if not sim['node_params_file']:
+            return {}
+        node_name = self.get_namespace().rstrip('/') + '/' + NODE_NAME
+        given = read_params_file(sim['node_params_file'], node_name)
+        warning = given.stray_warning()
+        if warning:  # the node gets the defaults too, and says the same
+            self.get_logger().warning(warning)
+        return given.values
+
     @property
     def joint_names(self) -> list:
         """Return the JointState names it publishes, in leg order."""
@@ -153,14 +163,14 @@ class SimNode(Node):
 
 def main(args: Optional[Sequence[str]] = None) -> int:
     """Run the simulated driver."""
-    return run_node(
+    return end_process_quietly(run_node(
         'stewart_fk_sim',
         'Simulated Stewart platform driver: publishes joint_states (sensor_msgs/JointState) '
         'at a rate from a trajectory, and platform_pose_true. Parameters (--ros-args -p '
         'NAME:=VALUE): ' + '; '.join(f'{k} ({d}, default {v!r})'
                                      for k, (v, d) in SIM_PARAMS.items())
         + '; and the geometry / joint_names / input.length_mode parameters of '
-          'stewart_fk_node.', SimNode, args)
+          'stewart_fk_node.', SimNode, args))
 
 
 if __name__ == '__main__':

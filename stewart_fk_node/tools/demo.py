@@ -42,7 +42,7 @@ from rclpy.parameter import Parameter
 from .plot import plot_run, Run
 from ..core.trajectories import TRAJECTORIES
 from ..core.transforms import quaternion_to_rpy
-from ..params import load_params_file
+from ..params_file import load_params_file, warn_on_stderr
 from ..ros.cli import add_dds_profile_option
 from ..ros.main import apply_dds_profile, quiet_sigint
 from ..ros.sim import SimNode
@@ -162,7 +162,7 @@ def _parse(argv: Optional[Sequence[str]]) -> argparse.Namespace:
         parser.error('--duration and --rate must be > 0')
     if args.params_file:
         try:
-            load_params_file(args.params_file)
+            load_params_file(args.params_file, warn=warn_on_stderr('stewart_fk_demo'))
         except ValueError as exc:
             parser.error(f'--params-file: {exc}')
     if args.trajectory is None:

@@ -22,7 +22,8 @@ from typing import Optional, Sequence
 
 from .fleet import FleetError, run_batch
 from .replay import check_configuration, format_summary, replay, ReplayError
-from ..params import defaults, load_params_file
+from ..params import defaults
+from ..params_file import load_params_file, warn_on_stderr
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -78,7 +79,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                'stats_topic': args.stats_topic, 'storage': args.storage}
     try:
         if args.params_file:
-            values.update(load_params_file(args.params_file))
+            values.update(load_params_file(args.params_file,
+                                           warn=warn_on_stderr('stewart_fk_replay')))
         if args.output_dir:
             check_configuration(values)  # a bad configuration stops the batch before any bag
             return run_batch(args.bags, args.output_dir, values, options, args.jobs,

@@ -115,7 +115,8 @@ def sweep(geometry: Geometry, samples: int, seed: int) -> str:
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Train and write the model (or print the Table 2 sweep)."""
-    from ..params import defaults, geometry_from_params, load_params_file
+    from ..params import defaults, geometry_from_params
+    from ..params_file import load_params_file, warn_on_stderr
 
     parser = argparse.ArgumentParser(
         prog='stewart_fk_train',
@@ -141,7 +142,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     values = defaults()
     try:
         if args.params_file:
-            values.update(load_params_file(args.params_file))
+            values.update(load_params_file(args.params_file,
+                                           warn=warn_on_stderr('stewart_fk_train')))
         geometry = geometry_from_params(values)
     except ValueError as exc:
         print(f'stewart_fk_train: {exc}', file=sys.stderr)
