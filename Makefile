@@ -12,13 +12,14 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 ROUTE := $(if $(filter jazzy,$(ROS_DISTRO)),system,pip)
 STAMP := $(VENV)/.installed-$(ROUTE)
-REQS := requirements/runtime.txt requirements/dev.txt requirements/cluster.txt $(if $(filter pip,$(ROUTE)),requirements/ros-pip.txt)
+RUNTIME ?= requirements/runtime.txt
+REQS := $(RUNTIME) requirements/dev.txt requirements/cluster.txt $(if $(filter pip,$(ROUTE)),requirements/ros-pip.txt)
 PYTEST_ARGS ?=
 
 # DDS discovery stays on this machine (no multicast to the network).
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
-.PHONY: setup test test-fast demo bench bench-quick docs clean
+.PHONY: setup test test-fast test-oldest demo bench bench-quick docs clean
 
 setup: $(STAMP)
 
@@ -41,6 +42,13 @@ test: $(STAMP)
 test-fast: $(STAMP)
 	$(PY) -m pytest -q -m 'not slow' $(PYTEST_ARGS)
 
+# The whole suite with the oldest supported versions (Ubuntu 24.04's numpy, PyYAML and
+# matplotlib; the oldest numba), in a venv of its own.
+test-oldest:
+	@# its own numba cache: the compiled kernels of another numba version stay apart
+	NUMBA_CACHE_DIR=$(CURDIR)/.venv-oldest/numba-cache $(MAKE) test VENV=.venv-oldest \
+	  RUNTIME=requirements/oldest.txt
+
 demo: $(STAMP)
 	$(VENV)/bin/stewart_fk_demo $(DEMO_ARGS)
 
@@ -55,4 +63,4 @@ docs: $(STAMP)
 	$(PY) -m stewart_fk_node.tools.docs
 
 clean:
-	rm -rf $(VENV) build install log *.egg-info
+	rm -rf $(VENV) .venv-oldest build install log *.egg-info

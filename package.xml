@@ -17,15 +17,15 @@
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>tf2_msgs</exec_depend>
-  <!-- pip packages through their rosdep keys -->
-  <exec_depend>python3-onnxruntime-pip</exec_depend>
-  <exec_depend>python3-rosbags-pip</exec_depend>
-  <!-- onnx is needed only by stewart_fk_train to write a model; it says so before training -->
+  <!-- numba, onnxruntime and rosbags have no apt package on Ubuntu 24.04 (noble has no
+       python3-numba; pip refuses system installs there, PEP 668). They go into the
+       workspace's venv, as the ROS 2 documentation does for pip-only packages (README:
+       "ROS route"; requirements/install_missing.py installs only what the system lacks).
+       onnx is needed only by stewart_fk_train to write a model; it says so before training. -->
   <!-- launch/stewart_fk.launch.py -->
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
@@ -36,6 +36,8 @@
   <test_depend>ament_pep257</test_depend>
   <test_depend>ament_xmllint</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <!-- The tests also use mcap, onnx and dask.distributed where installed (pip only, no
+       rosdep keys); without them those tests skip and say why. -->
 
   <export>
     <build_type>ament_python</build_type>

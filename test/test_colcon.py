@@ -26,7 +26,7 @@ import pytest
 pytestmark = pytest.mark.slow
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-IGNORE = shutil.ignore_patterns('.venv', 'build', 'install', 'log', '.git', '__pycache__',
+IGNORE = shutil.ignore_patterns('.venv*', 'build', 'install', 'log', '.git', '__pycache__',
                                 '*.egg-info', '.pytest_cache')
 
 

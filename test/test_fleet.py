@@ -68,6 +68,8 @@ def test_each_bag_of_a_batch_equals_its_one_process_replay(tmp_path, capsys, job
 
 @pytest.mark.slow
 def test_the_batch_on_a_dask_cluster_equals_the_local_run(tmp_path, capsys):
+    pytest.importorskip('distributed', reason='dask.distributed (requirements/cluster.txt; '
+                        'no rosdep key) runs --scheduler')
     from distributed import LocalCluster
     bags = _fleet(tmp_path, count=4, seconds=0.2)
     with LocalCluster(n_workers=2, threads_per_worker=1, host='127.0.0.1',

@@ -22,11 +22,18 @@ import pytest
 from stewart_fk_node.core import FKSolver, inverse_kinematics, paper_preset, symmetric_geometry
 from stewart_fk_node.initial_guess import bundled_model_path, load_initial_guess, NetworkGuess
 from stewart_fk_node.tools.mlp import train, training_data, validation_errors
-from stewart_fk_node.tools.train import main as train_main, to_onnx, train_model
+from stewart_fk_node.tools.train import to_onnx, train_model
+from stewart_fk_node.tools.train_main import main as train_main
+
+
+# stewart_fk_train writes ONNX with the onnx package: pip-only (no rosdep key), so a system
+# ROS 2 install without it skips what trains, and still runs what loads a model.
+NEEDS_ONNX = 'onnx (pip install onnx) writes the trained model; the ROS route may lack it'
 
 
 @pytest.fixture(scope='module')
 def small_model(tmp_path_factory):
+    pytest.importorskip('onnx', reason=NEEDS_ONNX)
     geometry = paper_preset()
     network, metadata, _ = train_model(geometry, samples=60, hidden=8, seed=3)
     path = tmp_path_factory.mktemp('model') / 'small.onnx'
@@ -98,7 +105,7 @@ def test_missing_file_is_refused():
 
 
 def test_foreign_model_without_metadata_is_refused(tmp_path, small_model):
-    import onnx
+    onnx = pytest.importorskip('onnx', reason=NEEDS_ONNX)
     _, path = small_model
     model = onnx.load(path)
     del model.metadata_props[:]
@@ -126,6 +133,7 @@ def test_bundled_model_fits_the_paper_preset_and_seeds_10k_solves():
 
 
 def test_training_command_reproduces_the_bundled_model(tmp_path):
+    pytest.importorskip('onnx', reason=NEEDS_ONNX)
     out = tmp_path / 'again.onnx'
     assert train_main(['-o', str(out)]) == 0
     inputs, _ = training_data(paper_preset(), 200, seed=5)

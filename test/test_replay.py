@@ -209,6 +209,8 @@ def test_the_csv_has_a_row_per_input(tmp_path):
 
 
 def test_foxgloves_reader_decodes_the_output_and_its_writer_feeds_the_replay(tmp_path):
+    pytest.importorskip('mcap', reason="Foxglove's mcap library (pip only, no rosdep key) is "
+                        'the outside reader here')
     from mcap.reader import make_reader
     from mcap.writer import Writer as McapWriter
     write_bag(tmp_path / 'in', seconds=0.1)

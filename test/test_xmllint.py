@@ -21,8 +21,9 @@ import xml.etree.ElementTree as ElementTree
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-XML_FILES = sorted(p for p in ROOT.rglob('*.xml')
-                   if not {'.venv', 'build', 'install', 'log'} & set(p.relative_to(ROOT).parts))
+XML_FILES = sorted(p for p in ROOT.rglob('*.xml') if not any(
+    part.startswith('.venv') or part in ('build', 'install', 'log')
+    for part in p.relative_to(ROOT).parts))
 
 
 @pytest.mark.xmllint
@@ -44,6 +45,26 @@ def test_package_xml_is_a_format_3_ament_python_manifest():
     assert root.findtext('export/build_type') == 'ament_python'
     keys = [e.text for e in root if e.tag.endswith('depend')]
     assert len(keys) == len(set(keys)), 'a dependency is listed twice'
+
+
+# Keys rosdep cannot install on Ubuntu 24.04 + Jazzy: noble has no python3-numba package, and
+# the -pip keys run a system pip that noble refuses (PEP 668). Those packages go into the
+# workspace venv from requirements/runtime.txt (README: ROS route).
+NOT_ON_NOBLE = ('python3-numba',)
+VENV_PACKAGES = ('numba', 'llvmlite', 'onnxruntime', 'rosbags')
+
+
+def test_every_rosdep_key_installs_on_noble_and_the_rest_is_in_the_venv_step():
+    root = ElementTree.parse(ROOT / 'package.xml').getroot()
+    keys = [e.text for e in root if e.tag.endswith('depend')]
+    assert [k for k in keys if k in NOT_ON_NOBLE or k.endswith('-pip')] == []
+    runtime = (ROOT / 'requirements' / 'runtime.txt').read_text()
+    pinned = {line.split('==')[0].lower() for line in runtime.splitlines()
+              if line and not line.startswith('#')}
+    assert set(VENV_PACKAGES) <= pinned
+    readme = (ROOT / 'README.md').read_text()
+    assert 'python3 -m venv --system-site-packages' in readme
+    assert 'requirements/install_missing.py' in readme and 'requirements/runtime.txt' in readme
 
 
 @pytest.mark.xmllint
