@@ -25,12 +25,12 @@ PACKAGE = 'stewart_fk_node'
 # that `ros2 run stewart_fk_node <name>` finds them.
 EXECUTABLES = {
     'stewart_fk_node': 'stewart_fk_node.ros.node_main:main',
-    'stewart_fk_sim': 'stewart_fk_node.ros.sim:main',
-    'stewart_fk_demo': 'stewart_fk_node.tools.demo:main',
+    'stewart_fk_sim': 'stewart_fk_node.ros.sim_main:main',
+    'stewart_fk_demo': 'stewart_fk_node.tools.demo_main:main',
     'stewart_fk_replay': 'stewart_fk_node.tools.replay_main:main',
-    'stewart_fk_train': 'stewart_fk_node.tools.train:main',
-    'stewart_fk_bench': 'stewart_fk_node.tools.bench.main:main',
-    'stewart_fk_plot': 'stewart_fk_node.tools.plot:main',
+    'stewart_fk_train': 'stewart_fk_node.tools.train_main:main',
+    'stewart_fk_bench': 'stewart_fk_node.tools.bench.options:main',
+    'stewart_fk_plot': 'stewart_fk_node.tools.plot_main:main',
 }
 
 setup(

@@ -23,6 +23,26 @@ from __future__ import annotations
 from typing import NamedTuple
 
 
+# The simulated driver's motions (core.trajectories.TRAJECTORIES), named here so that the
+# command lines list them without loading the numerical core.
+TRAJECTORY_NAMES = ('actuators_1_3', 'all_axes', 'eq23', 'steps')
+
+
+# The simulated driver's own parameters: name -> (default, meaning).
+SIM_PARAMS = {
+    'rate': (500.0, 'publish rate (Hz)'),
+    'trajectory': ('eq23', f'one of {list(TRAJECTORY_NAMES)}'),
+    'duration': (0.0, 'stop after this many seconds (0: run until stopped)'),
+    'noise_stddev': (0.0, 'Gaussian noise added to each position (m)'),
+    'seed': (0, 'seed of the noise'),
+    'reliability': ('reliable', "QoS of joint_states: 'reliable' or 'best_effort'"),
+    'frame_id': ('stewart_base', 'frame of the true pose'),
+    'node_params_file': ('', "the node's parameters file: the platform (geometry, "
+                             'joint_names, input.length_mode) from the sections that apply '
+                             'to stewart_fk_node in this namespace'),
+}
+
+
 class Topic(NamedTuple):
     """
     One topic of ``stewart_fk_node``.

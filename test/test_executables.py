@@ -56,6 +56,32 @@ def test_help(name):
     assert name in done.stdout and 'usage' in done.stdout.lower()
 
 
+# What --help must not wait for: the compiled kernels, the ONNX runtime, ROS, plotting.
+HEAVY = ('numba', 'onnxruntime', 'rclpy', 'matplotlib', 'scipy', 'rosbags', 'dask')
+_HELP_PROBE = """
+import sys
+from {module} import {function} as main
+sys.argv = [{name!r}, '--help']
+try:
+    main()
+except SystemExit:
+    pass
+print('loaded:', *[m for m in {heavy!r} if m in sys.modules])
+"""
+
+
+@pytest.mark.parametrize('name', EXECUTABLES)
+def test_help_answers_before_anything_heavy_loads(name):
+    module, function = executables()[name].split(':')
+    done = subprocess.run([sys.executable, '-c', _HELP_PROBE.format(
+        module=module, function=function, name=name, heavy=HEAVY)], capture_output=True,
+        text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    *shown, loaded = done.stdout.rstrip('\n').split('\n')
+    assert name in '\n'.join(shown) and 'usage' in shown[0].lower(), done.stdout
+    assert loaded == 'loaded:', loaded
+
+
 def _params_file(tmp_path, body):
     path = tmp_path / 'params.yaml'
     path.write_text('stewart_fk_node:\n  ros__parameters:\n' + body)

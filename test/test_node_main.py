@@ -125,7 +125,8 @@ def test_ctrl_c_while_compiling_ends_with_one_line(tmp_path):
 @pytest.mark.slow
 def test_a_network_trained_for_ones_platform_is_taken(tmp_path, capsys):
     model = tmp_path / 'own.onnx'
-    done = subprocess.run([sys.executable, '-m', 'stewart_fk_node.tools.train', '--params-file',
+    done = subprocess.run([sys.executable, '-m', 'stewart_fk_node.tools.train_main',
+                           '--params-file',
                            EXAMPLE, '-o', str(model)], capture_output=True, text=True,
                           timeout=120)
     assert done.returncode == 0, done.stderr

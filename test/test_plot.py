@@ -17,8 +17,8 @@
 import struct
 
 from bags import write_bag
-from stewart_fk_node.tools.plot import main as plot
 from stewart_fk_node.tools.plot import read_bag
+from stewart_fk_node.tools.plot_main import main as plot
 from stewart_fk_node.tools.replay_main import main as replay
 
 

@@ -109,8 +109,8 @@ def test_sim_refuses_a_bad_parameter_naming_it(graph, name, value, message):
 
 
 def test_demo_runs_the_main_job_and_summarizes(ros_domain_id):
-    done = subprocess.run([sys.executable, '-m', 'stewart_fk_node.tools.demo', '--duration', '2',
-                           '--rate', '250'], capture_output=True, text=True, timeout=120,
+    done = subprocess.run([sys.executable, '-m', 'stewart_fk_node.tools.demo_main', '--duration',
+                           '2', '--rate', '250'], capture_output=True, text=True, timeout=120,
                           env=dict(os.environ))
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
     summary = re.search(r'^summary: 500 inputs in [0-9.]+ s, 500 poses, 0 failures$',
@@ -123,8 +123,8 @@ def test_demo_runs_the_main_job_and_summarizes(ros_domain_id):
 
 def test_demo_runs_ones_own_platform_from_its_params_file(ros_domain_id, tmp_path):
     example = os.path.join(ROOT, 'config', 'own_platform_example.yaml')
-    done = subprocess.run([sys.executable, '-m', 'stewart_fk_node.tools.demo', '--duration', '1',
-                           '--rate', '200', '--params-file', example, '--plot',
+    done = subprocess.run([sys.executable, '-m', 'stewart_fk_node.tools.demo_main', '--duration',
+                           '1', '--rate', '200', '--params-file', example, '--plot',
                            str(tmp_path / 'demo.png')], capture_output=True,
                           text=True, timeout=120, env=dict(os.environ))
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
@@ -138,7 +138,7 @@ def test_demo_ctrl_c_summarizes_and_stops_its_node(ros_domain_id, rate):
     # Ctrl-C used to raise KeyboardInterrupt inside rclpy's take_message now and then: a
     # RuntimeError traceback, exit 1 (CI once at 500 Hz; 2 of 20 at 2 kHz). 2 kHz makes
     # that more likely: each run is a fair chance to see it come back.
-    demo = subprocess.Popen([sys.executable, '-u', '-m', 'stewart_fk_node.tools.demo',
+    demo = subprocess.Popen([sys.executable, '-u', '-m', 'stewart_fk_node.tools.demo_main',
                              '--duration', '60', '--rate', rate], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, env=dict(os.environ))
     watchdog = threading.Timer(90.0, demo.kill)  # readline() has no timeout of its own

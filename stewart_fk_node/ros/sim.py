@@ -22,8 +22,7 @@ the trajectories of :mod:`stewart_fk_node.core.trajectories`, and the true pose 
 
 from __future__ import annotations
 
-import sys
-from typing import Any, Dict, Optional, Sequence
+from typing import Any, Dict
 
 from geometry_msgs.msg import PoseStamped
 import numpy as np
@@ -33,30 +32,17 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
 from sensor_msgs.msg import JointState
 
-from .main import end_process_quietly, run_node
 from .parameters import declare_from_table
 from ..core import FKSolver, Geometry
 from ..core.trajectories import sample, TRAJECTORIES
 from ..core.transforms import rpy_to_quaternion
+from ..interface import SIM_PARAMS
 from ..params import geometry_from_params, joint_names_of, NODE_NAME
 from ..params_file import read_params_file
 from ..wire import cdr
 
 # The node's parameters the driver takes too (by these prefixes): the platform it simulates.
 NODE_PARAMETERS = ('geometry.', 'workspace.', 'joint_names', 'input.length_mode')
-
-SIM_PARAMS = {
-    'rate': (500.0, 'publish rate (Hz)'),
-    'trajectory': ('eq23', f'one of {sorted(TRAJECTORIES)}'),
-    'duration': (0.0, 'stop after this many seconds (0: run until stopped)'),
-    'noise_stddev': (0.0, 'Gaussian noise added to each position (m)'),
-    'seed': (0, 'seed of the noise'),
-    'reliability': ('reliable', "QoS of joint_states: 'reliable' or 'best_effort'"),
-    'frame_id': ('stewart_base', 'frame of the true pose'),
-    'node_params_file': ('', "the node's parameters file: the platform (geometry, "
-                             'joint_names, input.length_mode) from the sections that apply '
-                             'to stewart_fk_node in this namespace'),
-}
 
 
 def true_poses(geometry: Geometry, trajectory: str, times: np.ndarray):
@@ -159,19 +145,3 @@ class SimNode(Node):
         self._joint_pub.publish(self._joint_writer.write(sec, nanosec, positions.tolist()))
         self._true_pub.publish(self._true_writer.write(sec, nanosec, *self._true_pose7[k]))
         self.sent += 1
-
-
-def main(args: Optional[Sequence[str]] = None) -> int:
-    """Run the simulated driver."""
-    return end_process_quietly(run_node(
-        'stewart_fk_sim',
-        'Simulated Stewart platform driver: publishes joint_states (sensor_msgs/JointState) '
-        'at a rate from a trajectory, and platform_pose_true. Parameters (--ros-args -p '
-        'NAME:=VALUE): ' + '; '.join(f'{k} ({d}, default {v!r})'
-                                     for k, (v, d) in SIM_PARAMS.items())
-        + '; and the geometry / joint_names / input.length_mode parameters of '
-          'stewart_fk_node.', SimNode, args))
-
-
-if __name__ == '__main__':
-    sys.exit(main())

@@ -28,7 +28,7 @@ import signal
 import subprocess
 import sys
 import time
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
@@ -40,10 +40,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from .plot import plot_run, Run
-from ..core.trajectories import TRAJECTORIES
 from ..core.transforms import quaternion_to_rpy
-from ..params_file import load_params_file, warn_on_stderr
-from ..ros.cli import add_dds_profile_option
 from ..ros.main import apply_dds_profile, quiet_sigint
 from ..ros.sim import SimNode
 
@@ -138,38 +135,6 @@ def _node_command(params_file: Optional[str], dds_profile: bool = True) -> List[
     return command
 
 
-def _parse(argv: Optional[Sequence[str]]) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(
-        prog='stewart_fk_demo',
-        description='The main job: stewart_fk_node (own process) fed by the simulated driver '
-                    'at 500 Hz on the paper preset with the bundled network, with a live '
-                    'status line (rate, error against the true pose, iterations, solve time) '
-                    'and a summary.')
-    parser.add_argument('--duration', type=float, default=10.0,
-                        help='seconds of motion (default %(default)s)')
-    parser.add_argument('--trajectory', default=None, choices=sorted(TRAJECTORIES),
-                        help="motion of the simulated driver (default eq23, the paper's; "
-                             'all_axes with --params-file: it moves within the workspace '
-                             "bounds, which the paper's motions may leave)")
-    parser.add_argument('--rate', type=float, default=500.0,
-                        help='JointState rate, Hz (default %(default)s)')
-    parser.add_argument('--params-file', help='parameters for the node and the sim')
-    parser.add_argument('--plot', metavar='FILE.png', default=None,
-                        help='also draw the run (pose, iterations, solve time) into FILE.png')
-    add_dds_profile_option(parser)
-    args = parser.parse_args(argv)
-    if not args.duration > 0 or not args.rate > 0:
-        parser.error('--duration and --rate must be > 0')
-    if args.params_file:
-        try:
-            load_params_file(args.params_file, warn=warn_on_stderr('stewart_fk_demo'))
-        except ValueError as exc:
-            parser.error(f'--params-file: {exc}')
-    if args.trajectory is None:
-        args.trajectory = 'all_axes' if args.params_file else 'eq23'
-    return args
-
-
 def _wait_for_node(executor, sim: SimNode, monitor: Monitor,
                    node_proc: subprocess.Popen) -> str:
     """Spin until the node and the sim see each other; return '' or why they did not."""
@@ -217,9 +182,8 @@ def _stop(node_proc: subprocess.Popen) -> None:
             node_proc.kill()
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
-    """Run sim + node for --duration seconds with a live status line."""
-    args = _parse(argv)
+def run(args: argparse.Namespace) -> int:
+    """Run sim + node for --duration seconds with a live status line (options of demo_main)."""
     apply_dds_profile(not args.no_dds_profile)  # for the sim here and the node it starts
     node_proc = subprocess.Popen(_node_command(args.params_file, not args.no_dds_profile))
     interrupted = quiet_sigint()  # Ctrl-C shuts the context down: the loops below end
@@ -287,7 +251,3 @@ def summary(monitor: Monitor, sent: int, elapsed: float) -> str:
         lines.append(f'  solve time: median {np.median(solve):.1f} us, p99 '
                      f'{np.percentile(solve, 99):.1f} us, max {solve.max():.1f} us')
     return '\n'.join(lines)
-
-
-if __name__ == '__main__':
-    sys.exit(main())

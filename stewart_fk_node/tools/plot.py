@@ -23,9 +23,7 @@ of a live node); ``stewart_fk_demo --plot`` draws its own run the same way.
 
 from __future__ import annotations
 
-import argparse
-import sys
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, List, Sequence
 
 import numpy as np
 
@@ -175,33 +173,3 @@ def _summary(axis, run: Run) -> None:
                   f'solve time: median {np.median(solve):.1f} us, p99 '
                   f'{np.percentile(solve, 99):.1f} us, max {solve.max():.1f} us']
     axis.text(0.02, 0.95, '\n'.join(lines), va='top', family='monospace')
-
-
-def main(argv: Optional[Sequence[str]] = None) -> int:
-    """Plot a bag's run into a PNG."""
-    parser = argparse.ArgumentParser(
-        prog='stewart_fk_plot',
-        description='Plot a replayed or recorded run: the pose, iterations and solve time '
-                    'against time with the threshold in force, and the solve-time histogram.')
-    parser.add_argument('bag', metavar='BAG', help='a bag folder or a bare .mcap file')
-    parser.add_argument('-o', '--output', default='stewart_fk_run.png',
-                        help='the PNG to write (default %(default)s)')
-    parser.add_argument('--pose-topic', default='/platform_pose')
-    parser.add_argument('--stats-topic', default='/stewart_fk_node/solver_stats')
-    args = parser.parse_args(argv)
-    try:
-        run = read_bag(args.bag, args.pose_topic, args.stats_topic)
-    except ValueError as exc:
-        print(f'stewart_fk_plot: error: {exc}', file=sys.stderr)
-        return 2
-    if not run.poses and not run.stats_ns:
-        print(f'stewart_fk_plot: error: {args.bag!r} holds no pose and no solved input',
-              file=sys.stderr)
-        return 2
-    plot_run(run, args.output, f'{args.bag}: {len(run.poses)} poses')
-    print(f'stewart_fk_plot: wrote {args.output}')
-    return 0
-
-
-if __name__ == '__main__':
-    sys.exit(main())

@@ -12,18 +12,17 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""stewart_fk_replay's command line: one bag (:mod:`.replay`) or many (:mod:`.fleet`)."""
+"""
+stewart_fk_replay's command line: one bag (:mod:`.replay`) or many (:mod:`.fleet`).
+
+``--help`` answers before the solver (numba) and the bag library load.
+"""
 
 from __future__ import annotations
 
 import argparse
 import sys
 from typing import Optional, Sequence
-
-from .fleet import FleetError, run_batch
-from .replay import check_configuration, format_summary, replay, ReplayError
-from ..params import defaults
-from ..params_file import load_params_file, warn_on_stderr
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -74,6 +73,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     elif len(args.bags) != 2 or args.jobs != 1 or args.scheduler:
         parser.error('give IN_BAG OUT_BAG, or --output-dir DIR IN_BAG [IN_BAG ...] (with '
                      '--jobs or --scheduler)')
+    from .fleet import FleetError, run_batch
+    from .replay import check_configuration, format_summary, replay, ReplayError
+    from ..params import defaults
+    from ..params_file import load_params_file, warn_on_stderr
     values = defaults()
     options = {'input_topic': args.input_topic, 'pose_topic': args.pose_topic,
                'stats_topic': args.stats_topic, 'storage': args.storage}

@@ -22,11 +22,8 @@ seed and validation errors. ``onnx`` is needed here only (training-only dependen
 
 from __future__ import annotations
 
-import argparse
 import json
-import sys
-import time
-from typing import Any, Dict, Optional, Sequence
+from typing import Any, Dict
 
 import numpy as np
 
@@ -111,64 +108,3 @@ def sweep(geometry: Geometry, samples: int, seed: int) -> str:
                      f"{e['rms_position_mm']:.2f} | {e['max_angle_deg']:.2f} | "
                      f"{e['max_position_mm']:.1f} | {info['seconds']:.2f} | {paper[hidden]} |")
     return '\n'.join(lines) + '\n'
-
-
-def main(argv: Optional[Sequence[str]] = None) -> int:
-    """Train and write the model (or print the Table 2 sweep)."""
-    from ..params import defaults, geometry_from_params
-    from ..params_file import load_params_file, warn_on_stderr
-
-    parser = argparse.ArgumentParser(
-        prog='stewart_fk_train',
-        description='Train the 6-25-6 initial-guess network (Levenberg-Marquardt, numpy) for '
-                    'a geometry and write one ONNX model with the normalisation inside and '
-                    'the geometry fingerprint in its metadata.')
-    parser.add_argument('-o', '--output', default='stewart_fk_initial_guess.onnx',
-                        help='the .onnx file to write (default %(default)s)')
-    parser.add_argument('--params-file', help='node parameters YAML giving the geometry '
-                        '(default: the paper preset)')
-    parser.add_argument('--samples', type=int, default=100,
-                        help='training poses drawn in the workspace (default %(default)s)')
-    parser.add_argument('--hidden', type=int, default=25,
-                        help='hidden sigmoid units (default %(default)s)')
-    parser.add_argument('--seed', type=int, default=0, help='seed (default %(default)s)')
-    parser.add_argument('--sweep', action='store_true',
-                        help='print the Table 2 analog (5 ... 30 hidden units) and exit')
-    args = parser.parse_args(argv)
-    if args.samples < 10:
-        parser.error('--samples must be >= 10')
-    if args.hidden < 1:
-        parser.error('--hidden must be >= 1')
-    values = defaults()
-    try:
-        if args.params_file:
-            values.update(load_params_file(args.params_file,
-                                           warn=warn_on_stderr('stewart_fk_train')))
-        geometry = geometry_from_params(values)
-    except ValueError as exc:
-        print(f'stewart_fk_train: {exc}', file=sys.stderr)
-        return 2
-    if args.sweep:
-        print(sweep(geometry, args.samples, args.seed))
-        return 0
-    try:
-        import onnx  # noqa: F401 (to_onnx needs it: say so before training, not after)
-    except ImportError:
-        print('stewart_fk_train: writing the model needs the onnx package: '
-              'pip install onnx (requirements/dev.txt pins the tested version)', file=sys.stderr)
-        return 2
-    start = time.perf_counter()
-    network, metadata, info = train_model(geometry, args.samples, args.hidden, args.seed)
-    model = to_onnx(network, metadata)
-    with open(args.output, 'wb') as handle:
-        handle.write(model.SerializeToString())
-    e = metadata['validation']
-    print(f'wrote {args.output}: {args.hidden} hidden units, {args.samples} samples, seed '
-          f"{args.seed}, {info['epochs']} epochs in {info['seconds']:.2f} s (total "
-          f"{time.perf_counter() - start:.2f} s); validation RMS {e['rms_angle_deg']:.3f} deg "
-          f"/ {e['rms_position_mm']:.2f} mm; geometry {metadata[META_FINGERPRINT]}")
-    return 0
-
-
-if __name__ == '__main__':
-    sys.exit(main())

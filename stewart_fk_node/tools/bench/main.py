@@ -23,63 +23,13 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Optional, Sequence
+from typing import Sequence
 
 from .report import machine_line, Output, write_section
 from .tables import (accuracy_section, auto_threshold_section, branch_section, fuzz_section,
                      network_section, replay_section, table3_section, table4_section,
                      table5_section)
 from ...core import paper_preset
-
-
-def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog='stewart_fk_bench',
-        description="Reproduce the paper's tables (Section IV) and compare solvers on this "
-                    'machine, printing markdown tables.')
-    parser.add_argument('--quick', action='store_true',
-                        help='short runs (under 30 s) for a smoke check')
-    parser.add_argument('--rounds', type=int, default=None,
-                        help='interleaved rounds per stream comparison (default 3, quick 1)')
-    parser.add_argument('--seed', type=int, default=0, help='seed of the random poses')
-    parser.add_argument('--no-scipy', action='store_true',
-                        help='leave scipy.optimize.root out of Table 5')
-    parser.add_argument('--node', action='store_true',
-                        help='instead: the node under load from another process, beside a '
-                             'bare rclpy relay (driver, system and listener in separate '
-                             'processes)')
-    parser.add_argument('--node-rate', type=float, default=500.0,
-                        help='--node: JointState rate, Hz (default %(default)s)')
-    parser.add_argument('--node-seconds', type=float, default=None,
-                        help='--node: seconds per run (default 10, quick 3)')
-    parser.add_argument('--compare-harness', action='store_true',
-                        help='--node: the serialized relay and the node, each measured with '
-                             'the current harness and the former one (message-object driver, '
-                             'executor listener)')
-    parser.add_argument('--systems', metavar='KEY,...', default=None,
-                        help='--node: only these systems, in this order (keys of '
-                             'load.SYSTEMS, e.g. relay_raw,node_events,'
-                             'relay_raw_realtime,node_realtime; default all this machine can '
-                             'run)')
-    parser.add_argument('--outputs', metavar='SET,...', default='pose',
-                        help='--node: measure the node with the listener subscribed to each of '
-                             'these sets of outputs: pose, stats, cov_twist, all (default '
-                             '%(default)s)')
-    parser.add_argument('--fuzz', type=int, metavar='N', default=None,
-                        help='instead: N seeded fuzz messages through the pipeline and N/10 '
-                             '(at least 10,000) through the node in this process (its '
-                             'ROS_DOMAIN_ID); exit status 1 on any problem')
-    parser.add_argument('--soak', action='store_true',
-                        help='instead: the node stopped for a moment under load, then the long '
-                             'load runs, node and bare relay at 500 Hz for 10 min and at 2 kHz '
-                             'for 2 min (--quick: a tenth)')
-    parser.add_argument('--fleet', action='store_true',
-                        help='instead: replay a set of bags with 1 and 2 local workers and on '
-                             'a local dask cluster (--quick: fewer, shorter bags)')
-    parser.add_argument('--markdown', metavar='FILE', default=None,
-                        help="also write this run's tables into FILE (e.g. "
-                             'docs/benchmarks.md), replacing the section of this mode only')
-    return parser
 
 
 def _fuzz(args: argparse.Namespace, parser: argparse.ArgumentParser, out: Output) -> int:
@@ -162,10 +112,13 @@ def _tables(args: argparse.Namespace, parser: argparse.ArgumentParser, out: Outp
     return 0
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
-    """Run the benchmark the options choose (the paper's tables by default)."""
-    parser = _parser()
-    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+def run(args: argparse.Namespace, parser: argparse.ArgumentParser, argv: Sequence[str]) -> int:
+    """
+    Run the benchmark the options of :mod:`.options` choose (the paper's tables default).
+
+    :param argv: the command line's arguments, for the command line the tables are written
+        with.
+    """
     out = Output()
     out(machine_line() + '\n')
     if args.fuzz is not None:
@@ -182,8 +135,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     else:
         key, code = 'tables', _tables(args, parser, out)
     if args.markdown:
-        command = ' '.join(['stewart_fk_bench', *_without_markdown(
-            sys.argv[1:] if argv is None else list(argv))])
+        command = ' '.join(['stewart_fk_bench', *_without_markdown(list(argv))])
         variant = f'{args.node_rate:g} Hz' if args.node else ''
         if args.node and args.outputs != 'pose':
             variant += f', outputs {args.outputs}'
@@ -203,7 +155,3 @@ def _without_markdown(argv: Sequence[str]) -> list:
         elif not arg.startswith('--markdown='):
             kept.append(arg)
     return kept
-
-
-if __name__ == '__main__':
-    sys.exit(main())
