@@ -16,7 +16,10 @@
 Start stewart_fk_node, optionally beside the simulated driver.
 
 ros2 launch stewart_fk_node stewart_fk.launch.py params_file:=F namespace:=N
-    use_sim_time:=false with_sim:=false
+    use_sim_time:=false with_sim:=false trajectory:=all_axes
+
+The shipped parameters files are keyed /** so that they apply under any namespace; the sim
+takes the platform from the sections of params_file that apply to the node beside it.
 """
 
 import os
@@ -46,10 +49,16 @@ def generate_launch_description():
                               description='use /clock (e.g. ros2 bag play --clock)'),
         DeclareLaunchArgument('with_sim', default_value='false',
                               description='also start the simulated driver stewart_fk_sim'),
+        DeclareLaunchArgument('trajectory', default_value='all_axes',
+                              description="the sim's motion: all_axes moves every axis within "
+                                          "the params file's workspace; eq23 and "
+                                          "actuators_1_3 are the paper's (its platform); "
+                                          'steps'),
         Node(package='stewart_fk_node', executable='stewart_fk_node', name='stewart_fk_node',
              namespace=namespace, parameters=[params_file, common], output='screen'),
         Node(package='stewart_fk_node', executable='stewart_fk_sim', name='stewart_fk_sim',
              namespace=namespace, output='screen',
              condition=IfCondition(LaunchConfiguration('with_sim')),
-             parameters=[{'node_params_file': params_file}, common]),
+             parameters=[{'node_params_file': params_file,
+                          'trajectory': LaunchConfiguration('trajectory')}, common]),
     ])

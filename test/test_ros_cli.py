@@ -21,6 +21,7 @@ them under the node's fully qualified name; ``ros2 param set`` reads its value a
 node name and forwards a second SIGINT.
 """
 
+import ast
 import os
 import re
 import signal
@@ -109,11 +110,26 @@ def test_a_dump_loads_back_under_its_namespace(graph, tmp_path, capsys):
         capsys.readouterr().err
 
 
+def _launch_defaults():
+    """Return the default of every DeclareLaunchArgument of the launch file (read as code)."""
+    tree = ast.parse(open(os.path.join(ROOT, 'launch', 'stewart_fk.launch.py')).read())
+    defaults = {}
+    for call in ast.walk(tree):
+        if isinstance(call, ast.Call) and getattr(call.func, 'id', '') == 'DeclareLaunchArgument':
+            given = {k.arg: k.value for k in call.keywords}
+            if isinstance(given.get('default_value'), ast.Constant):
+                defaults[call.args[0].value] = given['default_value'].value
+    return defaults
+
+
 @pytest.mark.slow
 def test_a_namespaced_node_and_sim_run_the_platform_of_the_file(graph):
+    # What `ros2 launch ... params_file:=own_platform_example.yaml namespace:=robot1
+    # with_sim:=true` starts: both under /robot1, the sim with the launch file's trajectory.
+    trajectory = _launch_defaults()['trajectory']
     node = _node(graph, '/robot1', EXAMPLE)
     sim = graph.add(SimNode(context=graph.context, namespace='/robot1', parameter_overrides=[
-        Parameter('node_params_file', value=EXAMPLE), Parameter('trajectory', value='all_axes'),
+        Parameter('node_params_file', value=EXAMPLE), Parameter('trajectory', value=trajectory),
         Parameter('rate', value=100.0)]))
     assert node.pipeline.joint_names == sim.joint_names == [
         f'actuator_{i + 1}' for i in range(6)]

@@ -1,0 +1,133 @@
+# Copyright 2026 stewart_fk_node developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Raw JointState bytes: the node decodes exactly what rclpy's deserializer decodes.
+
+Every truncation of a valid message, every 4-byte word set to a hostile count, and random
+bytes, each followed by a valid message: a payload rclpy refuses is counted ``malformed``
+and publishes nothing; one it takes is not malformed; the valid message after each is
+answered, on the compiled path and the general one alike.
+"""
+
+import random
+import struct
+
+import numpy as np
+import pytest
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message, serialize_message
+from ros_harness import joint_state, start_node
+from sensor_msgs.msg import JointState
+from stewart_fk_node.core import inverse_kinematics, paper_preset
+
+NAMES = [f'leg_{i + 1}' for i in range(6)]
+POSE = np.array([0.03, -0.02, 0.05, 0.01, -0.02, 0.22])
+HOSTILE = (0x7FFFFFFF, 0xFFFFFFFF, 0x80000000, 1 << 20)
+# (velocities, efforts, frame_id) of the valid message the payloads are made from.
+SHAPES = [(0, 0, ''), (6, 0, 'rig'), (0, 3, 'ab'), (6, 6, 'base')]
+
+
+def _valid(velocities, efforts, frame_id, sec=5, nanosec=0):
+    msg = joint_state(NAMES, inverse_kinematics(paper_preset(), POSE), sec, nanosec)
+    msg.velocity = [0.0] * velocities
+    msg.effort = [1.0] * efforts
+    msg.header.frame_id = frame_id
+    return serialize_message(msg)
+
+
+def mutations(length, seed=3, random_count=300):
+    """Return functions of a valid message: its truncations, hostile words, random bytes."""
+    made = [lambda good, k=k: good[:k] for k in range(length)]
+    for k in range(0, length - 3, 4):
+        for value in HOSTILE + (length,):
+            made.append(lambda good, k=k, value=value: good[:k] + struct.pack('<I', value)
+                        + good[k + 4:])
+    rng = random.Random(seed)
+    for _ in range(random_count):
+        noise = bytes(rng.randrange(256) for _ in range(rng.randrange(1, length + 20)))
+        made.append(lambda good, noise=noise: noise)
+    return made
+
+
+def rclpy_decodes(raw):
+    try:
+        deserialize_message(raw, JointState)
+    except Exception:  # rmw's RMWError, or the message module's own refusal
+        return False
+    return True
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize('shape', SHAPES)
+def test_the_node_refuses_exactly_what_rclpy_refuses(graph, shape):
+    node = start_node(graph)
+    published = []
+    node._pose_pub.publish = published.append  # the bytes the node would send
+    good = _valid(*shape)
+    stats = node.pipeline.stats
+    disagree, answered, refused = [], 0, 0
+    made = mutations(len(good))
+    for mutate in made:
+        raw = mutate(good)
+        malformed = stats.rejected.get('malformed', 0)
+        before = len(published)
+        node._on_joint_state(raw)
+        counted = stats.rejected.get('malformed', 0) > malformed
+        decodes = rclpy_decodes(raw)
+        refused += not decodes
+        if counted == decodes or (not decodes and len(published) > before):
+            disagree.append(raw)
+        before = len(published)
+        node._on_joint_state(good)  # keeps the compiled path armed, and must be answered
+        answered += len(published) == before + 1
+    assert disagree == []
+    assert refused > 100 and answered == len(made)
+
+
+@pytest.mark.slow
+def test_raw_bytes_through_dds_publish_no_pose_rclpy_cannot_decode(graph):
+    # As a driver would send them: each payload made from a message stamped its own second,
+    # then a valid one stamped (1, its index); every pose maps back to what it answers.
+    node = start_node(graph)
+    poses = graph.poses()
+    pub = graph.probe.create_publisher(JointState, 'joint_states',
+                                       QoSProfile(depth=1000,
+                                                  reliability=ReliabilityPolicy.RELIABLE))
+    graph.wait_for_subscriber(pub)
+    shape = (6, 3, 'rig')
+    decodable = {}  # the stamp bytes of each payload -> whether rclpy decodes one such
+    made = mutations(len(_valid(*shape)), random_count=100)
+    good = set()
+
+    def answered():
+        return sum((p.header.stamp.sec, p.header.stamp.nanosec) in good for p in poses)
+
+    for k, mutate in enumerate(made):
+        raw = mutate(_valid(*shape, sec=1000 + k))
+        stamp = raw[4:12]
+        decodable[stamp] = decodable.get(stamp, False) or rclpy_decodes(raw)
+        pub.publish(raw)
+        pub.publish(_valid(*shape, sec=1, nanosec=k))
+        good.add((1, k))
+        # Paced by the answers: the node's input is best effort, as for a driver.
+        graph.spin_until(lambda: answered() == len(good), timeout=2.0)
+    assert answered() >= 0.99 * len(made), (answered(), len(made))
+    for pose in poses:
+        stamp = (pose.header.stamp.sec, pose.header.stamp.nanosec)
+        if stamp not in good:
+            assert decodable.get(struct.pack('<iI', *stamp), True), stamp
+    # Fast DDS itself drops many of them (no encapsulation header, too short): those that
+    # arrive and rclpy cannot decode are counted.
+    assert node.pipeline.stats.rejected.get('malformed', 0) > 0
