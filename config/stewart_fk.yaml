@@ -34,6 +34,10 @@
     input.ignore_unknown_joints: false
     # actuator measurement noise (m), one value for every leg or one per leg: the covariance of platform_pose_cov (double[], read-only)
     input.length_stddev: [1.0e-05]
+    # the stamp of the outputs: 'header', the JointState's; 'receipt', the node's clock when it arrives (use_sim_time honoured); 'auto', the header's when not zero, else the receipt time (string, read-only)
+    input.stamp: 'auto'
+    # a header stamp further than this (s) from the node's clock is reported once (WARN: a driver on another clock); 0 = never (double, read-only, range [0, 1e+09])
+    input.max_stamp_age: 1.0
     # depth of the joint_states subscription queue: inputs that arrive while the node is busy wait here, and are lost only beyond this many (int, read-only, range [1, 10000])
     input.queue_depth: 1000
     # epsilon_max (m): GNRMD until max abs(F_i) < this, then simplified Newton (eq. 15); also the deviation test of eq. (22) (double, settable at run time, range [1e-12, 1])

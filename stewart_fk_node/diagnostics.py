@@ -79,8 +79,9 @@ def _level(snapshot: Dict[str, Any], failures: int, rejected: int,
 def diagnostic_fields(snapshot: Dict[str, Any], period_s: float,
                       since_input_s: Optional[float], stale_timeout_s: float,
                       threshold_m: float, tolerance_m: float,
-                      condition_warn: float = math.inf,
-                      auto_threshold: bool = False) -> Tuple[bytes, str, List[Tuple[str, str]]]:
+                      condition_warn: float = math.inf, auto_threshold: bool = False,
+                      stamp_source: str = 'header'
+                      ) -> Tuple[bytes, str, List[Tuple[str, str]]]:
     """
     Return the level, message and key/values of one period's status, as diagnostic_updater's.
 
@@ -124,6 +125,7 @@ def diagnostic_fields(snapshot: Dict[str, Any], period_s: float,
         ('threshold_m', f'{threshold_m:g}'),
         ('tolerance_m', f'{tolerance_m:g}'),
         ('auto_threshold', str(auto_threshold)),
+        ('stamp_source', stamp_source),
     ]
     return level, message, [(key, str(value)) for key, value in values]
 
@@ -175,6 +177,8 @@ DIAGNOSTIC_FIELDS = (
     ('threshold_m', 'epsilon_max in force, m'),
     ('tolerance_m', 'epsilon_min, m'),
     ('auto_threshold', 'whether the threshold is tuned online'),
+    ('stamp_source', 'the stamp of the outputs (`input.stamp`): `header`, `receipt`, or '
+                     "`auto: header` / `auto: receipt` (auto's choice for the last input)"),
 )
 
 

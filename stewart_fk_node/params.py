@@ -116,6 +116,13 @@ PARAMS: Tuple[ParamSpec, ...] = (
               'actuator measurement noise (m), one value for every leg or one per leg: '
               'the covariance of platform_pose_cov',
               constraints='1 value or n values, each >= 0'),
+    ParamSpec('input.stamp', 'string', 'auto',
+              "the stamp of the outputs: 'header', the JointState's; 'receipt', the node's "
+              "clock when it arrives (use_sim_time honoured); 'auto', the header's when not "
+              'zero, else the receipt time', choices=('header', 'receipt', 'auto')),
+    ParamSpec('input.max_stamp_age', 'double', 1.0,
+              "a header stamp further than this (s) from the node's clock is reported once "
+              '(WARN: a driver on another clock); 0 = never', limits=(0.0, 1e9)),
     ParamSpec('input.queue_depth', 'int', 1000,
               'depth of the joint_states subscription queue: inputs that arrive while the '
               'node is busy wait here, and are lost only beyond this many',

@@ -263,7 +263,7 @@ class FKPipeline:
         return cycle
 
     def process(self, names: Sequence[str], positions: Sequence[float],
-                stamp_ns: Optional[int] = None) -> Cycle:
+                stamp_ns: Optional[int] = None, by_node: bool = False) -> Cycle:
         """
         Solve one JointState (names and positions in its own order).
 
@@ -274,10 +274,11 @@ class FKPipeline:
         ``stamps_repeated``) but the message is solved as usual: its pose is right for its
         measurement, and the output keeps the input's stamp.
 
-        :param stamp_ns: the message's header stamp, ns, when known.
+        :param stamp_ns: the stamp of its outputs, ns, when known.
+        :param by_node: ``stamp_ns`` is the receipt time (``input.stamp``), not the driver's.
         :return: the :class:`Cycle`; publish a pose only when ``cycle.success``.
         """
-        self.note_stamp(stamp_ns)
+        self.note_stamp(stamp_ns, by_node)
         if len(positions) != len(names):
             return self.reject('wrong_count', f'{len(positions)} positions for '
                                f'{len(names)} names')
@@ -299,13 +300,23 @@ class FKPipeline:
         result = self.solver.solve(positions)
         return self.finish(result, time.perf_counter() - start, stamp_ns)
 
-    def note_stamp(self, stamp_ns: Optional[int]) -> None:
-        """Count a stamp older than or equal to the previous one (see :meth:`process`)."""
+    @property
+    def last_stamp_ns(self) -> Optional[int]:
+        """Return the stamp of the last input's outputs (ns), None before one."""
+        return self._last_stamp_ns
+
+    def note_stamp(self, stamp_ns: Optional[int], by_node: bool = False) -> None:
+        """
+        Count a stamp older than or equal to the previous one (see :meth:`process`).
+
+        A receipt time (``by_node``) that equals the previous stamp is the clock's
+        resolution, not a driver repeating itself: not counted as repeated.
+        """
         if stamp_ns is not None:
             last = self._last_stamp_ns
             if last is not None and stamp_ns <= last:
                 if stamp_ns == last:
-                    self.stats.stamps_repeated += 1
+                    self.stats.stamps_repeated += not by_node
                 else:
                     self.stats.stamps_backwards += 1
             self._last_stamp_ns = stamp_ns
@@ -326,7 +337,8 @@ class FKPipeline:
             self.track_stamps[TRACKED] = 0
         return cycle
 
-    def count_warm(self, result: Tuple, stamp_ns: Optional[int], elapsed_s: float) -> None:
+    def count_warm(self, result: Tuple, stamp_ns: Optional[int], elapsed_s: float,
+                   by_node: bool = False) -> None:
         """
         Count a converged warm cycle that a caller ran through the kernel itself.
 
@@ -338,7 +350,7 @@ class FKPipeline:
         :param result: a :class:`KernelResult`, or the kernel's tuple in its field order.
         """
         _, worst, _, condition, gnrmd, simplified, factorizations = result  # KernelResult's
-        self.note_stamp(stamp_ns)
+        self.note_stamp(stamp_ns, by_node)
         if self._tuner is not None:
             self._tune(gnrmd + simplified, factorizations)
         self.stats.record_solved(gnrmd, simplified, worst, condition, elapsed_s)

@@ -137,12 +137,12 @@ def _same_message(name, fast, general):
 def test_serialized_path_gives_the_general_paths_outputs_and_counts(graph):
     fast = start_node(graph, **{'input.length_stddev': [1e-5, 2e-5, 1e-5, 3e-5, 1e-5, 2e-5]})
     general = start_node(graph, **{'input.length_stddev': [1e-5, 2e-5, 1e-5, 3e-5, 1e-5, 2e-5]})
-    general._serialized.run = lambda raw: None  # never the compiled call
+    general._serialized.run = lambda raw, receipt_ns=-1: None  # never the compiled call
     taken = []
     run = fast._serialized.run
 
-    def counted(raw):
-        out = run(raw)
+    def counted(raw, receipt_ns=-1):
+        out = run(raw, receipt_ns)
         taken.append(out is WRITTEN_OUT)
         return out
 

@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 import pytest
-from stewart_fk_node.wire.clock import monotonic_ns
+from stewart_fk_node.wire.clock import monotonic_ns, realtime_ns
 from stewart_fk_node.wire.text import fixed_text, general_text
 
 
@@ -58,4 +58,11 @@ def test_the_compiled_clock_is_time_monotonic_ns():
     before = time.monotonic_ns()
     now = monotonic_ns()
     after = time.monotonic_ns()
+    assert before <= now <= after
+
+
+def test_the_compiled_realtime_clock_is_time_time_ns():
+    before = time.time_ns()
+    now = realtime_ns()
+    after = time.time_ns()
     assert before <= now <= after

@@ -54,6 +54,7 @@ from ..interface import (DIAGNOSTICS, JOINT_STATES, MARKERS, PLATFORM_POSE,
 from ..params import check_value, geometry_from_params
 from ..params_file import read_params_file
 from ..pipeline import Cycle, FKPipeline
+from ..stamps import InputStamps
 from ..wire import cdr
 from ..wire.fast_path import SerializedCycle, WRITTEN_OUT
 from ..wire.outputs import markers_due, OutputPlan, SLOT_NAMES, START, WRITTEN
@@ -112,13 +113,17 @@ class FKShell:
         self._frame_id = self._values['frame_id']
         self._hardware_id = self._values['diagnostics.hardware_id']
         self._status_name = f'{self.display_name}: forward kinematics'
+        self._stamps = InputStamps(self._values['input.stamp'],
+                                   self._values['input.max_stamp_age'])
+        self._follow_sim_time()
         self._joint_states = cdr.JointStateReader()
         self._pose_writer = cdr.PoseStampedWriter(self._frame_id)
         self._markers = PlatformMarkers(geometry, self._frame_id)
         self._tf_writer = cdr.TFMessageWriter(self._frame_id,
                                               self._values['platform_frame_id'])
         self._make_writers()
-        self._serialized = SerializedCycle(self.pipeline, self._joint_states, self._plan())
+        self._serialized = SerializedCycle(self.pipeline, self._joint_states, self._plan(),
+                                           self._stamps.code)
         self.get_logger().info(
             f'{geometry.n_legs} legs (fingerprint {geometry.fingerprint()}), joints '
             f'{self.pipeline.joint_names}, {self.pipeline.length_mode} input, frame '
@@ -254,6 +259,8 @@ class FKShell:
 
     def _apply_parameters(self, parameters: List[Parameter]) -> None:
         for parameter in parameters:
+            if parameter.name == 'use_sim_time' and self.pipeline is not None:
+                self._follow_sim_time()
             if parameter.name in self._values:
                 self._values[parameter.name] = parameter.value
             if self.pipeline is not None:  # else configure() takes the new value
@@ -269,10 +276,18 @@ class FKShell:
     def _on_joint_state(self, raw: bytes) -> None:
         # Raw in, serialized out: rclpy's message objects cost more CPU than the solve
         # (docs/design.md). In the steady state one compiled call writes every wanted
-        # output (fast_path); the rest goes the general way.
-        out = self._serialized.run(raw)
-        if out is WRITTEN_OUT:
+        # output (fast_path), stamped as input.stamp says; the rest goes the general way.
+        serialized = self._serialized
+        stamps = self._stamps
+        # Under /clock the compiled cycle cannot read the ROS clock: it is given it.
+        receipt_ns = (self._ros_clock_ns() if self._receipt_from_ros and stamps.by_node(raw)
+                      else -1)
+        out = serialized.run(raw, receipt_ns)
+        if out is not None:
             self._last_input_ns = time.monotonic_ns()
+            if serialized.by_node != stamps.last_by_node:
+                self._note_stamping(serialized.by_node)
+        if out is WRITTEN_OUT:
             lengths = self._wants.slots[:, WRITTEN].tolist()
             buffer = self._wants.buffer
             starts = self._slot_starts
@@ -283,19 +298,52 @@ class FKShell:
             return
         decoded = self._decode(raw)
         if out is not None:  # read, and solved past a failed warm cycle
-            self._last_input_ns = time.monotonic_ns()
-            self._publish_cycle(*cdr.stamp(raw), out, decoded[4] if decoded else ())
+            sec, nanosec = divmod(serialized.stamp_ns, 1_000_000_000)
+            self._publish_cycle(sec, nanosec, out, decoded[4] if decoded else ())
             return
+        self._last_input_ns = time.monotonic_ns()
+        by_node = stamps.by_node(raw)
+        if by_node != stamps.last_by_node:
+            self._note_stamping(by_node)
+        if by_node and receipt_ns < 0:
+            receipt_ns = self._clock_ns()
         if decoded is None:  # undecodable: counted as malformed
-            self._last_input_ns = time.monotonic_ns()
             return
         sec, nanosec, names, positions, velocities = decoded
-        cycle = self.pipeline.process(names, positions, sec * 1_000_000_000 + nanosec)
-        self._last_input_ns = time.monotonic_ns()
+        if by_node:
+            sec, nanosec = divmod(receipt_ns, 1_000_000_000)
+        elif stamps.watching_age:  # the first input comes this way
+            self._check_stamp_age(sec * 1_000_000_000 + nanosec, self._clock_ns())
+        cycle = self.pipeline.process(names, positions, sec * 1_000_000_000 + nanosec,
+                                      by_node)
         # For these names if the pipeline matched them, else disarmed: the names (and so the
         # leg order) may change from one message to the next.
-        self._serialized.arm()
+        serialized.arm()
         self._publish_cycle(sec, nanosec, cycle, velocities)
+
+    def _note_stamping(self, by_node: bool) -> None:
+        """Take note that inputs are now stamped on arrival, or by the driver (input.stamp)."""
+        note = self._stamps.note(bool(by_node))
+        if note:
+            self.get_logger().info(note)
+
+    def _ros_clock_ns(self) -> int:
+        return self.get_clock().now().nanoseconds
+
+    def _follow_sim_time(self) -> None:
+        """Read the clock as rclpy does: /clock with use_sim_time, else the system's."""
+        # rclpy's Clock.now() costs ~6 us a call; the ROS clock without /clock is the
+        # system's (CLOCK_REALTIME): time.time_ns() here, and the compiled cycle reads it
+        # itself.
+        sim_time = self.get_parameter('use_sim_time').value
+        self._clock_ns = self._ros_clock_ns if sim_time else time.time_ns
+        self._receipt_from_ros = sim_time and self._stamps.mode != 'header'
+
+    def _check_stamp_age(self, header_ns: int, clock_ns: int) -> None:
+        """Warn once when a driver's header stamp is far from the node's clock."""
+        warning = self._stamps.age_warning(header_ns, clock_ns)
+        if warning:
+            self.get_logger().warning(warning)
 
     def _decode(self, raw: bytes):
         """Return (sec, nanosec, names, positions, velocities), or None (counted malformed)."""
@@ -387,11 +435,17 @@ class FKShell:
             self.pipeline.stats.snapshot(), period_s, since,
             self._values['diagnostics.stale_timeout'],
             self.pipeline.solver.threshold_m, self.pipeline.solver.tolerance_m,
-            self._values['diagnostics.condition_warn'], self.pipeline.auto_threshold)
+            self._values['diagnostics.condition_warn'], self.pipeline.auto_threshold,
+            self._stamps.source)
         if self._guess_note and level == LEVEL_OK:
             level = LEVEL_WARN
             message = f'{message}; {self._guess_note}'
-        sec, nanosec = divmod(self.get_clock().now().nanoseconds, 1_000_000_000)
+        clock_ns = self.get_clock().now().nanoseconds
+        if since is not None and not self._stamps.last_by_node and self._stamps.watching_age:
+            # The compiled path reads no clock: the last input's arrival on the node's clock.
+            self._check_stamp_age(self.pipeline.last_stamp_ns or 0,
+                                  clock_ns - (now_ns - self._last_input_ns))
+        sec, nanosec = divmod(clock_ns, 1_000_000_000)
         self._diag_pub.publish(cdr.diagnostic_array(
             sec, nanosec, '', level[0], self._status_name, message,  # a level is one byte
             self._hardware_id, values))

@@ -36,6 +36,7 @@ from ..initial_guess import load_initial_guess
 from ..interface import TF
 from ..params import geometry_from_params
 from ..pipeline import Cycle, FKPipeline
+from ..stamps import InputStamps
 from ..wire import cdr
 
 JOINT_STATE = 'sensor_msgs/msg/JointState'
@@ -180,8 +181,12 @@ def _decode(joint_states: cdr.JointStateReader, typestore, raw: bytes, msgtype: 
 
 
 def _solve_all(reader, connections: list, pipeline: FKPipeline, output: _Output,
-               bar: _Progress) -> int:
-    """Solve every message of ``connections``, writing each; return how many were read."""
+               bar: _Progress, stamps: InputStamps) -> int:
+    """
+    Solve every message of ``connections``, writing each; return how many were read.
+
+    Where ``input.stamp`` stamps an input on arrival, the bag's receive time stands for it.
+    """
     from rosbags.typesys import get_typestore, Stores
     typestore = get_typestore(Stores.ROS2_JAZZY)
     joint_states = cdr.JointStateReader()
@@ -189,7 +194,10 @@ def _solve_all(reader, connections: list, pipeline: FKPipeline, output: _Output,
     for connection, timestamp, raw in reader.messages(connections=connections):
         sec, nanosec, names, positions = _decode(joint_states, typestore, raw,
                                                  connection.msgtype)
-        cycle = pipeline.process(names, positions, sec * 1_000_000_000 + nanosec)
+        by_node = stamps.by_node(raw)
+        if by_node:
+            sec, nanosec = divmod(timestamp, 1_000_000_000)
+        cycle = pipeline.process(names, positions, sec * 1_000_000_000 + nanosec, by_node)
         output.write(timestamp, sec, nanosec, cycle, pipeline.solver.threshold_m)
         messages += 1
         bar.update(messages)
@@ -222,7 +230,8 @@ def _replay_into(partial: str, in_bag: str, pipeline: FKPipeline, values: Dict,
         try:
             output = _Output(writer, get_typestore(Stores.ROS2_JAZZY), values,
                              options['pose_topic'], options['stats_topic'], csv_handle)
-            messages = _solve_all(reader, connections, pipeline, output, bar)
+            messages = _solve_all(reader, connections, pipeline, output, bar,
+                                  InputStamps(values['input.stamp'], 0.0))
         finally:
             writer.close()
             if csv_handle is not None:

@@ -37,12 +37,13 @@ from numba import njit, types
 import numpy as np
 
 from . import cdr, outputs
-from .clock import monotonic_ns
+from .clock import monotonic_ns, realtime_ns
 from .outputs import (COV, MARKERS, OutputPlan, POSE, SIZE, START, STATS, TF, TWIST, WANT,
                       WRITTEN)
 from ..core import estimates, kernel
 from ..core.kernel import KernelResult
 from ..pipeline import Cycle, FKPipeline
+from ..stamps import STAMP_AUTO, STAMP_HEADER, STAMP_RECEIPT
 
 # joint_state_cycle's first value when the bytes are not the armed layout: nothing was read
 # or changed. Otherwise the first value is a kernel code.
@@ -132,35 +133,62 @@ _F2 = types.float64[:, ::1]
 _TEXT = types.Array(types.uint8, 1, 'C', readonly=True)
 
 
-@njit(types.Tuple((_RESULT, types.int64, types.int64, types.boolean))(
-    _BYTES, types.int64, types.int16[::1], types.uint8[::1], types.int64[:, ::1], _I1, _F2, _F1,
-    _TEXT, _I1, _I1, _F2, _F2, _I1, _F2, _F2, _F1, _F1, _I1, _F2, _F2, _F2), cache=True,
-    nogil=True)
-def joint_state_cycle(raw, names_at, names, buffer, slots, control, per_leg, numbers, keys,
-                      key_offsets, marker_offsets, est, track, stamps, legs, vectors, settings,
-                      values, order, cols, jac, work):
+@njit(types.UniTuple(types.int64, 2)(_BYTES, types.int64, types.int64), cache=True,
+      nogil=True)
+def _stamp(raw, stamping, receipt_ns):
+    """
+    Return (the outputs' stamp in ns, 1 if it is the receipt time else 0) (``input.stamp``).
+
+    The receipt time is ``receipt_ns`` when given (>= 0: the ROS clock under /clock), else
+    CLOCK_REALTIME, the ROS clock without /clock.
+    """
+    if stamping == STAMP_AUTO:
+        unstamped = True
+        for k in range(4, 12):
+            if raw[k] != 0:
+                unstamped = False
+                break
+        by_node = unstamped
+    else:
+        by_node = stamping == STAMP_RECEIPT
+    if by_node:
+        return (receipt_ns if receipt_ns >= 0 else realtime_ns()), np.int64(1)
+    sec = np.int64(np.int32(_u32(raw, 4)))
+    return sec * 1_000_000_000 + np.int64(_u32(raw, 8)), np.int64(0)
+
+
+@njit(types.Tuple((_RESULT, types.int64, types.int64, types.boolean, types.int64))(
+    _BYTES, types.int64, types.int64, types.int64, types.int16[::1], types.uint8[::1],
+    types.int64[:, ::1], _I1, _F2, _F1, _TEXT, _I1, _I1, _F2, _F2, _I1, _F2, _F2, _F1, _F1,
+    _I1, _F2, _F2, _F2), cache=True, nogil=True)
+def joint_state_cycle(raw, stamping, receipt_ns, names_at, names, buffer, slots, control, per_leg,
+                      numbers, keys, key_offsets, marker_offsets, est, track, stamps, legs,
+                      vectors, settings, values, order, cols, jac, work):
     """
     Decode, solve warm and write every wanted output of one serialized JointState.
 
-    The message must have the armed layout (see :func:`_layout`). Then the positions go into
+    The message must have the armed layout (see :func:`_layout`). Its outputs carry the
+    stamp ``stamping`` (a stamps.STAMP_ code) chooses: its header's, or the receipt time
+    (see :func:`_stamp`). Then the positions go into
     ``values`` (the solver's input buffer) and :func:`kernel.warm_cycle` runs on the solver's
     arrays (``legs`` ... ``work``); when it converges, the pose goes on the pipeline's
     ``track`` and into the pose slot, and the other wanted slots are written
     (:mod:`.outputs`: ``buffer`` ... ``marker_offsets``; ``est``: the estimator's J+).
 
-    :return: (warm_cycle's result, the header stamp in ns, the time in the warm cycle in ns,
-        whether the velocities were bad: counted, and the twist from poses); the result's
-        code :data:`MISS` when nothing was read or changed (decode it the general way).
+    :return: (warm_cycle's result, the outputs' stamp in ns, the time in the warm cycle in ns,
+        whether the velocities were bad: counted, and the twist from poses; 1 when the stamp
+        is the receipt time, else 0); the result's code :data:`MISS` when nothing was read
+        or changed (decode it the general way).
     """
     for slot in range(slots.shape[0]):
         slots[slot, WRITTEN] = 0
     n = values.shape[0]
     start, velocity_count, velocity_at = _layout(raw, names_at, names, n)
     if start < 0:
-        return (MISS, 0.0, 0.0, 0.0, 0, 0, 0), np.int64(0), np.int64(0), False
-    sec = np.int64(np.int32(_u32(raw, 4)))
-    nanosec = np.int64(_u32(raw, 8))
-    stamp_ns = sec * 1_000_000_000 + nanosec
+        return (MISS, 0.0, 0.0, 0.0, 0, 0, 0), np.int64(0), np.int64(0), False, np.int64(0)
+    stamp_ns, by_node = _stamp(raw, stamping, receipt_ns)
+    sec = stamp_ns // 1_000_000_000
+    nanosec = stamp_ns - sec * 1_000_000_000
     value_bytes = values.view(np.uint8)
     for k in range(8 * n):
         value_bytes[k] = raw[start + k]
@@ -168,7 +196,7 @@ def joint_state_cycle(raw, names_at, names, buffer, slots, control, per_leg, num
     result = kernel.warm_cycle(legs, vectors, settings, values, order, cols, jac, work)
     solve_ns = monotonic_ns() - began
     if result[0] != kernel.CONVERGED:
-        return result, stamp_ns, solve_ns, False
+        return result, stamp_ns, solve_ns, False, by_node
     pose = vectors[kernel.POSE, :6]
     estimates.track_push(track, stamps, pose, stamp_ns)
     rates_state = outputs.RATES_NONE
@@ -190,7 +218,7 @@ def joint_state_cycle(raw, names_at, names, buffer, slots, control, per_leg, num
                              key_offsets, marker_offsets, numbers, result[4], result[5],
                              result[6], solve_ns, result[1], result[3],
                              settings[kernel.THRESHOLD])
-    return result, stamp_ns, solve_ns, rates_state == outputs.RATES_BAD
+    return result, stamp_ns, solve_ns, rates_state == outputs.RATES_BAD, by_node
 
 
 def names_pattern(names_bytes: bytes, names_at: int) -> np.ndarray:
@@ -230,11 +258,18 @@ class SerializedCycle:
     :param pipeline: the pipeline that owns the solver, the track and the statistics.
     :param reader: the reader of the general way (its cached layout is what gets armed).
     :param plan: the outputs' slots (which are wanted is set on the plan).
+    :param stamping: the stamp of the outputs, a stamps.STAMP_ code (``input.stamp``).
+    :ivar by_node: whether the last message :meth:`run` read is stamped with its receipt
+        time (1 or 0).
+    :ivar stamp_ns: the stamp of its outputs, ns, when :meth:`run` returned a Cycle.
     """
 
     def __init__(self, pipeline: FKPipeline, reader: cdr.JointStateReader,
-                 plan: OutputPlan) -> None:
+                 plan: OutputPlan, stamping: int = STAMP_HEADER) -> None:
         self._pipeline = pipeline
+        self._stamping = stamping
+        self.by_node = int(stamping == STAMP_RECEIPT)
+        self.stamp_ns = 0
         self._reader = reader
         self.plan = plan
         self._names_at = -1
@@ -269,9 +304,12 @@ class SerializedCycle:
             self._names = names_pattern(layout[1], layout[0])
             self._names_at = layout[0]
 
-    def run(self, raw: bytes) -> Union[bool, Cycle, None]:
+    def run(self, raw: bytes, receipt_ns: int = -1) -> Union[bool, Cycle, None]:
         """
         Solve one message if it has the armed layout.
+
+        :param receipt_ns: the node's clock at its arrival (ns), for a stamp on arrival under
+            /clock; -1: the compiled cycle reads the system's clock, the ROS clock then.
 
         :return: :data:`WRITTEN_OUT` for a converged warm cycle (counted in the pipeline's
             statistics; the plan's slots hold its outputs); a :class:`Cycle` when the
@@ -283,18 +321,20 @@ class SerializedCycle:
         pipeline = self._pipeline
         if pipeline.order_version != self._armed_version:
             return None  # the leg order was made again since arm(): not for the armed bytes
-        out, stamp_ns, solve_ns, bad_velocities = joint_state_cycle(
-            raw, self._names_at, self._names, *self._arrays)
+        out, stamp_ns, solve_ns, bad_velocities, by_node = joint_state_cycle(
+            raw, self._stamping, receipt_ns, self._names_at, self._names, *self._arrays)
         code = out[0]
         elapsed = solve_ns * 1e-9
+        if code == MISS:
+            return None
+        self.by_node = by_node  # 1 or 0
         if code == kernel.CONVERGED:  # the steady state: no KernelResult made
-            pipeline.count_warm(out, stamp_ns, elapsed)
+            pipeline.count_warm(out, stamp_ns, elapsed, by_node)
             if bad_velocities:
                 pipeline.stats.bad_velocities += 1
             return WRITTEN_OUT
-        if code == MISS:
-            return None
-        pipeline.note_stamp(stamp_ns)
+        self.stamp_ns = stamp_ns
+        pipeline.note_stamp(stamp_ns, by_node)
         start = time.perf_counter()
         solved = pipeline.solver.resume(KernelResult._make(out))
         elapsed += time.perf_counter() - start
