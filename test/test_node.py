@@ -73,7 +73,7 @@ def test_reliable_and_best_effort_drivers_connect(graph, reliability):
     graph.wait_for_subscriber(pub)
     disp = inverse_kinematics(paper_preset(), POSE)
     for k in range(20):
-        pub.publish(joint_state(NAMES, disp, sec=k))
+        pub.publish(joint_state(NAMES, disp, sec=k + 1))
         graph.spin_for(0.01)
     assert graph.spin_until(lambda: len(poses) >= 15)
 
@@ -292,7 +292,7 @@ def test_diagnostics_content_and_stale(graph):
     disp = inverse_kinematics(paper_preset(), POSE)
     count = len(diagnostics)
     for k in range(30):
-        pub.publish(joint_state(NAMES, disp, sec=k))
+        pub.publish(joint_state(NAMES, disp, sec=k + 1))
         graph.spin_for(0.01)
     assert graph.spin_until(lambda: any(d.status[0].level == DiagnosticStatus.OK
                                         for d in diagnostics[count:]))
@@ -454,7 +454,7 @@ def test_jumps_counted_in_stats_and_diagnostics(graph):
     graph.wait_for_subscriber(pub)
     heave = np.array([0, 0, 0, 0, 0, 1.0])
     for k, pose in enumerate([POSE, POSE + 0.05 * heave, POSE + 0.051 * heave]):
-        pub.publish(joint_state(NAMES, inverse_kinematics(paper_preset(), pose), sec=k))
+        pub.publish(joint_state(NAMES, inverse_kinematics(paper_preset(), pose), sec=k + 1))
         assert graph.spin_until(lambda: len(stats) > k)
     assert [values(s.status[0])['jump'] for s in stats] == ['', 'input', 'branch']
     assert graph.spin_until(lambda: len(poses) == 3)

@@ -114,14 +114,14 @@ def test_driver_stops_and_comes_back(graph):
     graph.wait_for_subscriber(pub)
     disp, truth = sample('all_axes', GEOMETRY, np.arange(0, 1.0, 0.002))
     for k in range(100):
-        pub.publish(joint_state(NAMES, disp[k], sec=k))
+        pub.publish(joint_state(NAMES, disp[k], sec=k + 1))
         graph.spin_for(0.002)
     assert graph.spin_until(lambda: len(poses) == 100)
     n = len(diagnostics)
     assert graph.spin_until(lambda: any(d.status[0].level == DiagnosticStatus.STALE
                                         for d in diagnostics[n:]), timeout=5.0)
     for k in range(400, 500):  # the platform moved while the driver was away
-        pub.publish(joint_state(NAMES, disp[k], sec=k))
+        pub.publish(joint_state(NAMES, disp[k], sec=k + 1))
         graph.spin_for(0.002)
     assert graph.spin_until(lambda: len(poses) == 200)
     np.testing.assert_allclose(pose_vector(poses[-1]), truth[499], atol=1e-7)
@@ -146,7 +146,7 @@ def test_parameter_changes_at_full_rate(graph):
             delay = start + k * 0.002 - time.perf_counter()
             if delay > 0:
                 time.sleep(delay)
-            pub.publish(joint_state(NAMES, row, sec=k))
+            pub.publish(joint_state(NAMES, row, sec=k + 1))
         done.set()
 
     thread = threading.Thread(target=drive)
@@ -167,7 +167,7 @@ def test_parameter_changes_at_full_rate(graph):
     assert all(f.result().results[0].successful for f in futures) and len(futures) > 20
     # every pose still solves its input
     for msg in poses[::25]:
-        row = disp[msg.header.stamp.sec]
+        row = disp[msg.header.stamp.sec - 1]  # stamped from 1: 0 is unstamped
         np.testing.assert_allclose(inverse_kinematics(GEOMETRY, np.asarray(pose_vector(msg))),
                                    row, atol=1e-7)
     assert node.pipeline.stats.total_failures == 0

@@ -154,7 +154,7 @@ import rclpy
 from sensor_msgs.msg import JointState
 from stewart_fk_node.ros.main import make_executor, quiet_sigint, spin_until
 
-interrupted = quiet_sigint()
+interrupted = quiet_sigint('sigint_probe', repeat_window_s=2.0)
 rclpy.init()
 node = rclpy.create_node('sigint_probe')
 pub = node.create_publisher(JointState, 'probe', 10)
@@ -167,11 +167,13 @@ threading.Timer(1.0, os.kill, (os.getpid(), signal.SIGINT)).start()
 start = time.monotonic()
 spin_until(executor, seconds=20.0)  # a KeyboardInterrupt would end the script with 1
 print(interrupted(), rclpy.ok(), len(got) > 100, time.monotonic() - start < 5.0)
-try:
-    os.kill(os.getpid(), signal.SIGINT)  # the second Ctrl-C still interrupts
-    time.sleep(5.0)
-except KeyboardInterrupt:
-    print('second')
+os.kill(os.getpid(), signal.SIGINT)  # within the window: ros2 launch's forwarded SIGINT
+time.sleep(0.2)
+print('same-request', flush=True)
+time.sleep(max(0.0, start + 1.0 + 2.5 - time.monotonic()))
+os.kill(os.getpid(), signal.SIGINT)  # later: a process that does not stop is ended
+time.sleep(5.0)
+print('not-ended')
 """
 
 
@@ -180,8 +182,10 @@ except KeyboardInterrupt:
 def test_ctrl_c_shuts_down_the_spin_without_a_keyboard_interrupt(ros_domain_id, kind):
     done = subprocess.run([sys.executable, '-c', _SIGINT_UNDER_LOAD, kind], capture_output=True,
                           text=True, timeout=60)
-    assert done.returncode == 0, done.stderr[-2000:]
-    assert done.stdout.split() == ['True', 'False', 'True', 'True', 'second'], done.stdout
+    assert done.returncode == 130, done.stderr[-2000:]
+    assert done.stdout.split() == ['True', 'False', 'True', 'True', 'same-request'], \
+        done.stdout
+    assert 'sigint_probe: interrupted again while stopping: exiting now' in done.stderr
     assert 'Traceback' not in done.stderr
 
 
