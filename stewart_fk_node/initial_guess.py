@@ -13,28 +13,40 @@
 # limitations under the License.
 
 """
-Run the initial-guess network from its ONNX file with onnxruntime (Section III.A).
+The initial-guess network from its ONNX file (Section III.A).
 
-One InferenceSession, created once with one thread; each cold start calls it with a
-preallocated input. A model carries the fingerprint of the geometry it was trained for and is
-refused for any other geometry. Every guess is refined by the solver, never published as is.
+The network stewart_fk_train writes is recognized from its graph and evaluated by compiled
+code inside the cold start (:class:`CompiledNetwork`, :mod:`.core.cold`); onnxruntime stays
+the reference: at load the two run on a probe batch in a child process (so that the node's
+own process never loads onnxruntime), and where they differ beyond 1e-9 onnxruntime serves.
+Any other graph runs through onnxruntime (:class:`NetworkGuess`: one InferenceSession with
+one thread, a preallocated input). A model carries the fingerprint of the geometry it was
+trained for and is refused for any other. Every guess is refined by the solver, never
+published as is.
 """
 
 from __future__ import annotations
 
 import importlib.resources
 import os
+import subprocess
+import sys
 from typing import Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .core import Geometry
+from .core import cold, Geometry
+from .onnx_graph import mlp, read_model
 
 INPUT_NAME = 'displacements'
 OUTPUT_NAME = 'pose'
 BUNDLED_MODEL = 'paper_preset.onnx'
 # Keys of the model's metadata_props.
 META_FINGERPRINT = 'geometry_fingerprint'
+# The compiled network serves when it equals onnxruntime on the probe batch to this (relative).
+REFERENCE_RTOL = 1e-9
+PROBE_SEED = 20
+PROBE_SIZE = 64
 
 
 def bundled_model_path() -> str:
@@ -85,6 +97,7 @@ class NetworkGuess:
         self._input = np.zeros((1, self.n_legs))
         self._feeds = {INPUT_NAME: self._input}
         self._outputs = [OUTPUT_NAME]
+        self.reference_note = ''  # why onnxruntime serves a network that could be compiled
 
     def fits(self, geometry: Geometry) -> bool:
         """Whether the model was trained for this geometry (fingerprint)."""
@@ -104,13 +117,109 @@ class NetworkGuess:
         return self._session.run(self._outputs, {INPUT_NAME: batch})[0]
 
 
-def load_initial_guess(model_path: str, geometry: Geometry
-                       ) -> Tuple[Optional[NetworkGuess], str]:
+class CompiledNetwork:
+    """
+    The network stewart_fk_train writes, evaluated by compiled code (:func:`cold.network_guess`).
+
+    :ivar packed: its weights as :func:`cold.cold_cycle` takes them: the solver's cold start
+        is one compiled call with it.
+    :ivar reference_note: why onnxruntime could not check it at load, else ''.
+    """
+
+    def __init__(self, path: str, metadata: Dict[str, str], weights) -> None:
+        self.path = path
+        self.metadata = dict(metadata)
+        self.fingerprint = _fingerprint(path, self.metadata)
+        self.n_legs = weights.in_offset.size
+        self.packed = cold.pack(weights.in_offset, weights.in_scale, weights.w1, weights.b1,
+                                weights.w2, weights.b2, weights.out_scale, weights.out_offset)
+        self.reference_note = ''
+        self._out = np.zeros(6)
+        self._scratch = np.zeros(self.n_legs)
+
+    def fits(self, geometry: Geometry) -> bool:
+        """Whether the model was trained for this geometry (fingerprint)."""
+        return self.fingerprint == geometry.fingerprint()
+
+    def __call__(self, displacements: Sequence[float]) -> Optional[Sequence[float]]:
+        """Return the guessed pose, or None when the network's output is not finite."""
+        x = np.ascontiguousarray(displacements, dtype=np.float64)
+        if not cold.network_guess(self.packed, x, self._out, self._scratch):
+            return None
+        return self._out.tolist()
+
+    def predict(self, displacements: np.ndarray) -> np.ndarray:
+        """Return guesses for a batch (m, n) -> (m, 6) (rows that are not finite as they come)."""
+        batch = np.ascontiguousarray(displacements, dtype=np.float64)
+        out = np.zeros((batch.shape[0], 6))
+        for row, x in enumerate(batch):
+            cold.network_guess(self.packed, x, out[row], self._scratch)
+        return out
+
+
+def _fingerprint(path: str, metadata: Dict[str, str]) -> str:
+    if META_FINGERPRINT not in metadata:
+        raise ValueError(f'initial_guess.model_path: {path!r} has no {META_FINGERPRINT} '
+                         'metadata: not trained by stewart_fk_train')
+    return metadata[META_FINGERPRINT]
+
+
+def probe_batch(geometry: Geometry) -> np.ndarray:
+    """Return the displacements (m) both evaluations of a network are held equal on."""
+    from .core import inverse_kinematics
+    rng = np.random.default_rng(PROBE_SEED)
+    low, high = geometry.workspace_min, geometry.workspace_max
+    poses = low + (high - low) * rng.random((PROBE_SIZE, 6))
+    return inverse_kinematics(geometry, poses)
+
+
+def reference_outputs(path: str, batch: np.ndarray) -> np.ndarray:
+    """
+    Run the model with onnxruntime on ``batch`` in a child process; return its outputs.
+
+    :raises RuntimeError: when the child cannot (onnxruntime missing, the model refused).
+    """
+    batch = np.ascontiguousarray(batch, dtype='<f8')
+    done = subprocess.run(
+        [sys.executable, '-m', 'stewart_fk_node.onnx_probe', path, str(batch.shape[1])],
+        input=batch.tobytes(), capture_output=True, timeout=120, check=False)
+    if done.returncode != 0:
+        raise RuntimeError(done.stderr.decode(errors='replace').strip().splitlines()[-1:]
+                           or f'exit {done.returncode}')
+    return np.frombuffer(done.stdout, dtype='<f8').reshape(batch.shape[0], 6)
+
+
+def _checked(compiled: CompiledNetwork, geometry: Geometry):
+    """Return the compiled network if it equals onnxruntime on the probe, else onnxruntime."""
+    batch = probe_batch(geometry)
+    try:
+        expected = reference_outputs(compiled.path, batch)
+    except (RuntimeError, OSError, subprocess.SubprocessError, ValueError) as exc:
+        compiled.reference_note = (f'initial-guess model {compiled.path}: onnxruntime could '
+                                   f'not check the compiled network ({exc}); it serves '
+                                   'unchecked')
+        return compiled
+    got = compiled.predict(batch)
+    scale = np.maximum(np.abs(expected), 1e-300)
+    worst = float(np.max(np.abs(got - expected) / scale))
+    if worst <= REFERENCE_RTOL:
+        return compiled
+    guess = NetworkGuess(compiled.path)
+    guess.reference_note = (f'initial-guess model {compiled.path}: the compiled network '
+                            f'differs from onnxruntime by {worst:.3g} (relative) on the probe '
+                            f'batch, more than {REFERENCE_RTOL:g}: onnxruntime serves')
+    return guess
+
+
+def load_initial_guess(model_path: str, geometry: Geometry, compiled: bool = True
+                       ) -> Tuple[Optional[object], str]:
     """
     Load the model for ``geometry``: (the guess, '') or (None, why not).
 
     '' selects the bundled model, used only when it fits. A model for another geometry is
-    refused with a message (cold starts from the workspace centre).
+    refused with a message (cold starts from the workspace centre). The network
+    stewart_fk_train writes is compiled (:class:`CompiledNetwork`) unless ``compiled`` is
+    False or onnxruntime disagrees with it; the guess's ``reference_note`` then says why.
 
     :raises ValueError: when an explicit ``model_path`` is missing or not a valid model.
     """
@@ -118,10 +227,18 @@ def load_initial_guess(model_path: str, geometry: Geometry
     path = model_path if explicit else bundled_model_path()
     if not explicit and not os.path.isfile(path):
         return None, f'no bundled model at {path}: cold starts from the workspace centre'
-    guess = NetworkGuess(path)
+    if not os.path.isfile(path):
+        raise ValueError(f'initial_guess.model_path: no such file {path!r}')
+    model = read_model(path)
+    weights = mlp(model) if compiled else None
+    guess = (CompiledNetwork(path, model.metadata, weights) if weights is not None
+             else NetworkGuess(path))
     if not guess.fits(geometry):
         which = path if explicit else 'the bundled model'
         return None, (f'initial-guess model {which} was trained for geometry '
                       f'{guess.fingerprint}, not this one ({geometry.fingerprint()}): cold '
                       'starts from the workspace centre')
-    return guess, ''
+    if weights is not None and weights.in_offset.size != geometry.n_legs:
+        return None, (f'initial-guess model {path} takes {weights.in_offset.size} inputs, '
+                      f'not {geometry.n_legs}: cold starts from the workspace centre')
+    return (_checked(guess, geometry) if isinstance(guess, CompiledNetwork) else guess), ''

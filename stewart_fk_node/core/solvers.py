@@ -44,7 +44,7 @@ from typing import Callable, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
-from . import kernel
+from . import cold, kernel
 from .geometry import Geometry, WORKSPACE_SLACK
 from .kernel import (KernelArrays, KernelResult, LAMBDA_MIN,  # noqa: F401 (part of this API)
                      SINGULAR_CONDITION)
@@ -450,6 +450,7 @@ class FKSolver:
         if start.shape != (6,) or not np.all(np.isfinite(start)):
             raise ValueError(f'start_pose: expected 6 finite values, got {start_pose!r}')
         self._start = tuple(start.tolist())
+        self._start_array = np.ascontiguousarray(start)
         self.initial_guess = initial_guess
         self.renew_ratio = _check_positive('renew_ratio', renew_ratio)
         self.c_at_handover = bool(c_at_handover)
@@ -461,6 +462,23 @@ class FKSolver:
         self.jump_threshold_m = jump_threshold_m
         self.branch_guard_ratio = branch_guard_ratio
         self.reset()
+
+    @property
+    def initial_guess(self) -> Optional[InitialGuess]:
+        """
+        Return the cold start's first guess: callable L_M -> pose or None (None: the centre).
+
+        One with the weights of a compiled network (``packed``, see :func:`cold.pack`), or
+        none, makes a cold start one compiled call (:func:`cold.cold_cycle`); any other is
+        called from Python.
+        """
+        return self._initial_guess
+
+    @initial_guess.setter
+    def initial_guess(self, guess: Optional[InitialGuess]) -> None:
+        self._initial_guess = guess
+        packed = getattr(guess, 'packed', None)
+        self._network = cold.NO_NETWORK if guess is None else packed
 
     # Settable at run time (the node's parameters); validated here so every caller is.
     @property
@@ -623,6 +641,10 @@ class FKSolver:
         code = result.code
         if code == kernel.CONVERGED:
             return warm_result(tuple(self._engine.pose.tolist()), result)
+        if self._network is not None and code != kernel.BAD_INPUT:
+            solved = self._cold_compiled(result, values)
+            if solved is not None:
+                return solved
         if code == kernel.NOT_WARM or code == kernel.BAD_INPUT:
             error, message = self._engine.set_measured(values)
             if not error:
@@ -688,6 +710,39 @@ class FKSolver:
                     status=Status.OUTSIDE_WORKSPACE,
                     message=_STATUS_CODES[kernel.OUTSIDE_WORKSPACE][1])
         return self._cold_result(tuple(engine.pose.tolist()), last, spent, source, jump)
+
+    def _cold_compiled(self, warm: KernelResult, values: Sequence[float]
+                       ) -> Optional[FKResult]:
+        """
+        Solve the cold start after ``warm`` in one compiled call (network compiled, or none).
+
+        :return: the result, or None for inputs that cannot be solved (nothing was solved:
+            the caller says why).
+        """
+        engine = self._engine
+        if values.__class__ is not np.ndarray or values.dtype != np.float64 \
+                or not values.flags.c_contiguous:
+            if engine.take(values)[0]:
+                return None
+            values = engine.values
+        code, worst, total, condition, gnrmd, simplified, factorizations, source, budget = \
+            cold.after_warm(engine.legs, engine.vectors, engine.settings, values, engine.order,
+                            self._network, self._start_array, engine.cols, engine.jac,
+                            engine.work, self._threshold_for_rule(), self._tolerance,
+                            self._max_iterations, warm.code, warm.gnrmd_iterations,
+                            warm.simplified_iterations, warm.factorizations, self.warm_start)
+        if code == kernel.BAD_INPUT:
+            return None
+        failure = None if warm.code == kernel.NOT_WARM else \
+            engine.outcome(self._max_iterations, warm)
+        jump = failure.jump if failure is not None else ''
+        spent = _Spent(gnrmd, simplified, factorizations)
+        pose = tuple(engine.pose.tolist())
+        name = cold.SOURCES[source] if source >= 0 else 'previous'
+        if code < 0:  # the warm cycle spent the budget before a cold start could begin
+            return self._cold_result(pose, failure, spent, name, jump)
+        last = engine.outcome(budget, KernelResult(code, worst, total, condition, 0, 0, 0))
+        return self._cold_result(pose, last, spent, name, jump)
 
     def _cold_result(self, pose: Tuple[float, ...], last: _Outcome, spent: _Spent,
                      source: str, jump: str) -> FKResult:

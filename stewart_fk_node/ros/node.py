@@ -109,6 +109,8 @@ class FKShell:
         self._guess_note = note
         if note:
             self.get_logger().warning(note)
+        if guess is not None and guess.reference_note:  # onnxruntime serves, or unchecked
+            self.get_logger().warning(guess.reference_note)
         self.pipeline = FKPipeline(self._values, initial_guess=guess)
         self._frame_id = self._values['frame_id']
         self._hardware_id = self._values['diagnostics.hardware_id']
@@ -127,7 +129,7 @@ class FKShell:
         self.get_logger().info(
             f'{geometry.n_legs} legs (fingerprint {geometry.fingerprint()}), joints '
             f'{self.pipeline.joint_names}, {self.pipeline.length_mode} input, frame '
-            f"'{self._frame_id}', initial guess: {'network' if guess else 'workspace centre'}")
+            f"'{self._frame_id}', initial guess: {_guess_kind(guess)}")
 
     def _make_writers(self) -> None:
         """Make the CDR writers of the optional outputs (fixed layouts, reused buffers)."""
@@ -511,6 +513,13 @@ class StewartFKLifecycleNode(FKShell, LifecycleNode):
             self.deactivate()
         self.cleanup()
         return TransitionCallbackReturn.SUCCESS
+
+
+def _guess_kind(guess) -> str:
+    """Return how cold starts begin, for the log at start."""
+    if guess is None:
+        return 'workspace centre'
+    return 'network (compiled)' if hasattr(guess, 'packed') else 'network (onnxruntime)'
 
 
 def settle_process(node: FKShell) -> None:

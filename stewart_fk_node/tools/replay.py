@@ -93,8 +93,9 @@ def _pipeline(values: Dict) -> FKPipeline:
         pipeline = FKPipeline(values, initial_guess=guess)
     except ValueError as exc:
         raise ReplayError(f'configuration: {exc}') from None
-    if note:
-        print(f'stewart_fk_replay: {note}', file=sys.stderr)
+    for line in (note, getattr(guess, 'reference_note', '')):
+        if line:
+            print(f'stewart_fk_replay: {line}', file=sys.stderr)
     return pipeline
 
 

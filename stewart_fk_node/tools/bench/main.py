@@ -27,7 +27,8 @@ from typing import Sequence
 
 from .report import machine_line, Output, write_section
 from .tables import (accuracy_section, auto_threshold_section, branch_section, fuzz_section,
-                     network_section, replay_section, table3_section, table4_section,
+                     network_section, node_steps_section, replay_section, table3_section,
+                     table4_section,
                      table5_section)
 from ...core import paper_preset
 
@@ -102,6 +103,7 @@ def _tables(args: argparse.Namespace, parser: argparse.ArgumentParser, out: Outp
     geometry = paper_preset()
     out(accuracy_section(geometry, count, args.seed))
     out(table3_section(geometry, count, args.seed, rounds))
+    out(node_steps_section(geometry, 4.0 if args.quick else 20.0, rounds))
     out(network_section(geometry, 10_000 if args.quick else 100_000, args.seed))
     out(table4_section(geometry, seconds, rounds))
     for trajectory in ('actuators_1_3', 'eq23'):

@@ -149,30 +149,87 @@ def accuracy_section(geometry: Geometry, count: int, seed: int) -> str:
 
 
 def table3_section(geometry: Geometry, count: int, seed: int, rounds: int) -> str:
-    """Table 3 analog: GNRMD from the home pose vs the deviation-driven cold start."""
+    """Table 3 analog: GNRMD from the home pose vs the deviation-driven cold starts."""
     rng = np.random.default_rng(seed)
     inputs = inverse_kinematics(geometry, geometry.random_poses(count, rng))
     guess, note = load_initial_guess('', geometry)
+    reference, _ = load_initial_guess('', geometry, compiled=False)
 
     def cold(method, start=None, network=None):
         return lambda: FKSolver(geometry, method=method, warm_start=False, start_pose=start,
                                 tolerance_m=TOLERANCE_M, max_iterations=50,
                                 initial_guess=network)
 
-    makers = {'GNRMD from home P = 0': cold(Method.GNRMD, np.zeros(6)),
-              'deviation-driven from the workspace centre': cold(Method.DEVIATION_DRIVEN)}
+    home = 'GNRMD from home P = 0'
+    centre = 'deviation-driven from the workspace centre'
+    makers = {home: cold(Method.GNRMD, np.zeros(6)), centre: cold(Method.DEVIATION_DRIVEN)}
     if guess is not None:
-        makers['deviation-driven from the network guess'] = cold(Method.DEVIATION_DRIVEN,
-                                                                 network=guess)
-    paper = {'GNRMD from home P = 0': '3.652 / 3.387 ms',
-             'deviation-driven from the network guess': '2.028 / 2.715 ms'}
+        makers['deviation-driven from the network guess (compiled)'] = cold(
+            Method.DEVIATION_DRIVEN, network=guess)
+        makers['deviation-driven from the network guess (onnxruntime)'] = cold(
+            Method.DEVIATION_DRIVEN, network=reference)
+    paper = {home: '3.652 / 3.387 ms (1.00x)',
+             'deviation-driven from the network guess (compiled)': '2.028 / 2.715 ms (0.80x)'}
     stats = compare_stream(geometry, inputs, makers, rounds)
     rows = [[name, f"{s['iterations']:.3f}", f"{s['median_us']:.1f}", f"{s['p99_us']:.1f}",
-             s['failures'], paper.get(name, '')] for name, s in stats.items()]
+             f"{s['median_us'] / stats[home]['median_us']:.2f}x",
+             f"{s['median_us'] / stats[centre]['median_us']:.2f}x", s['failures'],
+             paper.get(name, '')] for name, s in stats.items()]
     return table(f'Table 3 analog: {count} random poses x {rounds} rounds, cold starts, '
-                 f'tolerance {TOLERANCE_M:g} m' + (f' ({note})' if note else ''),
-                 ['method', 'mean iterations', 'median us', 'p99 us', 'failures',
-                  'paper (iterations / time)'], rows)
+                 f'tolerance {TOLERANCE_M:g} m, every solve through FKSolver.solve'
+                 + (f' ({note})' if note else ''),
+                 ['method', 'mean iterations', 'median us', 'p99 us', 'median / home',
+                  'median / centre', 'failures', 'paper (iterations / time)'], rows)
+
+
+def node_steps_section(geometry: Geometry, seconds: float, rounds: int) -> str:
+    """
+    Cold starts in the node's own cycle: step commands (a jump every 0.5 s) at 500 Hz.
+
+    The node's per-message path without DDS (serialized JointState in, outputs written): the
+    compiled cycle, and the general way when it does not apply. Each cycle's time is
+    counted as warm or cold by the pipeline's cold-start counts.
+    """
+    from ...params import defaults
+    from ...pipeline import FKPipeline
+    from ...wire import cdr
+    from ...wire.fast_path import SerializedCycle
+    from ...wire.outputs import OutputPlan
+    disp = _motion(geometry, 'steps', seconds)
+    writer = cdr.JointStateWriter([f'leg_{i + 1}' for i in range(geometry.n_legs)])
+    messages = [writer.write(*divmod(10**9 + k * 2_000_000, 10**9), row)
+                for k, row in enumerate(disp.tolist())]
+    guesses = {'workspace centre': None,
+               'network (compiled)': load_initial_guess('', geometry)[0],
+               'network (onnxruntime)': load_initial_guess('', geometry, compiled=False)[0]}
+    times = {(name, kind): [] for name in guesses for kind in ('warm', 'cold')}
+    clock = time.perf_counter_ns
+    for _ in range(rounds):
+        for name, guess in guesses.items():
+            pipeline = FKPipeline(defaults(), initial_guess=guess)
+            reader = cdr.JointStateReader()
+            serialized = SerializedCycle(pipeline, reader,
+                                         OutputPlan.of('base', 'platform', pipeline.variances_m2))
+            stats = pipeline.stats
+            for raw in messages:
+                before = sum(stats.cold_starts.values())
+                start = clock()
+                if serialized.run(raw) is None:
+                    sec, nanosec, names, positions, _ = reader.read(raw)
+                    pipeline.process(names, positions, sec * 1_000_000_000 + nanosec)
+                    serialized.arm()
+                elapsed = clock() - start
+                kind = 'cold' if sum(stats.cold_starts.values()) > before else 'warm'
+                times[(name, kind)].append(elapsed)
+    rows = []
+    for (name, kind), values in times.items():
+        if values:
+            t = _us(values)
+            rows.append([name, kind, len(values), f'{np.median(t):.1f}',
+                         f'{np.percentile(t, 99):.1f}'])
+    return table(f"The node's cycle under step commands: {seconds:g} s of 'steps' at "
+                 f'{RATE_HZ:g} Hz x {rounds} rounds (serialized input, outputs written)',
+                 ['initial guess', 'cycle', 'cycles', 'median us', 'p99 us'], rows)
 
 
 def network_section(geometry: Geometry, count: int, seed: int) -> str:
@@ -184,13 +241,16 @@ def network_section(geometry: Geometry, count: int, seed: int) -> str:
     poses = geometry.random_poses(count, rng)
     inputs = inverse_kinematics(geometry, poses)
     clock = time.perf_counter_ns
-    per_call = []
-    for row in inputs[:2000].tolist():
-        start = clock()
-        guess(row)
-        per_call.append(clock() - start)
+    reference, _ = load_initial_guess('', geometry, compiled=False)
+    per_call = {}
+    for label, network in (('compiled', guess), ('onnxruntime', reference)):
+        per_call[label] = []
+        for row in inputs[:2000].tolist():
+            start = clock()
+            network(row)
+            per_call[label].append(clock() - start)
     start = clock()
-    batch = guess.predict(inputs)
+    batch = reference.predict(inputs)
     batch_ns = clock() - start
     err = np.abs(batch - poses)
     solver = FKSolver(geometry, warm_start=False, initial_guess=guess)
@@ -200,17 +260,16 @@ def network_section(geometry: Geometry, count: int, seed: int) -> str:
         result = solver.solve(row)
         ok += result.success and result.guess == 'network'
         its.append(result.iterations)
-    t = _us(per_call)
-    rows = [['onnxruntime, one guess per call', f'{np.median(t):.1f} us (p99 '
-             f'{np.percentile(t, 99):.1f} us)'],
-            [f'onnxruntime, {count} guesses in one batch', f'{batch_ns / 1e3 / count:.3f} us '
-             'per guess'],
-            ['guess error, RMS angle / position',
-             f'{np.degrees(np.sqrt(np.mean(err[:, :3] ** 2))):.3f} deg / '
-             f'{1e3 * np.sqrt(np.mean(err[:, 3:] ** 2)):.2f} mm'],
-            ['solves converged from the guess (no fallback)', f'{ok} / {count} '
-             f'({100.0 * ok / count:.2f} %)'],
-            ['mean iterations from the guess', f'{np.mean(its):.3f}']]
+    rows = [[f'{label}, one guess per call from Python', f'{np.median(_us(t)):.1f} us (p99 '
+             f'{np.percentile(_us(t), 99):.1f} us)'] for label, t in per_call.items()]
+    rows += [[f'onnxruntime, {count} guesses in one batch',
+              f'{batch_ns / 1e3 / count:.3f} us per guess'],
+             ['guess error, RMS angle / position',
+              f'{np.degrees(np.sqrt(np.mean(err[:, :3] ** 2))):.3f} deg / '
+              f'{1e3 * np.sqrt(np.mean(err[:, 3:] ** 2)):.2f} mm'],
+             ['solves converged from the guess (no fallback)', f'{ok} / {count} '
+              f'({100.0 * ok / count:.2f} %)'],
+             ['mean iterations from the guess', f'{np.mean(its):.3f}']]
     return table(f'Initial-guess network (bundled model, {count} random poses)',
                  ['measure', 'value'], rows)
 
