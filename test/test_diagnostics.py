@@ -66,8 +66,16 @@ def test_the_status_is_stale_without_input_and_ok_when_all_solved():
     assert (level, message) == (LEVEL_OK, '1 poses solved')
 
 
+# The ~/solver_stats keys users read (the README's table), written out here on purpose: a
+# change to the table in the code must be a change to this contract too.
+DOCUMENTED_STATS_KEYS = ('iterations', 'gnrmd_iterations', 'simplified_iterations',
+                         'factorizations', 'solve_time_us', 'residual_max_m', 'cold_start',
+                         'guess', 'threshold_m', 'condition', 'jump')
+
+
 def test_stats_values_follow_the_documented_keys():
-    assert STATS_KEYS == tuple(key for key, _ in STATS_FIELDS)
+    assert STATS_KEYS == DOCUMENTED_STATS_KEYS
+    assert [key for key, _ in STATS_FIELDS] == list(DOCUMENTED_STATS_KEYS)
     pipeline = FKPipeline({})
     disp = inverse_kinematics(paper_preset(), [0.0, 0.01, 0.0, 0.0, 0.0, 0.2])
     ok, message, fields = stats_fields(pipeline.process(NAMES, list(disp), 1), 1e-4)

@@ -70,7 +70,8 @@ def test_the_docs_exist(path):
 def test_no_file_refers_to_a_path_outside_the_repository():
     files = subprocess.run(['git', 'ls-files'], cwd=ROOT, capture_output=True, text=True,
                            check=True).stdout.split()
-    outside = re.compile(r'\.\./shared|/work/|/tmp/studio')
+    # ../ to a document or the shared folder, in code comments and docstrings too.
+    outside = re.compile(r'\.\./(shared|[A-Za-z_]+\.md)|/work/|/tmp/studio')
     found = [f for f in files if f != 'test/test_docs.py' and (ROOT / f).is_file() and f.endswith(
         ('.py', '.md', '.yaml', '.xml', '.txt', '.cfg', 'Makefile'))
         and outside.search((ROOT / f).read_text(errors='replace'))]

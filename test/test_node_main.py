@@ -72,7 +72,7 @@ def test_check_params_of_the_default_config_uses_the_bundled_network(capsys):
     (None, "params file '{path}': No such file"),
     ('    solver.max_iterations: 0\n', 'solver.max_iterations must be in [1, 1000]'),
     ('    joint_names: [a, b]\n', 'joint_names: 2 names for 6 legs'),
-    ('    geometry.home_length: 0.1\n', 'geometry.'),
+    ('    geometry.home_length: 0.1\n', 'geometry.home_length: 0.1 m cannot span the'),
     ('    workspace.min: [0.0, 0.0, 0.0, 0.1, 0.0, 0.0]\n', 'workspace'),
     ("    initial_guess.model_path: '/nonexistent.onnx'\n", 'initial_guess.model_path: no such'),
     ('    cpu_affinity: [4096]\n', 'cpu_affinity: CPU [4096] not available'),

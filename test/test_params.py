@@ -98,7 +98,7 @@ def test_geometry_from_params_explicit_points_equal_the_preset():
     ({'geometry.base_points': [0.0] * 17, 'geometry.platform_points': [0.0] * 18,
       'geometry.home_lengths': [0.7] * 6}, 'geometry.base_points'),
     ({'workspace.min': [0.0] * 5}, 'workspace.min'),
-    ({'geometry.home_length': -1.0}, 'geometry.'),
+    ({'geometry.home_length': -1.0}, 'geometry.home_length: must be a finite value > 0'),
 ])
 def test_geometry_errors_name_the_parameter(overrides, name):
     values = defaults()

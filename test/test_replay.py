@@ -133,7 +133,8 @@ def test_garbage_sqlite_file(tmp_path, capsys):
     write_bag(tmp_path / 'in', seconds=0.2)
     db = next(p for p in (tmp_path / 'in').iterdir() if p.suffix == '.db3')
     db.write_bytes(b'this is not a database' * 100)
-    _fails(capsys, [str(tmp_path / 'in'), str(tmp_path / 'out')], 'bag')
+    _fails(capsys, [str(tmp_path / 'in'), str(tmp_path / 'out')],
+           f"cannot read bag {str(tmp_path / 'in')!r}: Cannot open database ")
     assert not (tmp_path / 'out').exists()
 
 

@@ -142,7 +142,10 @@ def test_spin_until_ends_quietly_whenever_the_context_shuts_down(ros_domain_id, 
         node.create_timer(0.0005, lambda: None)  # keep the executor waking
         stopper = threading.Timer(rng.uniform(0.0, 0.005), context.try_shutdown)
         stopper.start()
+        start = time.monotonic()
         spin_until(executor, seconds=10.0)  # must return, not raise
+        assert time.monotonic() - start < 5.0  # it ended on the shutdown, not the time
+        assert not context.ok()
         stopper.join()
         executor.shutdown()
         node.destroy_node()

@@ -15,8 +15,8 @@
 """
 Stewart platform geometry: joint points, home lengths and workspace bounds.
 
-Frames follow ../INTERFACE.md and the paper's Section II: {L} is the base frame, {U} the
-platform frame, z up. A pose is P = [roll, pitch, yaw, surge, sway, heave] (rad, rad, rad, m, m,
+Frames follow the paper's Section II as docs/design.md ("Frames and the paper preset") states
+them: {L} is the base frame, {U} the platform frame, z up. A pose is P = [roll, pitch, yaw, surge, sway, heave] (rad, rad, rad, m, m,
 m) of {U} in {L}; at the home pose (all displacements zero) P = 0.
 """
 
@@ -166,7 +166,7 @@ def symmetric_geometry(
     workspace_max: Sequence[float] = PAPER_WORKSPACE_MAX,
 ) -> Geometry:
     """
-    Six legs in joint pairs, as in ../INTERFACE.md.
+    Six legs in joint pairs (docs/design.md, "Frames and the paper preset").
 
     Base points at 120 deg * k -+ base_pair_angle / 2, platform points at
     120 deg * k + 60 deg -+ platform_pair_angle / 2; each base point is joined to the nearer
@@ -209,5 +209,5 @@ def symmetric_geometry(
 
 
 def paper_preset() -> Geometry:
-    """Return the default geometry: the paper's Table 1 with the INTERFACE layout."""
+    """Return the default geometry: the paper's Table 1 with the joint-pair layout."""
     return symmetric_geometry()
