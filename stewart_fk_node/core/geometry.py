@@ -15,9 +15,10 @@
 """
 Stewart platform geometry: joint points, home lengths and workspace bounds.
 
-Frames follow the paper's Section II as docs/design.md ("Frames and the paper preset") states
-them: {L} is the base frame, {U} the platform frame, z up. A pose is P = [roll, pitch, yaw, surge, sway, heave] (rad, rad, rad, m, m,
-m) of {U} in {L}; at the home pose (all displacements zero) P = 0.
+Frames follow the paper's Section II, as docs/design.md states them ("Frames and the paper
+preset"): {L} is the base frame, {U} the platform frame, z up. A pose is P = [roll, pitch,
+yaw, surge, sway, heave] (rad, rad, rad, m, m, m) of {U} in {L}; at the home pose (all
+displacements zero) P = 0.
 """
 
 from __future__ import annotations
