@@ -59,8 +59,60 @@ def _parser() -> argparse.ArgumentParser:
                         help='--output-dir: the bags on this dask.distributed cluster '
                              '(e.g. tcp://10.0.0.5:8786); its workers need this package and '
                              'DIR (pip install "stewart_fk_node[cluster]")')
+    parser.add_argument('--compare', metavar='REF_BAG', default='',
+                        help="hold every pose against REF_BAG's (an earlier replay or a "
+                             'recording), by input stamp: exit 1 when one differs beyond the '
+                             'tolerances, is missing, or its status changed')
+    parser.add_argument('--truth-topic', metavar='TOPIC', default='',
+                        help='hold every pose against a true pose (PoseStamped or '
+                             'PoseWithCovarianceStamped) of the input bag, at its stamp')
+    parser.add_argument('--position-tolerance', metavar='M', type=float, default=None,
+                        help='--compare/--truth-topic: position error allowed, m (compare: '
+                             'default 1e-9; truth: reported only unless given)')
+    parser.add_argument('--angle-tolerance', metavar='RAD', type=float, default=None,
+                        help='--compare/--truth-topic: angle error allowed, rad (as above)')
+    parser.add_argument('--report', metavar='FILE.json', default='',
+                        help='also write the comparison as JSON')
     parser.add_argument('--no-progress', action='store_true', help='no progress bar')
     return parser
+
+
+def _check_comparisons(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    """Refuse comparison options that cannot work, before anything is replayed."""
+    from .compare import is_finite_tolerance
+    wanted = args.compare or args.truth_topic
+    if args.output_dir and (wanted or args.report):
+        parser.error('--compare, --truth-topic and --report go with IN_BAG OUT_BAG')
+    if args.report and not wanted:
+        parser.error('--report writes a comparison: give --compare or --truth-topic')
+    for name in ('position_tolerance', 'angle_tolerance'):
+        value = getattr(args, name)
+        if value is not None and not is_finite_tolerance(value):
+            parser.error(f"--{name.replace('_', '-')} must be a finite value >= 0")
+
+
+def _compare(args: argparse.Namespace, reference, truth) -> int:
+    """Hold the replay's poses against the reference and the truth; print, report, exit."""
+    import json
+    from .compare import compare_runs, compare_truth, read_poses, read_statuses
+    now = read_poses(args.bags[1], args.pose_topic)
+    now_solved = read_statuses(args.bags[1], args.stats_topic)
+    reports = {}
+    if reference is not None:
+        poses, solved = reference
+        reports['compare'] = compare_runs(
+            now, poses, 1e-9 if args.position_tolerance is None else args.position_tolerance,
+            1e-9 if args.angle_tolerance is None else args.angle_tolerance, now_solved, solved)
+    if truth is not None:
+        reports['truth'] = compare_truth(now, truth, list(now_solved), args.position_tolerance,
+                                         args.angle_tolerance)
+    for report in reports.values():
+        print(f'stewart_fk_replay: {report.summary()}')
+    if args.report:
+        data = {kind: report.as_dict() for kind, report in reports.items()}
+        with open(args.report, 'w', encoding='utf-8') as handle:
+            json.dump(next(iter(data.values())) if len(data) == 1 else data, handle, indent=2)
+    return 0 if all(report.passed for report in reports.values()) else 1
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
@@ -73,6 +125,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     elif len(args.bags) != 2 or args.jobs != 1 or args.scheduler:
         parser.error('give IN_BAG OUT_BAG, or --output-dir DIR IN_BAG [IN_BAG ...] (with '
                      '--jobs or --scheduler)')
+    _check_comparisons(parser, args)
     from .fleet import FleetError, run_batch
     from .replay import check_configuration, format_summary, replay, ReplayError
     from ..params import defaults
@@ -88,13 +141,28 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             check_configuration(values)  # a bad configuration stops the batch before any bag
             return run_batch(args.bags, args.output_dir, values, options, args.jobs,
                              args.scheduler, not args.no_progress)
+        reference, truth = _references(args)
         summary = replay(args.bags[0], args.bags[1], values, progress=not args.no_progress,
                          csv_path=args.csv, **options)
     except (ReplayError, FleetError, ValueError) as exc:
         print(f'stewart_fk_replay: error: {exc}', file=sys.stderr)
         return 2
     print(f'stewart_fk_replay: {format_summary(summary)} -> {args.bags[1]}')
-    return 0
+    if reference is None and truth is None:
+        return 0
+    return _compare(args, reference, truth)
+
+
+def _references(args: argparse.Namespace):
+    """Read what the poses are held against, before the replay: a bad one stops it."""
+    from .compare import read_poses, read_statuses
+    reference = truth = None
+    if args.compare:
+        reference = (read_poses(args.compare, args.pose_topic, 'reference bag'),
+                     read_statuses(args.compare, args.stats_topic))
+    if args.truth_topic:
+        truth = read_poses(args.bags[0], args.truth_topic, 'input bag')
+    return reference, truth
 
 
 if __name__ == '__main__':
