@@ -304,13 +304,13 @@ class FKShell:
             self._publish_cycle(sec, nanosec, out, decoded[4] if decoded else ())
             return
         self._last_input_ns = time.monotonic_ns()
+        if decoded is None:  # undecodable: counted as malformed
+            return
         by_node = stamps.by_node(raw)
         if by_node != stamps.last_by_node:
             self._note_stamping(by_node)
         if by_node and receipt_ns < 0:
             receipt_ns = self._clock_ns()
-        if decoded is None:  # undecodable: counted as malformed
-            return
         sec, nanosec, names, positions, velocities = decoded
         if by_node:
             sec, nanosec = divmod(receipt_ns, 1_000_000_000)
