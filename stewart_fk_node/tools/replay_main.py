@@ -71,8 +71,14 @@ def _parser() -> argparse.ArgumentParser:
                              'default 1e-9; truth: reported only unless given)')
     parser.add_argument('--angle-tolerance', metavar='RAD', type=float, default=None,
                         help='--compare/--truth-topic: angle error allowed, rad (as above)')
+    parser.add_argument('--sweep', metavar='NAME=V1,V2,...', default='',
+                        help='with one IN_BAG: solve it once per value of a settable solver '
+                             'parameter (values as ros2 param set reads them); a table per '
+                             'value and the recommended one (--jobs runs values in parallel)')
+    parser.add_argument('--plot', metavar='FILE.png', default='',
+                        help='--sweep: also draw the table into FILE.png')
     parser.add_argument('--report', metavar='FILE.json', default='',
-                        help='also write the comparison as JSON')
+                        help='also write the comparison or the sweep as JSON')
     parser.add_argument('--no-progress', action='store_true', help='no progress bar')
     return parser
 
@@ -83,8 +89,11 @@ def _check_comparisons(parser: argparse.ArgumentParser, args: argparse.Namespace
     wanted = args.compare or args.truth_topic
     if args.output_dir and (wanted or args.report):
         parser.error('--compare, --truth-topic and --report go with IN_BAG OUT_BAG')
-    if args.report and not wanted:
-        parser.error('--report writes a comparison: give --compare or --truth-topic')
+    if args.report and not (wanted or args.sweep):
+        parser.error('--report writes a comparison or a sweep: give --compare, --truth-topic '
+                     'or --sweep')
+    if args.plot and not args.sweep:
+        parser.error('--plot draws a sweep: give --sweep')
     for name in ('position_tolerance', 'angle_tolerance'):
         value = getattr(args, name)
         if value is not None and not is_finite_tolerance(value):
@@ -119,6 +128,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     """Command line entry point."""
     parser = _parser()
     args = parser.parse_args(argv)
+    if args.sweep:
+        return _sweep(parser, args)
     if args.output_dir:
         if args.csv:
             parser.error('--csv writes one file: it goes with IN_BAG OUT_BAG, not --output-dir')
@@ -151,6 +162,38 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if reference is None and truth is None:
         return 0
     return _compare(args, reference, truth)
+
+
+def _sweep(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
+    """``IN_BAG --sweep NAME=V1,...``: the table, the recommended value, the report and plot."""
+    if len(args.bags) != 1 or args.output_dir or args.compare or args.truth_topic or args.csv:
+        parser.error('--sweep takes one IN_BAG (no OUT_BAG, --output-dir, --compare, '
+                     '--truth-topic or --csv)')
+    import json
+    from .replay import ReplayError
+    from .sweep import parse_sweep, plot, recommended, report, sweep, table
+    from ..params import defaults
+    from ..params_file import load_params_file, warn_on_stderr
+    try:
+        name, candidates = parse_sweep(args.sweep)
+        values = defaults()
+        if args.params_file:
+            values.update(load_params_file(args.params_file,
+                                           warn=warn_on_stderr('stewart_fk_replay')))
+        rows = sweep(args.bags[0], values, name, candidates, args.input_topic, args.jobs)
+    except (ReplayError, ValueError) as exc:
+        print(f'stewart_fk_replay: error: {exc}', file=sys.stderr)
+        return 2
+    print(table(name, rows), end='')
+    best = recommended(rows)
+    print(f'stewart_fk_replay: recommended {name} = {best}' if best is not None else
+          f'stewart_fk_replay: no value of {name} solved every input')
+    if args.report:
+        with open(args.report, 'w', encoding='utf-8') as handle:
+            json.dump(report(name, rows), handle, indent=2)
+    if args.plot:
+        plot(name, rows, args.plot)
+    return 0
 
 
 def _references(args: argparse.Namespace):
