@@ -189,19 +189,39 @@ def reference_outputs(path: str, batch: np.ndarray) -> np.ndarray:
     return np.frombuffer(done.stdout, dtype='<f8').reshape(batch.shape[0], 6)
 
 
+# The probe's largest difference by model file (path, size, mtime) and weights: a process
+# that loads the same model again (a fleet worker's next bag) does not run the child again.
+_CHECKED: Dict[tuple, float] = {}
+
+
+def checked_models() -> Dict[tuple, float]:
+    """Return the models this process checked against onnxruntime (for worker processes)."""
+    return dict(_CHECKED)
+
+
+def trust_checked(checked: Dict[tuple, float]) -> None:
+    """Take another process's checks of the same model files (a worker's initializer)."""
+    _CHECKED.update(checked)
+
+
 def _checked(compiled: CompiledNetwork, geometry: Geometry):
     """Return the compiled network if it equals onnxruntime on the probe, else onnxruntime."""
-    batch = probe_batch(geometry)
-    try:
-        expected = reference_outputs(compiled.path, batch)
-    except (RuntimeError, OSError, subprocess.SubprocessError, ValueError) as exc:
-        compiled.reference_note = (f'initial-guess model {compiled.path}: onnxruntime could '
-                                   f'not check the compiled network ({exc}); it serves '
-                                   'unchecked')
-        return compiled
-    got = compiled.predict(batch)
-    scale = np.maximum(np.abs(expected), 1e-300)
-    worst = float(np.max(np.abs(got - expected) / scale))
+    status = os.stat(compiled.path)
+    key = (os.path.abspath(compiled.path), status.st_size, status.st_mtime_ns,
+           compiled.packed.tobytes(), geometry.fingerprint())
+    worst = _CHECKED.get(key)
+    if worst is None:
+        batch = probe_batch(geometry)
+        try:
+            expected = reference_outputs(compiled.path, batch)
+        except (RuntimeError, OSError, subprocess.SubprocessError, ValueError) as exc:
+            compiled.reference_note = (f'initial-guess model {compiled.path}: onnxruntime '
+                                       f'could not check the compiled network ({exc}); it '
+                                       'serves unchecked')
+            return compiled
+        got = compiled.predict(batch)
+        scale = np.maximum(np.abs(expected), 1e-300)
+        worst = _CHECKED[key] = float(np.max(np.abs(got - expected) / scale))
     if worst <= REFERENCE_RTOL:
         return compiled
     guess = NetworkGuess(compiled.path)

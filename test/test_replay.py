@@ -239,3 +239,61 @@ def _msgdef():
     """Return the ros2msg schema text of JointState with its dependencies, as MCAP wants it."""
     text, _ = TYPESTORE.generate_msgdef('sensor_msgs/msg/JointState')
     return text.encode()
+
+
+def _mixed_bag(path):
+    """Write a bag of what a replay meets: motion, steps, unstamped inputs, bad messages."""
+    from rosbags.rosbag2 import Writer
+    from stewart_fk_node.core.trajectories import sample
+    from stewart_fk_node.tools.bag_io import typestore
+    store = typestore()
+    types = store.types
+    smooth, _ = sample('eq23', paper_preset(), np.arange(400) / 500.0)
+    steps, _ = sample('steps', paper_preset(), np.arange(400) / 500.0)
+    rows = list(smooth) + list(steps)
+    names = [f'leg_{i + 1}' for i in range(6)]
+    with Writer(path, version=9) as writer:
+        conn = writer.add_connection('/joint_states', 'sensor_msgs/msg/JointState',
+                                     typestore=store)
+        for k, row in enumerate(rows):
+            stamp = 0 if 300 <= k < 320 else 1_700_000_000 * 10**9 + k * 2_000_000
+            position = np.array(row, dtype=float)
+            if k % 97 == 50:
+                position[2] = np.nan  # rejected, then a cold start
+            header = types['std_msgs/msg/Header'](
+                types['builtin_interfaces/msg/Time'](stamp // 10**9, stamp % 10**9), '')
+            msg = types['sensor_msgs/msg/JointState'](header, names if k % 211 else names[::-1],
+                                                      position, np.zeros(0), np.zeros(0))
+            writer.write(conn, 1_700_000_000 * 10**9 + k * 2_000_000,
+                         store.serialize_cdr(msg, 'sensor_msgs/msg/JointState'))
+    return len(rows)
+
+
+def test_the_compiled_replay_writes_what_the_general_way_writes(tmp_path):
+    from stewart_fk_node.tools.replay import replay
+    count = _mixed_bag(tmp_path / 'in')
+    fast = replay(str(tmp_path / 'in'), str(tmp_path / 'fast'), defaults(), progress=False)
+    slow = replay(str(tmp_path / 'in'), str(tmp_path / 'slow'), defaults(), progress=False,
+                  compiled=False)
+    assert fast['messages'] == slow['messages'] == count
+    assert 0 < fast['poses'] == slow['poses'] < count  # the NaN inputs are rejected
+    for topic in ('/platform_pose', '/tf', '/stewart_fk_node/solver_stats'):
+        got, expected = read_topic(tmp_path / 'fast', topic), read_topic(tmp_path / 'slow', topic)
+        assert len(got) == len(expected) > 0, topic
+        for (t_fast, m_fast), (t_slow, m_slow) in zip(got, expected):
+            assert t_fast == t_slow
+            if topic == '/platform_pose':
+                assert m_fast.header.stamp == m_slow.header.stamp
+                np.testing.assert_allclose(pose_vector(m_fast), pose_vector(m_slow),
+                                           atol=1e-12, rtol=0)
+            elif topic == '/tf':
+                assert m_fast.transforms[0].header.stamp == m_slow.transforms[0].header.stamp
+            else:
+                fast_status, slow_status = m_fast.status[0], m_slow.status[0]
+                assert (fast_status.level, fast_status.message) == \
+                    (slow_status.level, slow_status.message)
+                fast_values = {kv.key: kv.value for kv in fast_status.values}
+                slow_values = {kv.key: kv.value for kv in slow_status.values}
+                fast_values.pop('solve_time_us')  # a time, measured each way
+                slow_values.pop('solve_time_us')
+                assert fast_values == slow_values

@@ -103,16 +103,33 @@ def run_local(pairs, values: Dict, options: Dict, jobs: int,
         for in_bag, out_bag in pairs:
             done(replay_one(in_bag, out_bag, values, options))
         return
-    # forkserver: workers fork from a fresh single-threaded server that has loaded the
-    # package (and its compiled kernels) once; nothing of this process's threads (onnxruntime)
-    # is inherited, and no worker imports it all again, as spawned ones would.
-    context = multiprocessing.get_context('forkserver')
-    context.set_forkserver_preload([__name__])
-    with concurrent.futures.ProcessPoolExecutor(min(jobs, len(pairs)),
-                                                mp_context=context) as pool:
+    from .. import initial_guess
+    # The model this process checked against onnxruntime: the workers need not again.
+    with concurrent.futures.ProcessPoolExecutor(
+            min(jobs, len(pairs)), mp_context=_context(),
+            initializer=initial_guess.trust_checked,
+            initargs=(initial_guess.checked_models(),)) as pool:
         futures = [pool.submit(replay_one, i, o, values, options) for i, o in pairs]
         for future in concurrent.futures.as_completed(futures):
             done(future.result())
+
+
+def _context():
+    """
+    Return how the workers start: forked from this process, warm, where that is safe.
+
+    This process has loaded the package, its compiled kernels and the model (and checked it
+    against onnxruntime) for the configuration check, so workers forked from it start at
+    once; a forkserver costs a fresh interpreter loading all that again (~2 s here), longer
+    than a small fleet's work. onnxruntime's thread pools do not survive a fork: where it
+    runs in this process (a model it serves), the workers fork from a fresh single-threaded
+    forkserver that preloads the package instead.
+    """
+    if 'onnxruntime' not in sys.modules and 'fork' in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context('fork')
+    context = multiprocessing.get_context('forkserver')
+    context.set_forkserver_preload([__name__])
+    return context
 
 
 def run_cluster(pairs, values: Dict, options: Dict, address: str,

@@ -28,7 +28,7 @@ import os
 import shutil
 import sys
 import time
-from typing import Dict, Tuple
+from typing import Dict, Optional, Tuple
 
 from ..core.transforms import rpy_to_quaternion
 from ..diagnostics import stats_fields, STATS_KEYS
@@ -38,6 +38,8 @@ from ..params import geometry_from_params
 from ..pipeline import Cycle, FKPipeline
 from ..stamps import InputStamps
 from ..wire import cdr
+from ..wire.fast_path import SerializedCycle, WRITTEN_OUT
+from ..wire.outputs import OutputPlan, SLOT_NAMES, START, WRITTEN
 
 JOINT_STATE = 'sensor_msgs/msg/JointState'
 POSE_STAMPED = 'geometry_msgs/msg/PoseStamped'
@@ -132,6 +134,32 @@ class _Output:
             self._csv.writerow(CSV_COLUMNS)
         self.poses = 0
 
+    def serialized_cycle(self, pipeline: FKPipeline, reader: cdr.JointStateReader,
+                         stamps: InputStamps) -> Optional[SerializedCycle]:
+        """Return the node's compiled cycle writing this bag's outputs (None with a CSV)."""
+        if self._csv is not None:
+            return None  # the CSV's rows come from the general way's cycle
+        plan = OutputPlan.of(self._frame_id, self._platform_frame_id, pipeline.variances_m2,
+                             STATS_STATUS_NAME, self._hardware_id)
+        for name in ('pose', 'stats') + (('tf',) if self._tf is not None else ()):
+            plan.want(name, True)
+        self._slots = [(SLOT_NAMES.index(name), connection) for name, connection in (
+            ('pose', self._pose), ('tf', self._tf), ('stats', self._stats))
+            if connection is not None]
+        self._plan = plan
+        self._starts = plan.slots[:, START].tolist()
+        return SerializedCycle(pipeline, reader, plan, stamps.code)
+
+    def write_slots(self, timestamp: int) -> None:
+        """Write what the compiled cycle wrote (a solved warm cycle: pose, /tf, stats)."""
+        lengths = self._plan.slots[:, WRITTEN].tolist()
+        buffer = self._plan.buffer
+        for slot, connection in self._slots:
+            start = self._starts[slot]
+            self._writer.write(connection, timestamp,
+                               buffer[start:start + lengths[slot]].tobytes())
+        self.poses += 1
+
     def write(self, timestamp: int, sec: int, nanosec: int, cycle: Cycle,
               threshold_m: float) -> None:
         """Write the cycle's pose and /tf (when solved) and its stats, stamped like the input."""
@@ -182,26 +210,43 @@ def _decode(joint_states: cdr.JointStateReader, typestore, raw: bytes, msgtype: 
 
 
 def _solve_all(reader, connections: list, pipeline: FKPipeline, output: _Output,
-               bar: _Progress, stamps: InputStamps) -> int:
+               bar: _Progress, stamps: InputStamps, compiled: bool = True) -> int:
     """
     Solve every message of ``connections``, writing each; return how many were read.
 
-    Where ``input.stamp`` stamps an input on arrival, the bag's receive time stands for it.
+    Each message's raw CDR goes to the node's compiled cycle first, which writes the pose,
+    /tf and stats bytes that go into the bag as they are; what it does not take goes the
+    general way, as in the node. Where ``input.stamp`` stamps an input on arrival, the bag's
+    receive time stands for it. Without ``compiled`` (and for the CSV) every message takes
+    the general way.
     """
     from rosbags.typesys import get_typestore, Stores
     typestore = get_typestore(Stores.ROS2_JAZZY)
     joint_states = cdr.JointStateReader()
+    serialized = output.serialized_cycle(pipeline, joint_states, stamps) if compiled else None
+    header_only = stamps.mode == 'header'
     messages = 0
     for connection, timestamp, raw in reader.messages(connections=connections):
+        messages += 1
+        bar.update(messages)
+        if serialized is not None:
+            out = serialized.run(raw, -1 if header_only else timestamp)
+            if out is WRITTEN_OUT:
+                output.write_slots(timestamp)
+                continue
+            if out is not None:  # read, and solved past a failed warm cycle
+                sec, nanosec = divmod(serialized.stamp_ns, 1_000_000_000)
+                output.write(timestamp, sec, nanosec, out, pipeline.solver.threshold_m)
+                continue
         sec, nanosec, names, positions = _decode(joint_states, typestore, raw,
                                                  connection.msgtype)
         by_node = stamps.by_node(raw)
         if by_node:
             sec, nanosec = divmod(timestamp, 1_000_000_000)
         cycle = pipeline.process(names, positions, sec * 1_000_000_000 + nanosec, by_node)
+        if serialized is not None:
+            serialized.arm()
         output.write(timestamp, sec, nanosec, cycle, pipeline.solver.threshold_m)
-        messages += 1
-        bar.update(messages)
     return messages
 
 
@@ -232,7 +277,8 @@ def _replay_into(partial: str, in_bag: str, pipeline: FKPipeline, values: Dict,
             output = _Output(writer, get_typestore(Stores.ROS2_JAZZY), values,
                              options['pose_topic'], options['stats_topic'], csv_handle)
             messages = _solve_all(reader, connections, pipeline, output, bar,
-                                  InputStamps(values['input.stamp'], 0.0))
+                                  InputStamps(values['input.stamp'], 0.0),
+                                  options.get('compiled', True))
         finally:
             writer.close()
             if csv_handle is not None:
@@ -256,9 +302,12 @@ def _replay_into(partial: str, in_bag: str, pipeline: FKPipeline, values: Dict,
 def replay(in_bag: str, out_bag: str, values: Dict, input_topic: str = 'joint_states',
            pose_topic: str = 'platform_pose',
            stats_topic: str = 'stewart_fk_node/solver_stats', storage: str = 'mcap',
-           progress: bool = True, csv_path: str = '') -> Dict:
+           progress: bool = True, csv_path: str = '', compiled: bool = True) -> Dict:
     """
     Solve every JointState of ``in_bag`` on ``input_topic``; write ``out_bag`` (and the CSV).
+
+    ``compiled`` False takes the general way for every message (the reference the compiled
+    cycle is held to).
 
     :return: the summary figures.
     :raises ReplayError: for a missing or unreadable bag, a missing topic, another message
@@ -270,7 +319,7 @@ def replay(in_bag: str, out_bag: str, values: Dict, input_topic: str = 'joint_st
             raise ReplayError(f'output {path!r} exists: choose a new path')
     options = {'input_topic': input_topic, 'pose_topic': pose_topic,
                'stats_topic': stats_topic, 'storage': storage, 'progress': progress,
-               'csv': csv_path}
+               'csv': csv_path, 'compiled': compiled}
     # Written under a temporary folder, in a folder of the output's own name (rosbags names
     # the data file after it), and moved into place only when whole.
     name = os.path.basename(out_bag.rstrip(os.sep))

@@ -447,29 +447,68 @@ def branch_section(trials: int, seed: int) -> str:
                   'another mode from a cold start instead'], rows)
 
 
-def replay_section(seconds: float) -> str:
-    """Offline replay throughput: messages/s through stewart_fk_replay, both storages."""
+def copy_floor(in_bag: str, out_bag: str) -> Tuple[int, float]:
+    """
+    Read every raw message of ``in_bag`` with rosbags and write it three times (mcap).
+
+    What a replay must do at the least per input (it writes pose, /tf and stats): the floor
+    its cost per message is held to. :return: (messages, seconds).
+    """
+    from rosbags.rosbag2 import Reader, StoragePlugin, Writer
+    from ..bag_io import JOINT_STATE, typestore
+    store = typestore()
+    start = time.perf_counter()
+    count = 0
+    with Reader(in_bag) as reader:
+        writer = Writer(out_bag, version=9, storage_plugin=StoragePlugin.MCAP)
+        writer.open()
+        try:
+            outs = [writer.add_connection(f'/copy_{k}', JOINT_STATE, typestore=store)
+                    for k in range(3)]
+            for _, timestamp, raw in reader.messages():
+                for out in outs:
+                    writer.write(out, timestamp, raw)
+                count += 1
+        finally:
+            writer.close()
+    return count, time.perf_counter() - start
+
+
+def replay_section(seconds: float, rounds: int = 3) -> str:
+    """Offline replay cost per message beside the copy floor (one mcap bag), then storages."""
     import tempfile
 
     from ..bag_io import write_joint_state_bag
     from ...params import defaults
     from ..replay import replay
 
-    rows = []
+    rows, per_message = [], {'copy floor (read + 3 raw writes)': [], 'replay': [],
+                             'replay, general way only': []}
     with tempfile.TemporaryDirectory() as tmp:
-        for storage in ('sqlite3', 'mcap'):
-            in_bag = f'{tmp}/in_{storage}'
-            write_joint_state_bag(in_bag, 'eq23', seconds, storage=storage)
-            for threshold in (1e-4, 1e-3):
-                values = defaults()
-                values['solver.threshold'] = threshold
-                out = f'{tmp}/out_{storage}_{threshold:g}'
-                summary = replay(in_bag, out, values, storage=storage, progress=False)
-                rows.append([storage, f'{threshold:g}', summary['messages'], summary['poses'],
-                             f"{summary['seconds']:.2f}", f"{summary['rate']:.0f}"])
-    return table(f'Offline replay (stewart_fk_replay) of eq. (23) at 500 Hz, {seconds:g} s',
-                 ['storage', 'threshold m', 'messages', 'poses', 'seconds', 'messages/s'],
-                 rows)
+        in_bag = f'{tmp}/in_mcap'
+        write_joint_state_bag(in_bag, 'eq23', seconds, storage='mcap')
+        for k in range(rounds):  # interleaved: the machine's drift hits all three alike
+            count, spent = copy_floor(in_bag, f'{tmp}/copy_{k}')
+            per_message['copy floor (read + 3 raw writes)'].append(spent / count * 1e6)
+            for label, compiled in (('replay', True), ('replay, general way only', False)):
+                summary = replay(in_bag, f'{tmp}/out_{k}_{compiled}', defaults(),
+                                 storage='mcap', progress=False, compiled=compiled)
+                per_message[label].append(summary['seconds'] / summary['messages'] * 1e6)
+        floor = float(np.median(per_message['copy floor (read + 3 raw writes)']))
+        for label, values in per_message.items():
+            median = float(np.median(values))
+            rows.append([label, f'{median:.1f}', f'{1e6 / median:.0f}', f'{median / floor:.2f}x'])
+        for storage in ('sqlite3',):
+            sqlite_bag = f'{tmp}/in_{storage}'
+            write_joint_state_bag(sqlite_bag, 'eq23', seconds, storage=storage)
+            summary = replay(sqlite_bag, f'{tmp}/out_{storage}', defaults(), storage=storage,
+                             progress=False)
+            median = summary['seconds'] / summary['messages'] * 1e6
+            rows.append([f'replay, {storage} in and out', f'{median:.1f}',
+                         f"{summary['rate']:.0f}", f'{median / floor:.2f}x'])
+    return table(f'Offline replay of eq. (23) at 500 Hz, {seconds:g} s ({rounds} rounds, '
+                 'medians; start-up excluded)',
+                 ['run', 'us per message', 'messages/s', 'x copy floor'], rows)
 
 
 def fuzz_section(count: int, live_count: int, seed: int) -> Tuple[str, int]:
