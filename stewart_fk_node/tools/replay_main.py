@@ -28,7 +28,8 @@ from typing import Optional, Sequence
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog='stewart_fk_replay',
-        usage='%(prog)s IN_BAG OUT_BAG [options]\n'
+        usage='%(prog)s IN_BAG OUT_BAG [--compare REF_BAG] [--truth-topic TOPIC] [options]\n'
+              '       %(prog)s IN_BAG --sweep NAME=V1,V2,... [--jobs N] [--plot FILE.png]\n'
               '       %(prog)s --output-dir DIR IN_BAG [IN_BAG ...] [--jobs N] '
               '[--scheduler ADDRESS] [options]',
         description='Solve every sensor_msgs/JointState of a rosbag2 bag (sqlite3, mcap or a '
