@@ -62,6 +62,8 @@ class NetworkGuess:
     :raises ValueError: when the file is missing or not a valid model of this kind.
     """
 
+    kind = 'onnxruntime'  # how it runs, for the logs
+
     def __init__(self, path: str) -> None:
         if not os.path.isfile(path):
             raise ValueError(f'initial_guess.model_path: no such file {path!r}')
@@ -125,6 +127,8 @@ class CompiledNetwork:
         is one compiled call with it.
     :ivar reference_note: why onnxruntime could not check it at load, else ''.
     """
+
+    kind = 'compiled'  # how it runs, for the logs
 
     def __init__(self, path: str, metadata: Dict[str, str], weights) -> None:
         self.path = path

@@ -57,8 +57,7 @@ def check_params_file(path: str, node_name: str = DEFAULT_NODE_NAME) -> List[str
     lines = [f'{path} for {given.node_name} (sections {", ".join(given.applied)}): '
              f'{geometry.n_legs} legs, geometry {geometry.fingerprint()}, '
              f'joints {pipeline.joint_names}, {pipeline.length_mode} input']
-    kind = 'compiled' if hasattr(guess, 'packed') else 'onnxruntime'
-    lines.append('initial guess: ' + (f'network {guess.path} ({kind})' if guess else
+    lines.append('initial guess: ' + (f'network {guess.path} ({guess.kind})' if guess else
                                       f'workspace centre ({note})'))
     if guess is not None and guess.reference_note:
         lines.append(f'warning: {guess.reference_note}')

@@ -519,7 +519,7 @@ def _guess_kind(guess) -> str:
     """Return how cold starts begin, for the log at start."""
     if guess is None:
         return 'workspace centre'
-    return 'network (compiled)' if hasattr(guess, 'packed') else 'network (onnxruntime)'
+    return f'network ({guess.kind})'
 
 
 def settle_process(node: FKShell) -> None:

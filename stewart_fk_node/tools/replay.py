@@ -39,7 +39,7 @@ from ..pipeline import Cycle, FKPipeline
 from ..stamps import InputStamps
 from ..wire import cdr
 from ..wire.fast_path import SerializedCycle, WRITTEN_OUT
-from ..wire.outputs import OutputPlan, SLOT_NAMES, START, WRITTEN
+from ..wire.outputs import OutputPlan
 
 JOINT_STATE = 'sensor_msgs/msg/JointState'
 POSE_STAMPED = 'geometry_msgs/msg/PoseStamped'
@@ -126,6 +126,11 @@ class _Output:
                                             typestore=typestore)
         self._tf = (writer.add_connection(TF.name, TF.msg_type, typestore=typestore)
                     if values['tf.publish'] else None)
+        # The compiled cycle's slots the bag takes, and the plan that holds them.
+        self._connections = {name: connection for name, connection in (
+            ('pose', self._pose), ('tf', self._tf), ('stats', self._stats))
+            if connection is not None}
+        self._plan: Optional[OutputPlan] = None
         self._frame_id = values['frame_id']
         self._platform_frame_id = values['platform_frame_id']
         self._hardware_id = values['diagnostics.hardware_id']
@@ -141,23 +146,15 @@ class _Output:
             return None  # the CSV's rows come from the general way's cycle
         plan = OutputPlan.of(self._frame_id, self._platform_frame_id, pipeline.variances_m2,
                              STATS_STATUS_NAME, self._hardware_id)
-        for name in ('pose', 'stats') + (('tf',) if self._tf is not None else ()):
+        for name in self._connections:
             plan.want(name, True)
-        self._slots = [(SLOT_NAMES.index(name), connection) for name, connection in (
-            ('pose', self._pose), ('tf', self._tf), ('stats', self._stats))
-            if connection is not None]
         self._plan = plan
-        self._starts = plan.slots[:, START].tolist()
         return SerializedCycle(pipeline, reader, plan, stamps.code)
 
     def write_slots(self, timestamp: int) -> None:
         """Write what the compiled cycle wrote (a solved warm cycle: pose, /tf, stats)."""
-        lengths = self._plan.slots[:, WRITTEN].tolist()
-        buffer = self._plan.buffer
-        for slot, connection in self._slots:
-            start = self._starts[slot]
-            self._writer.write(connection, timestamp,
-                               buffer[start:start + lengths[slot]].tobytes())
+        for name, data in self._plan.written().items():
+            self._writer.write(self._connections[name], timestamp, data)
         self.poses += 1
 
     def write(self, timestamp: int, sec: int, nanosec: int, cycle: Cycle,
