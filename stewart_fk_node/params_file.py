@@ -253,9 +253,12 @@ def rcl_scalar(text: str, quoted: bool = False) -> Any:
         return True
     if text in _FALSE:
         return False
-    if _INT.fullmatch(text):
-        return int(text.strip(), 0) if not re.fullmatch(r'\s*[+-]?0[0-7]+', text) \
-            else int(text.strip(), 8)
+    match = _INT.fullmatch(text)
+    if match:  # strtol's base 0: 0x.. hex, 0.. octal, else decimal
+        digits = match.group(1)
+        base = 16 if digits[:2] in ('0x', '0X') else 8 if len(digits) > 1 and digits[0] == '0' \
+            else 10
+        return int(text.strip(), base)
     if _FLOAT.fullmatch(text):
         return float(text)
     return text
