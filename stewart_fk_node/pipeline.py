@@ -30,6 +30,7 @@ import numpy as np
 
 from .core import FKResult, FKSolver, Residual, Status
 from .core.estimates import NO_STAMP, track_arrays, track_interval, track_push, TRACKED
+from .core.kernel import CONVERGED, KernelArrays, KernelResult
 from .core.solvers import NOT_NUMBERS
 from .core.tuning import calibrate, ThresholdTuner
 from .core.uncertainty import (length_variances, pose_covariance, sensitivity,
@@ -224,7 +225,7 @@ class FKPipeline:
             if spec.sets:
                 self.configure(spec.name, values[spec.name])
         # The last two solved poses and their stamps, for a twist from pose differences:
-        # arrays that the compiled cycle (wire.fast_path) pushes onto too.
+        # arrays that the compiled cycle (cycle.fast_path) pushes onto too.
         self.track, self.track_stamps = track_arrays()
         # The names the solver's leg order was made from (None after a mismatch), and a count
         # of the times the order was made or dropped: a caller that cached the layout of
@@ -337,23 +338,37 @@ class FKPipeline:
             self.track_stamps[TRACKED] = 0
         return cycle
 
-    def count_warm(self, result: Tuple, stamp_ns: Optional[int], elapsed_s: float,
-                   by_node: bool = False) -> None:
-        """
-        Count a converged warm cycle that a caller ran through the kernel itself.
+    @property
+    def kernel_arrays(self) -> KernelArrays:
+        """Return the solver's state as the compiled cycle takes it (:class:`KernelArrays`)."""
+        return self.solver.kernel_arrays
 
-        What :meth:`finish` does for that case, without the result objects: the interface of
-        the serialized path (:mod:`stewart_fk_node.wire.fast_path`), which hands every other
-        kernel result to :meth:`FKSolver.resume` and :meth:`finish`. The caller has pushed
-        the pose onto :attr:`track` itself.
-
-        :param result: a :class:`KernelResult`, or the kernel's tuple in its field order.
+    def take_kernel_result(self, result: tuple, stamp_ns: int, solve_time_s: float,
+                           by_node: bool = False, bad_velocities: bool = False
+                           ) -> Optional[Cycle]:
         """
-        _, worst, _, condition, gnrmd, simplified, factorizations = result  # KernelResult's
+        Count a warm cycle a compiled caller ran on :attr:`kernel_arrays`; finish a failed one.
+
+        The steady state (converged) is counted without result objects: None, and the caller
+        has pushed the pose onto :attr:`track` and written its outputs. Any other result is
+        taken up by :meth:`FKSolver.resume` (a cold start, a retry, a failure) and counted as
+        :meth:`process` counts: its :class:`Cycle`.
+
+        :param result: the kernel's result tuple (:class:`KernelResult` fields).
+        :param bad_velocities: the message's velocities could not serve (counted).
+        """
         self.note_stamp(stamp_ns, by_node)
+        if bad_velocities:
+            self.stats.bad_velocities += 1
+        code, worst, _, condition, gnrmd, simplified, factorizations = result  # KernelResult
+        if code != CONVERGED:
+            start = time.perf_counter()
+            solved = self.solver.resume(KernelResult._make(result))
+            return self.finish(solved, solve_time_s + time.perf_counter() - start, stamp_ns)
         if self._tuner is not None:
             self._tune(gnrmd + simplified, factorizations)
-        self.stats.record_solved(gnrmd, simplified, worst, condition, elapsed_s)
+        self.stats.record_solved(gnrmd, simplified, worst, condition, solve_time_s)
+        return None
 
     def _tune(self, iterations: int, factorizations: int) -> None:
         """Feed the threshold tuner one cycle's work; apply its threshold."""

@@ -25,7 +25,7 @@ from __future__ import annotations
 from typing import Callable, Optional
 
 STAMP_MODES = ('header', 'receipt', 'auto')
-# The modes as the compiled cycle takes them (wire.fast_path.joint_state_cycle).
+# The modes as the compiled cycle takes them (cycle.fast_path.joint_state_cycle).
 STAMP_HEADER, STAMP_RECEIPT, STAMP_AUTO = range(3)
 # A serialized message's header stamp: sec (int32) and nanosec (uint32) after the 4-byte
 # encapsulation; all zero in both byte orders for an unstamped driver.

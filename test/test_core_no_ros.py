@@ -77,6 +77,46 @@ def test_rclpy_is_imported_only_in_ros_and_tools():
     assert offenders == []
 
 
+# The package's rooms from the ground floor up: a module imports from its own room and the
+# rooms below it only (README's Layout, docs/design.md).
+ROOMS = ('interface', 'stamps', 'onnx_graph', 'core', 'wire', 'params', 'onnx_probe',
+         'initial_guess', 'params_file', 'pipeline', 'diagnostics', 'cycle', 'ros', 'tools',
+         'testing')
+
+
+def _room(module):
+    parts = module.split('.')
+    return parts[1] if len(parts) > 1 else ''
+
+
+def _upward(graph):
+    """Return the edges of ``graph`` that run from a room to one above it."""
+    floor = {room: k for k, room in enumerate(ROOMS)}
+    return sorted(f'{name} -> {target}' for name, targets in graph.items()
+                  for target in targets
+                  if floor[_room(target)] > floor[_room(name)])
+
+
+def _graph():
+    modules = _modules()
+    return {name: {m for m in _imports(name, path) if m in modules and m != name and _room(m)}
+            for name, path in modules.items() if _room(name)}
+
+
+def test_every_room_has_a_floor():
+    assert {_room(name) for name in _graph()} == set(ROOMS)
+
+
+def test_no_import_runs_up_a_floor():
+    assert _upward(_graph()) == []
+
+
+def test_an_import_up_a_floor_is_caught():
+    graph = {'stewart_fk_node.wire.cdr': {'stewart_fk_node.cycle.outputs'},
+             'stewart_fk_node.cycle.outputs': {'stewart_fk_node.wire.cdr'}}
+    assert _upward(graph) == ['stewart_fk_node.wire.cdr -> stewart_fk_node.cycle.outputs']
+
+
 def test_no_module_of_the_package_imports_in_a_circle():
     modules = _modules()
     graph = {name: {m for m in _imports(name, path) if m in modules and m != name}

@@ -24,10 +24,11 @@ from rclpy.serialization import deserialize_message, serialize_message
 from ros_harness import joint_state, pose_vector, start_node
 from stewart_fk_node.core import inverse_kinematics, paper_preset
 from stewart_fk_node.core.trajectories import sample
+from stewart_fk_node.cycle.fast_path import (KIND_SOLVED, names_pattern, RUN_MISS, RUN_WRITTEN,
+                                             SerializedCycle)
+from stewart_fk_node.cycle.outputs import MARKERS_PERIOD_NS, OutputPlan
 from stewart_fk_node.pipeline import FKPipeline
 from stewart_fk_node.wire import cdr
-from stewart_fk_node.wire.fast_path import names_pattern, SerializedCycle, WRITTEN_OUT
-from stewart_fk_node.wire.outputs import MARKERS_PERIOD_NS, OutputPlan
 from visualization_msgs.msg import MarkerArray
 
 NAMES = [f'leg_{i + 1}' for i in range(6)]
@@ -137,13 +138,13 @@ def _same_message(name, fast, general):
 def test_serialized_path_gives_the_general_paths_outputs_and_counts(graph):
     fast = start_node(graph, **{'input.length_stddev': [1e-5, 2e-5, 1e-5, 3e-5, 1e-5, 2e-5]})
     general = start_node(graph, **{'input.length_stddev': [1e-5, 2e-5, 1e-5, 3e-5, 1e-5, 2e-5]})
-    general._serialized.run = lambda raw, receipt_ns=-1: None  # never the compiled call
+    general._serialized.run = lambda raw, receipt_ns=-1: RUN_MISS  # never the compiled call
     taken = []
     run = fast._serialized.run
 
     def counted(raw, receipt_ns=-1):
         out = run(raw, receipt_ns)
-        taken.append(out is WRITTEN_OUT)
+        taken.append(out is RUN_WRITTEN)
         return out
 
     fast._serialized.run = counted
@@ -195,7 +196,7 @@ def test_not_armed_until_the_pipeline_matched_the_names(cycle):
     pipeline, reader, serialized = cycle
     geometry = paper_preset()
     good = serialize_message(joint_state(NAMES, np.full(6, 0.17)))
-    assert serialized.run(good) is None and not serialized.armed
+    assert serialized.run(good) is RUN_MISS and not serialized.armed
     unknown = serialize_message(joint_state(NAMES[:5] + ['x'], np.full(6, 0.17)))
     _general(pipeline, reader, unknown)
     serialized.arm()
@@ -204,7 +205,7 @@ def test_not_armed_until_the_pipeline_matched_the_names(cycle):
     serialized.arm()
     assert serialized.armed
     assert serialized.run(serialize_message(joint_state(NAMES, np.full(6, 0.171), sec=7))) \
-        is WRITTEN_OUT
+        is RUN_WRITTEN
     written = serialized.plan.written()
     assert list(written) == ['pose']  # nothing else wanted
     msg = deserialize_message(written['pose'], PoseStamped)
@@ -214,7 +215,7 @@ def test_not_armed_until_the_pipeline_matched_the_names(cycle):
     # Other names in the same layout are not the armed bytes: nothing read or changed.
     other = serialize_message(joint_state(NAMES[::-1], np.full(6, 0.2)))
     inputs = pipeline.stats.inputs
-    assert serialized.run(other) is None and pipeline.stats.inputs == inputs
+    assert serialized.run(other) is RUN_MISS and pipeline.stats.inputs == inputs
 
 
 def test_a_cold_solver_is_solved_through_the_solver_from_the_same_bytes(cycle):
@@ -224,11 +225,36 @@ def test_a_cold_solver_is_solved_through_the_solver_from_the_same_bytes(cycle):
     serialized.arm()
     nan = serialize_message(joint_state(NAMES, [math.nan] + [0.17] * 5))
     rejected = serialized.run(nan)
-    assert rejected.reject == 'non_finite' and pipeline.solver.previous_pose is None
+    assert rejected.kind == KIND_SOLVED and rejected.cycle.reject == 'non_finite'
+    assert pipeline.solver.previous_pose is None
     solved = serialized.run(serialize_message(joint_state(NAMES, np.full(6, 0.17))))
-    assert solved.success and solved.result.cold_start  # a Cycle: solved cold, not warm
+    assert solved.kind == KIND_SOLVED  # read, then solved cold, not warm
+    assert solved.cycle.success and solved.cycle.result.cold_start
     assert serialized.run(serialize_message(joint_state(NAMES, np.full(6, 0.1701)))) \
-        is WRITTEN_OUT
+        is RUN_WRITTEN
+
+
+def test_a_failed_warm_cycle_hands_back_the_velocities_of_the_same_bytes(cycle):
+    # The node publishes the general way's twist from them: it never decodes twice.
+    pipeline, reader, serialized = cycle
+    assert _general(pipeline, reader, serialize_message(
+        joint_state(NAMES, np.full(6, 0.17)))).success
+    serialized.arm()
+    msg = joint_state(NAMES, np.full(6, 0.02))  # a jump: solved cold
+    msg.velocity = [0.5, -0.25, 1e-3, 0.0, 2.0, -7.5]
+    run = serialized.run(serialize_message(msg))
+    assert run.kind == KIND_SOLVED and run.cycle.success
+    assert run.velocities == list(msg.velocity) and run.stamp_ns == 1_000_000_000
+
+
+def test_the_cycle_arrays_name_the_compiled_calls_parameters():
+    import inspect
+    from stewart_fk_node.core.kernel import KernelArrays
+    from stewart_fk_node.cycle.fast_path import CycleArrays, joint_state_cycle
+    parameters = list(inspect.signature(joint_state_cycle.py_func).parameters)
+    assert parameters[:5] == ['raw', 'stamping', 'receipt_ns', 'names_at', 'names']
+    assert tuple(parameters[5:]) == CycleArrays._fields
+    assert CycleArrays._fields[-len(KernelArrays._fields):] == KernelArrays._fields
 
 
 def test_names_changed_while_an_optional_output_was_subscribed(graph):
@@ -265,7 +291,7 @@ def test_padding_bytes_between_names_do_not_leave_the_compiled_call(cycle):
     assert _general(pipeline, reader, serialize_message(
         joint_state(NAMES, np.full(6, 0.17)))).success
     serialized.arm()
-    names_at, names_bytes, _ = reader.names_layout
+    names_at, names_bytes, _ = reader.names_layout  # offset, raw, names
     pattern = names_pattern(names_bytes, names_at)
     padding = names_at + np.flatnonzero(pattern < 0)
     assert padding.size == 5 * 2  # between six names: 'leg_k' + NUL, 10 bytes, padded to 12
@@ -273,6 +299,6 @@ def test_padding_bytes_between_names_do_not_leave_the_compiled_call(cycle):
     raw[padding[0]:padding[0] + 1] = b'\xa5'
     for at in padding[1:]:
         raw[at] = 0x66
-    assert serialized.run(bytes(raw)) is WRITTEN_OUT
+    assert serialized.run(bytes(raw)) is RUN_WRITTEN
     raw[names_at + 8] ^= 1  # a name's byte: not the armed names
-    assert serialized.run(bytes(raw)) is None
+    assert serialized.run(bytes(raw)) is RUN_MISS

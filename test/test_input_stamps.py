@@ -30,8 +30,8 @@ from ros_harness import joint_state, start_node, values
 from rosgraph_msgs.msg import Clock
 from stewart_fk_node.core import paper_preset
 from stewart_fk_node.core.trajectories import sample
+from stewart_fk_node.cycle.fast_path import RUN_WRITTEN
 from stewart_fk_node.stamps import InputStamps
-from stewart_fk_node.wire.fast_path import WRITTEN_OUT
 
 NAMES = [f'leg_{i + 1}' for i in range(6)]
 BIN = os.path.join(sys.prefix, 'lib', 'stewart_fk_node')
@@ -103,7 +103,7 @@ def test_an_unstamped_driver_gets_poses_stamped_on_arrival_and_diagnostics_ok(gr
 
     def counted(raw, receipt_ns=-1):
         out = run(raw, receipt_ns)
-        compiled.append(out is WRITTEN_OUT)
+        compiled.append(out is RUN_WRITTEN)
         return out
 
     node._serialized.run = counted

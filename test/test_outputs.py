@@ -20,11 +20,11 @@ from rclpy.serialization import deserialize_message, serialize_message
 from ros_harness import joint_state
 from stewart_fk_node.core import Status
 from stewart_fk_node.core.transforms import rpy_to_quaternion
+from stewart_fk_node.cycle.fast_path import RUN_WRITTEN, SerializedCycle
+from stewart_fk_node.cycle.outputs import OutputPlan, STATS_MESSAGE
 from stewart_fk_node.diagnostics import LEVEL_OK, STATS_KEYS
 from stewart_fk_node.pipeline import FKPipeline
 from stewart_fk_node.wire import cdr
-from stewart_fk_node.wire.fast_path import SerializedCycle, WRITTEN_OUT
-from stewart_fk_node.wire.outputs import OutputPlan, STATS_MESSAGE
 from stewart_fk_node.wire.text import general_text
 
 NAMES = [f'leg_{i + 1}' for i in range(6)]
@@ -43,7 +43,7 @@ def _warm_cycle(**wanted):
     assert pipeline.process(names, positions, 0).success
     serialized.arm()
     raw = serialize_message(joint_state(NAMES, np.full(6, 0.1701), sec=5, nanosec=7))
-    assert serialized.run(raw) is WRITTEN_OUT
+    assert serialized.run(raw) is RUN_WRITTEN
     return pipeline, plan, raw
 
 
@@ -88,7 +88,7 @@ def test_no_estimate_is_written_at_a_singular_pose():
     # The platform in the base plane: every leg horizontal, J singular. The compiled cycle
     # writes no covariance and no twist from rates; the general way publishes none either.
     from stewart_fk_node.core import estimates, kernel, paper_preset
-    from stewart_fk_node.wire import outputs
+    from stewart_fk_node.cycle import outputs
     geometry = paper_preset()
     plan = OutputPlan.of('base', 'platform', np.full(6, 1e-10))
     plan.want('cov', True)

@@ -105,10 +105,11 @@ def test_the_order_version_changes_whenever_the_leg_order_is_made_or_dropped():
     assert pipeline.matched_names is None
 
 
-def test_count_warm_counts_a_cycle_like_finish():
+def test_a_converged_kernel_result_is_counted_like_a_solved_cycle():
     pipeline = FKPipeline({})
-    pipeline.count_warm(KernelResult(0, 3e-9, 1e-17, 12.5, 0, 2, 1), 10, 2e-5)
-    pipeline.count_warm(KernelResult(0, 5e-9, 1e-17, 20.0, 1, 1, 1), 5, 4e-5)
+    for result, stamp_ns, seconds in ((KernelResult(0, 3e-9, 1e-17, 12.5, 0, 2, 1), 10, 2e-5),
+                                      ((0, 5e-9, 1e-17, 20.0, 1, 1, 1), 5, 4e-5)):
+        assert pipeline.take_kernel_result(result, stamp_ns, seconds) is None
     snapshot = pipeline.stats.snapshot()
     assert (snapshot['solves'], snapshot['gnrmd_max'], snapshot['simplified_max']) == (2, 1, 2)
     assert snapshot['max_residual_m'] == 5e-9 and snapshot['max_condition'] == 20.0

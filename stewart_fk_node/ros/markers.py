@@ -33,7 +33,7 @@ from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
 from ..core import Geometry, kernel
-from ..wire.outputs import put_markers
+from ..cycle.outputs import put_markers
 
 # A viewer redraws at display rate: 30 markers a second look continuous, and at 500 Hz or
 # 2 kHz sending one per pose would cost the node and the viewer for nothing seen.

@@ -46,6 +46,8 @@ from .markers import MARKER_PERIOD_S, PlatformMarkers
 from .parameters import declare_from_table
 from .threads import pin_process, set_realtime_priority
 from ..core.transforms import rpy_to_quaternion
+from ..cycle.fast_path import KIND_MISS, KIND_WRITTEN, SerializedCycle
+from ..cycle.outputs import markers_due, OutputPlan, SLOT_NAMES, START, WRITTEN
 from ..diagnostics import (diagnostic_fields, LEVEL_ERROR, LEVEL_OK, LEVEL_WARN, stats_fields,
                            STATS_KEYS)
 from ..initial_guess import load_initial_guess
@@ -56,8 +58,6 @@ from ..params_file import read_params_file
 from ..pipeline import Cycle, FKPipeline
 from ..stamps import InputStamps
 from ..wire import cdr
-from ..wire.fast_path import SerializedCycle, WRITTEN_OUT
-from ..wire.outputs import markers_due, OutputPlan, SLOT_NAMES, START, WRITTEN
 
 
 class FKShell:
@@ -284,25 +284,24 @@ class FKShell:
         # Under /clock the compiled cycle cannot read the ROS clock: it is given it.
         receipt_ns = (self._ros_clock_ns() if self._receipt_from_ros and stamps.by_node(raw)
                       else -1)
-        out = serialized.run(raw, receipt_ns)
-        if out is not None:
+        run = serialized.run(raw, receipt_ns)
+        if run.kind is not KIND_MISS:
             self._last_input_ns = time.monotonic_ns()
             if serialized.by_node != stamps.last_by_node:
                 self._note_stamping(serialized.by_node)
-        if out is WRITTEN_OUT:
-            lengths = self._wants.slots[:, WRITTEN].tolist()
-            buffer = self._wants.buffer
-            starts = self._slot_starts
-            for slot, publisher in self._slot_publishers:
-                if lengths[slot]:
-                    start = starts[slot]
-                    publisher.publish(buffer[start:start + lengths[slot]].tobytes())
+            if run.kind is KIND_WRITTEN:
+                lengths = self._wants.slots[:, WRITTEN].tolist()
+                buffer = self._wants.buffer
+                starts = self._slot_starts
+                for slot, publisher in self._slot_publishers:
+                    if lengths[slot]:
+                        start = starts[slot]
+                        publisher.publish(buffer[start:start + lengths[slot]].tobytes())
+            else:  # read, and solved past a failed warm cycle
+                sec, nanosec = divmod(run.stamp_ns, 1_000_000_000)
+                self._publish_cycle(sec, nanosec, run.cycle, run.velocities)
             return
         decoded = self._decode(raw)
-        if out is not None:  # read, and solved past a failed warm cycle
-            sec, nanosec = divmod(serialized.stamp_ns, 1_000_000_000)
-            self._publish_cycle(sec, nanosec, out, decoded[4] if decoded else ())
-            return
         self._last_input_ns = time.monotonic_ns()
         if decoded is None:  # undecodable: counted as malformed
             return

@@ -55,7 +55,7 @@ def _parser():
 def _load() -> bool:
     """Import what compiles on the first start; return whether it compiled (no cache)."""
     from ..core import cold, kernel
-    from ..wire import fast_path
+    from ..cycle import fast_path
     return any(f.stats.cache_misses for f in (kernel.warm_cycle, cold.after_warm,
                                               fast_path.joint_state_cycle))
 

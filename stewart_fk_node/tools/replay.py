@@ -31,6 +31,8 @@ import time
 from typing import Dict, Optional, Tuple
 
 from ..core.transforms import rpy_to_quaternion
+from ..cycle.fast_path import KIND_SOLVED, KIND_WRITTEN, SerializedCycle
+from ..cycle.outputs import OutputPlan
 from ..diagnostics import stats_fields, STATS_KEYS
 from ..initial_guess import load_initial_guess
 from ..interface import TF
@@ -38,8 +40,6 @@ from ..params import geometry_from_params
 from ..pipeline import Cycle, FKPipeline
 from ..stamps import InputStamps
 from ..wire import cdr
-from ..wire.fast_path import SerializedCycle, WRITTEN_OUT
-from ..wire.outputs import OutputPlan
 
 JOINT_STATE = 'sensor_msgs/msg/JointState'
 POSE_STAMPED = 'geometry_msgs/msg/PoseStamped'
@@ -227,13 +227,13 @@ def _solve_all(reader, connections: list, pipeline: FKPipeline, output: _Output,
         messages += 1
         bar.update(messages)
         if serialized is not None:
-            out = serialized.run(raw, -1 if header_only else timestamp)
-            if out is WRITTEN_OUT:
+            run = serialized.run(raw, -1 if header_only else timestamp)
+            if run.kind is KIND_WRITTEN:
                 output.write_slots(timestamp)
                 continue
-            if out is not None:  # read, and solved past a failed warm cycle
-                sec, nanosec = divmod(serialized.stamp_ns, 1_000_000_000)
-                output.write(timestamp, sec, nanosec, out, pipeline.solver.threshold_m)
+            if run.kind is KIND_SOLVED:  # read, and solved past a failed warm cycle
+                sec, nanosec = divmod(run.stamp_ns, 1_000_000_000)
+                output.write(timestamp, sec, nanosec, run.cycle, pipeline.solver.threshold_m)
                 continue
         sec, nanosec, names, positions = _decode(joint_states, typestore, raw,
                                                  connection.msgtype)

@@ -24,7 +24,7 @@ and serialized pose publishing skip rclpy's message objects likewise (see
 from __future__ import annotations
 
 import struct
-from typing import Optional, Sequence, Tuple
+from typing import NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -156,6 +156,20 @@ def _doubles_span(buf: memoryview, offset: int) -> Tuple[int, int, int]:
     return count, offset, end
 
 
+class NamesLayout(NamedTuple):
+    """
+    Where the names of a JointState stream lie (:attr:`JointStateReader.names_layout`).
+
+    :ivar offset: where the names sequence starts, from the message's first byte.
+    :ivar raw: its bytes, from the sequence's count to the last name's NUL.
+    :ivar names: the names they decode to.
+    """
+
+    offset: int
+    raw: bytes
+    names: list
+
+
 class JointStateReader:
     """
     Decode the sensor_msgs/msg/JointState messages of one stream.
@@ -236,16 +250,11 @@ class JointStateReader:
         return sec, nanosec, names, self._positions, velocities
 
     @property
-    def names_layout(self) -> Optional[Tuple[int, bytes, list]]:
-        """
-        (offset, bytes, names) of the names sequence last decoded, None before one.
-
-        The offset counts from the message's first byte; the bytes run from the sequence's
-        count to the last name's NUL.
-        """
+    def names_layout(self) -> Optional[NamesLayout]:
+        """Return the layout of the names sequence last decoded, None before one."""
         if self._names_offset < 0:
             return None
-        return self._names_offset, self._names_bytes, self._names
+        return NamesLayout(self._names_offset, self._names_bytes, self._names)
 
     def _layout(self, raw: bytes, offset: int) -> Tuple[list, int, int]:
         """Decode the names at ``offset``; cache them and the positions' layout after them."""

@@ -193,8 +193,8 @@ def node_steps_section(geometry: Geometry, seconds: float, rounds: int) -> str:
     from ...params import defaults
     from ...pipeline import FKPipeline
     from ...wire import cdr
-    from ...wire.fast_path import SerializedCycle
-    from ...wire.outputs import OutputPlan
+    from ...cycle.fast_path import KIND_MISS, SerializedCycle
+    from ...cycle.outputs import OutputPlan
     disp = _motion(geometry, 'steps', seconds)
     writer = cdr.JointStateWriter([f'leg_{i + 1}' for i in range(geometry.n_legs)])
     messages = [writer.write(*divmod(10**9 + k * 2_000_000, 10**9), row)
@@ -214,7 +214,7 @@ def node_steps_section(geometry: Geometry, seconds: float, rounds: int) -> str:
             for raw in messages:
                 before = sum(stats.cold_starts.values())
                 start = clock()
-                if serialized.run(raw) is None:
+                if serialized.run(raw).kind is KIND_MISS:
                     sec, nanosec, names, positions, _ = reader.read(raw)
                     pipeline.process(names, positions, sec * 1_000_000_000 + nanosec)
                     serialized.arm()

@@ -17,7 +17,7 @@ Every output of a converged warm cycle as CDR bytes, written by compiled code in
 
 The node's outputs have fixed layouts once the frames and the node's name are known: a
 template per message in one buffer (a *slot*), into which the compiled cycle
-(:func:`stewart_fk_node.wire.fast_path.joint_state_cycle`, with :func:`write_estimates` and
+(:func:`stewart_fk_node.cycle.fast_path.joint_state_cycle`, with :func:`write_estimates` and
 :func:`write_others`) writes the stamp and the numbers of the wanted ones: the pose, /tf, the
 pose with covariance, the twist, the per-cycle stats (their text values appended) and, when
 due, the markers. The estimates
@@ -36,9 +36,9 @@ from typing import Dict, Optional, Sequence
 from numba import njit, types
 import numpy as np
 
-from . import cdr, clock, text
 from ..core import estimates, kernel
 from ..diagnostics import LEVEL_OK, STATS_KEYS
+from ..wire import cdr, clock, text
 
 POSE, TF, COV, TWIST, STATS, MARKERS = range(6)
 SLOT_NAMES = ('pose', 'tf', 'cov', 'twist', 'stats', 'markers')

@@ -23,27 +23,28 @@ does all of it in one call into machine code: it reads the positions into the so
 buffer, runs the solver's own warm cycle (:func:`kernel.warm_cycle`, not a copy) and writes
 the pose and every other wanted output into their slots (:mod:`.outputs`). Anything else
 (the first message, other names, a malformed message, a failed warm cycle) goes the general
-way: :class:`cdr.JointStateReader` and :meth:`FKPipeline.process`, or the solver's own
-handling of the kernel's result.
+way: :class:`cdr.JointStateReader` and :meth:`FKPipeline.process`, or the pipeline's own
+handling of a kernel result (:meth:`FKPipeline.take_kernel_result`).
 """
 
 from __future__ import annotations
 
+from collections import namedtuple
 import sys
-import time
-from typing import Union
+from typing import NamedTuple, Optional, Sequence
 
 from numba import njit, types
 import numpy as np
 
-from . import cdr, outputs
-from .clock import monotonic_ns, realtime_ns
-from .outputs import (COV, MARKERS, OutputPlan, POSE, SIZE, START, STATS, TF, TWIST, WANT,
-                      WRITTEN)
+from . import outputs
+from .outputs import (COV, MARKERS, OutputPlan, POSE, RATES_BAD, SIZE, START, STATS, TF, TWIST,
+                      WANT, WRITTEN)
 from ..core import estimates, kernel
-from ..core.kernel import KernelResult
+from ..core.kernel import KernelArrays
 from ..pipeline import Cycle, FKPipeline
 from ..stamps import STAMP_AUTO, STAMP_HEADER, STAMP_RECEIPT
+from ..wire import cdr
+from ..wire.clock import monotonic_ns, realtime_ns
 
 # joint_state_cycle's first value when the bytes are not the armed layout: nothing was read
 # or changed. Otherwise the first value is a kernel code.
@@ -125,8 +126,8 @@ def _rates(raw, count, at, order, per_leg, numbers):
     return outputs.RATES_VALID
 
 
-_RESULT = types.Tuple((types.int64, types.float64, types.float64, types.float64, types.int64,
-                      types.int64, types.int64))
+# warm_cycle's result, as the kernel declares it (KernelResult names its fields).
+_RESULT = kernel.warm_cycle.nopython_signatures[0].return_type
 _I1 = types.int64[::1]
 _F1 = types.float64[::1]
 _F2 = types.float64[:, ::1]
@@ -157,7 +158,43 @@ def _stamp(raw, stamping, receipt_ns):
     return sec * 1_000_000_000 + np.int64(_u32(raw, 8)), np.int64(0)
 
 
-@njit(types.Tuple((_RESULT, types.int64, types.int64, types.boolean, types.int64))(
+class CycleAnswer(NamedTuple):
+    """
+    What :func:`joint_state_cycle` returns, by name, in its order.
+
+    :ivar result: :func:`kernel.warm_cycle`'s (:class:`KernelResult` fields); code
+        :data:`MISS` when the bytes are not the armed layout (nothing read or changed).
+    :ivar stamp_ns: the outputs' stamp, ns.
+    :ivar solve_ns: the time in the warm cycle, ns.
+    :ivar rates: an outputs.RATES_* code: RATES_BAD is counted, and the twist then comes
+        from the poses.
+    :ivar by_node: 1 when the stamp is the receipt time, else 0.
+    :ivar velocity_count: the velocities in the message.
+    :ivar velocity_at: where they start in it.
+    """
+
+    result: tuple
+    stamp_ns: int
+    solve_ns: int
+    rates: int
+    by_node: int
+    velocity_count: int
+    velocity_at: int
+
+
+# The arrays joint_state_cycle takes after the message, in its order: the outputs' and the
+# pipeline's, then the solver's (KernelArrays). The compiled call takes them one by one (a
+# record crossing into numba costs twice as much); a test holds these names to its parameters.
+CycleArrays = namedtuple('CycleArrays', (
+    'buffer', 'slots', 'control', 'per_leg', 'numbers', 'keys', 'key_offsets', 'marker_offsets',
+    'est', 'track', 'stamps') + KernelArrays._fields)
+
+
+_ANSWER = types.Tuple((_RESULT, types.int64, types.int64, types.int64, types.int64,
+                       types.int64, types.int64))
+
+
+@njit(_ANSWER(
     _BYTES, types.int64, types.int64, types.int64, types.int16[::1], types.uint8[::1],
     types.int64[:, ::1], _I1, _F2, _F1, _TEXT, _I1, _I1, _F2, _F2, _I1, _F2, _F2, _F1, _F1,
     _I1, _F2, _F2, _F2), cache=True, nogil=True)
@@ -175,17 +212,14 @@ def joint_state_cycle(raw, stamping, receipt_ns, names_at, names, buffer, slots,
     ``track`` and into the pose slot, and the other wanted slots are written
     (:mod:`.outputs`: ``buffer`` ... ``marker_offsets``; ``est``: the estimator's J+).
 
-    :return: (warm_cycle's result, the outputs' stamp in ns, the time in the warm cycle in ns,
-        whether the velocities were bad: counted, and the twist from poses; 1 when the stamp
-        is the receipt time, else 0); the result's code :data:`MISS` when nothing was read
-        or changed (decode it the general way).
+    :return: a :class:`CycleAnswer` as a plain tuple.
     """
     for slot in range(slots.shape[0]):
         slots[slot, WRITTEN] = 0
     n = values.shape[0]
     start, velocity_count, velocity_at = _layout(raw, names_at, names, n)
     if start < 0:
-        return (MISS, 0.0, 0.0, 0.0, 0, 0, 0), np.int64(0), np.int64(0), False, np.int64(0)
+        return (MISS, 0.0, 0.0, 0.0, 0, 0, 0), 0, 0, 0, 0, 0, 0
     stamp_ns, by_node = _stamp(raw, stamping, receipt_ns)
     sec = stamp_ns // 1_000_000_000
     nanosec = stamp_ns - sec * 1_000_000_000
@@ -196,7 +230,8 @@ def joint_state_cycle(raw, stamping, receipt_ns, names_at, names, buffer, slots,
     result = kernel.warm_cycle(legs, vectors, settings, values, order, cols, jac, work)
     solve_ns = monotonic_ns() - began
     if result[0] != kernel.CONVERGED:
-        return result, stamp_ns, solve_ns, False, by_node
+        return (result, stamp_ns, solve_ns, outputs.RATES_NONE, by_node, velocity_count,
+                velocity_at)
     pose = vectors[kernel.POSE, :6]
     estimates.track_push(track, stamps, pose, stamp_ns)
     rates_state = outputs.RATES_NONE
@@ -218,7 +253,7 @@ def joint_state_cycle(raw, stamping, receipt_ns, names_at, names, buffer, slots,
                              key_offsets, marker_offsets, numbers, result[4], result[5],
                              result[6], solve_ns, result[1], result[3],
                              settings[kernel.THRESHOLD])
-    return result, stamp_ns, solve_ns, rates_state == outputs.RATES_BAD, by_node
+    return result, stamp_ns, solve_ns, rates_state, by_node, velocity_count, velocity_at
 
 
 def names_pattern(names_bytes: bytes, names_at: int) -> np.ndarray:
@@ -242,8 +277,31 @@ def names_pattern(names_bytes: bytes, names_at: int) -> np.ndarray:
     return pattern
 
 
-# SerializedCycle.run's answer when the compiled call wrote the outputs (the plan holds them).
-WRITTEN_OUT = True
+# CycleRun.kind: the plan's slots hold every output of the message; read, and solved past a
+# failed warm cycle; not the armed layout, nothing read (decode it the general way).
+KIND_WRITTEN = 'written'
+KIND_SOLVED = 'solved'
+KIND_MISS = 'miss'
+
+
+class CycleRun(NamedTuple):
+    """
+    What :meth:`SerializedCycle.run` did with one message.
+
+    :ivar kind: :data:`KIND_WRITTEN`, :data:`KIND_SOLVED` or :data:`KIND_MISS`.
+    :ivar cycle: the :class:`Cycle` (publish its outputs when ``cycle.success``), SOLVED only.
+    :ivar stamp_ns: the stamp of its outputs, ns, SOLVED only.
+    :ivar velocities: the message's velocities in its order, SOLVED only.
+    """
+
+    kind: str
+    cycle: Optional[Cycle] = None
+    stamp_ns: int = 0
+    velocities: Sequence[float] = ()
+
+
+RUN_WRITTEN = CycleRun(KIND_WRITTEN)
+RUN_MISS = CycleRun(KIND_MISS)
 
 
 class SerializedCycle:
@@ -252,8 +310,8 @@ class SerializedCycle:
 
     :meth:`run` takes the compiled path once :meth:`arm` has seen a message whose names the
     pipeline matched, and while the pipeline's leg order is the one made from those names
-    (else it returns None); :meth:`arm` after every message that went the general way keeps
-    it armed for the names in force.
+    (else it answers :data:`RUN_MISS`); :meth:`arm` after every message that went the
+    general way keeps it armed for the names in force.
 
     :param pipeline: the pipeline that owns the solver, the track and the statistics.
     :param reader: the reader of the general way (its cached layout is what gets armed).
@@ -261,7 +319,7 @@ class SerializedCycle:
     :param stamping: the stamp of the outputs, a stamps.STAMP_ code (``input.stamp``).
     :ivar by_node: whether the last message :meth:`run` read is stamped with its receipt
         time (1 or 0).
-    :ivar stamp_ns: the stamp of its outputs, ns, when :meth:`run` returned a Cycle.
+    :ivar arrays: what the compiled call works on (:class:`CycleArrays`).
     """
 
     def __init__(self, pipeline: FKPipeline, reader: cdr.JointStateReader,
@@ -269,7 +327,6 @@ class SerializedCycle:
         self._pipeline = pipeline
         self._stamping = stamping
         self.by_node = int(stamping == STAMP_RECEIPT)
-        self.stamp_ns = 0
         self._reader = reader
         self.plan = plan
         self._names_at = -1
@@ -277,11 +334,12 @@ class SerializedCycle:
         self._names_bytes = b''
         self._names = np.zeros(0, dtype=np.int16)
         n = pipeline.geometry.n_legs
-        self._arrays = (plan.buffer, plan.slots, plan.control, plan.per_leg, plan.numbers,
-                        plan.keys, plan.key_offsets, plan.marker_offsets,
-                        estimates.estimate_array(n),
-                        pipeline.track, pipeline.track_stamps,
-                        *pipeline.solver.kernel_arrays)  # the solver's interface for this
+        self.arrays = CycleArrays(
+            plan.buffer, plan.slots, plan.control, plan.per_leg, plan.numbers, plan.keys,
+            plan.key_offsets, plan.marker_offsets, estimates.estimate_array(n),
+            pipeline.track, pipeline.track_stamps, *pipeline.kernel_arrays)
+        self._arrays = tuple(self.arrays)  # * of a plain tuple: CPython's fast path
+        self._take = pipeline.take_kernel_result
 
     @property
     def armed(self) -> bool:
@@ -293,49 +351,42 @@ class SerializedCycle:
         pipeline = self._pipeline
         names = pipeline.matched_names
         layout = self._reader.names_layout
-        if (names is None or layout is None or layout[2] != names or not _LITTLE_ENDIAN_HOST
+        if (names is None or layout is None or layout.names != names
+                or not _LITTLE_ENDIAN_HOST
                 or len(names) != pipeline.geometry.n_legs):  # other joints: the general way
             self._names_at = -1
             self._armed_version = -1
-        elif (pipeline.order_version != self._armed_version or layout[1] != self._names_bytes
-              or layout[0] != self._names_at):
+        elif (pipeline.order_version != self._armed_version
+              or layout.raw != self._names_bytes or layout.offset != self._names_at):
             self._armed_version = pipeline.order_version
-            self._names_bytes = layout[1]
-            self._names = names_pattern(layout[1], layout[0])
-            self._names_at = layout[0]
+            self._names_bytes = layout.raw
+            self._names = names_pattern(layout.raw, layout.offset)
+            self._names_at = layout.offset
 
-    def run(self, raw: bytes, receipt_ns: int = -1) -> Union[bool, Cycle, None]:
+    def run(self, raw: bytes, receipt_ns: int = -1) -> CycleRun:
         """
         Solve one message if it has the armed layout.
 
+        A converged warm cycle is counted in the pipeline's statistics and its outputs are
+        in the plan's slots (:data:`RUN_WRITTEN`); a warm cycle that did not converge or was
+        not possible goes on as in :meth:`FKSolver.solve` (:data:`KIND_SOLVED`).
+
         :param receipt_ns: the node's clock at its arrival (ns), for a stamp on arrival under
             /clock; -1: the compiled cycle reads the system's clock, the ROS clock then.
-
-        :return: :data:`WRITTEN_OUT` for a converged warm cycle (counted in the pipeline's
-            statistics; the plan's slots hold its outputs); a :class:`Cycle` when the
-            message was read but the warm cycle did not converge or was not possible (the
-            solver went on as in :meth:`FKSolver.solve`; publish its outputs when
-            ``cycle.success``); None when the message is not in the armed layout (nothing
-            read: take the general way).
         """
         pipeline = self._pipeline
         if pipeline.order_version != self._armed_version:
-            return None  # the leg order was made again since arm(): not for the armed bytes
-        out, stamp_ns, solve_ns, bad_velocities, by_node = joint_state_cycle(
-            raw, self._stamping, receipt_ns, self._names_at, self._names, *self._arrays)
-        code = out[0]
-        elapsed = solve_ns * 1e-9
-        if code == MISS:
-            return None
-        self.by_node = by_node  # 1 or 0
-        if code == kernel.CONVERGED:  # the steady state: no KernelResult made
-            pipeline.count_warm(out, stamp_ns, elapsed, by_node)
-            if bad_velocities:
-                pipeline.stats.bad_velocities += 1
-            return WRITTEN_OUT
-        self.stamp_ns = stamp_ns
-        pipeline.note_stamp(stamp_ns, by_node)
-        start = time.perf_counter()
-        solved = pipeline.solver.resume(KernelResult._make(out))
-        elapsed += time.perf_counter() - start
-        return pipeline.finish(solved, elapsed, stamp_ns)
+            return RUN_MISS  # the leg order was made again since arm(): not the armed bytes
+        # CycleAnswer's fields, unpacked: the steady state reads them once each.
+        (result, stamp_ns, solve_ns, rates, by_node, velocity_count,
+         velocity_at) = joint_state_cycle(raw, self._stamping, receipt_ns, self._names_at,
+                                          self._names, *self._arrays)
+        if result[0] == MISS:
+            return RUN_MISS
+        self.by_node = by_node
+        cycle = self._take(result, stamp_ns, solve_ns * 1e-9, by_node, rates == RATES_BAD)
+        if cycle is None:
+            return RUN_WRITTEN
+        velocities = (np.frombuffer(raw, '<f8', velocity_count, velocity_at).tolist()
+                      if velocity_count else [])
+        return CycleRun(KIND_SOLVED, cycle, stamp_ns, velocities)
