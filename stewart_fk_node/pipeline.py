@@ -31,8 +31,8 @@ import numpy as np
 from .core import FKResult, FKSolver, Residual, Status
 from .core.estimates import NO_STAMP, track_arrays, track_interval, track_push, TRACKED
 from .core.kernel import CONVERGED, KernelArrays, KernelResult
-from .core.solvers import NOT_NUMBERS
-from .core.tuning import calibrate, ThresholdTuner
+from .core.results import NOT_NUMBERS
+from .core.tuning import AutoThreshold
 from .core.uncertainty import (length_variances, pose_covariance, sensitivity,
                                twist_from_poses, twist_from_rates)
 from .params import BY_NAME, geometry_from_params, joint_names_of, merged, PARAMS
@@ -218,8 +218,8 @@ class FKPipeline:
         except ValueError as exc:
             raise ValueError(str(exc).replace('stddev_m', 'input.length_stddev')) from None
         self._residual = Residual(self.geometry)
-        self._tuner: Optional[ThresholdTuner] = None
-        self._step_costs: Optional[Tuple[float, float]] = None
+        self._tuner: Optional[AutoThreshold] = None
+        self._step_costs: Optional[Tuple[float, float]] = None  # timed once, when first tuned
         self.stats = Statistics()
         for spec in PARAMS:  # the run-time settings, by the table
             if spec.sets:
@@ -325,7 +325,7 @@ class FKPipeline:
     def finish(self, result: FKResult, elapsed_s: float, stamp_ns: Optional[int]) -> Cycle:
         """Count a solver result (the tuner, rejects, statistics); return the Cycle."""
         if self._tuner is not None:
-            self._tune(result.iterations, result.factorizations)
+            self._tuner.record(result.iterations, result.factorizations)
         if result.status is Status.INVALID_INPUT:
             reason = 'malformed' if result.input_error == NOT_NUMBERS else result.input_error
             return self.reject(reason, result.message)
@@ -366,18 +366,9 @@ class FKPipeline:
             solved = self.solver.resume(KernelResult._make(result))
             return self.finish(solved, solve_time_s + time.perf_counter() - start, stamp_ns)
         if self._tuner is not None:
-            self._tune(gnrmd + simplified, factorizations)
+            self._tuner.record(gnrmd + simplified, factorizations)
         self.stats.record_solved(gnrmd, simplified, worst, condition, solve_time_s)
         return None
-
-    def _tune(self, iterations: int, factorizations: int) -> None:
-        """Feed the threshold tuner one cycle's work; apply its threshold."""
-        per_step, per_factorization = self._step_costs
-        tuner = self._tuner
-        tuner.record(iterations * per_step + factorizations * per_factorization)
-        threshold = tuner.threshold_m
-        if threshold != self.solver.threshold_m:
-            self.solver.threshold_m = threshold
 
     def sensitivity(self, pose: Sequence[float]) -> Tuple[np.ndarray, float]:
         """Return J+ at ``pose`` (6, n) and the 2-norm condition number of J (eq. 8)."""
@@ -432,7 +423,7 @@ class FKPipeline:
     def threshold_m(self, value: float) -> None:
         self.solver.threshold_m = value
         if self._tuner is not None:  # a new starting point for the tuner
-            self._tuner = ThresholdTuner(value)
+            self._tuner = AutoThreshold(self.solver, self._step_costs, value)
 
     @property
     def auto_threshold(self) -> bool:
@@ -442,9 +433,8 @@ class FKPipeline:
     @auto_threshold.setter
     def auto_threshold(self, value: bool) -> None:
         if value and self._tuner is None:
-            if self._step_costs is None:  # time a step and a factorization, once
-                self._step_costs = calibrate(self.solver, self.geometry.workspace_centre)
-            self._tuner = ThresholdTuner(self.solver.threshold_m)
+            self._tuner = AutoThreshold(self.solver, self._step_costs)
+            self._step_costs = self._tuner.step_costs
         elif not value:
             self._tuner = None
 

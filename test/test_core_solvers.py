@@ -25,7 +25,7 @@ from stewart_fk_node.core import (FKSolver, inverse_kinematics, jacobian, Method
 from stewart_fk_node.core import kernel
 from stewart_fk_node.core.geometry import Geometry
 from stewart_fk_node.core.kernel import KernelResult
-from stewart_fk_node.core.solvers import FKResult, warm_result
+from stewart_fk_node.core.results import FKResult, warm_result
 from stewart_fk_node.core.trajectories import sample
 
 

@@ -18,7 +18,8 @@ import numpy as np
 import pytest
 from stewart_fk_node.core import FKSolver, paper_preset
 from stewart_fk_node.core.trajectories import sample
-from stewart_fk_node.core.tuning import calibrate, GRID_MAX_M, GRID_MIN_M, ThresholdTuner
+from stewart_fk_node.core.tuning import (AutoThreshold, calibrate, GRID_MAX_M, GRID_MIN_M,
+                                         ThresholdTuner, work_s)
 from stewart_fk_node.params import defaults
 from stewart_fk_node.pipeline import FKPipeline
 
@@ -27,7 +28,7 @@ COSTS = (1.0, 4.0)  # a step, a factorization: the ratio measured here (~4 us vs
 
 
 def _cost(result):
-    return result.iterations * COSTS[0] + result.factorizations * COSTS[1]
+    return work_s(COSTS, result.iterations, result.factorizations)
 
 
 def _fixed(inputs, threshold):
@@ -41,14 +42,13 @@ def test_tuner_lands_within_10_percent_of_the_best_fixed_threshold(trajectory):
                                        np.arange(0.0, 20.0, 0.002))[0].tolist()]
     best = min(_fixed(inputs, th) for th in (1e-5, 1e-4, 2.5e-4, 5e-4, 1e-3, 2e-3, 4e-3, 8e-3))
     solver = FKSolver(GEOMETRY)
-    tuner = ThresholdTuner(solver.threshold_m)
+    auto = AutoThreshold(solver, COSTS)
     costs = []
     for d in inputs:
-        solver.threshold_m = tuner.threshold_m
         result = solver.solve(d)
         assert result.success
-        costs.append(_cost(result))
-        tuner.record(costs[-1])
+        costs.append(auto.record(result.iterations, result.factorizations))
+    tuner = auto.tuner
     settled = np.mean(costs[len(costs) // 2:])
     assert settled <= 1.10 * best, (settled, best, tuner.best_m)
     assert GRID_MIN_M <= tuner.best_m <= GRID_MAX_M

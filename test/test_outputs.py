@@ -108,7 +108,7 @@ def test_no_estimate_is_written_at_a_singular_pose():
 def test_the_general_way_publishes_no_estimate_at_a_singular_pose(graph):
     from ros_harness import start_node
     from stewart_fk_node.core import paper_preset
-    from stewart_fk_node.core.solvers import warm_result
+    from stewart_fk_node.core.results import warm_result
     from stewart_fk_node.pipeline import Cycle
     node = start_node(graph)
     published = []

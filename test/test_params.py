@@ -34,8 +34,10 @@ def test_every_run_time_parameter_names_what_it_sets():
         owner, attribute = spec.sets.split('.')
         target = pipeline if owner == 'pipeline' else pipeline.solver
         assert owner in ('pipeline', 'solver'), spec.name
-        assert isinstance(getattr(type(target), attribute), property), spec.sets
-        assert getattr(type(target), attribute).fset is not None, spec.sets
+        descriptor = getattr(type(target), attribute)  # settable: a data descriptor
+        assert hasattr(descriptor, '__set__') and hasattr(descriptor, '__get__'), spec.sets
+        if isinstance(descriptor, property):
+            assert descriptor.fset is not None, spec.sets
 
 
 def test_the_solver_defaults_are_the_tables():

@@ -35,7 +35,7 @@ from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .solvers import Engine
+from .engine import Engine
 
 # The grid: 1e-6 m ... 1e-2 m in factors of two (a threshold below the tolerance would make
 # every step a GNRMD step; above 1 cm GNRMD would hardly ever run).
@@ -162,3 +162,40 @@ class ThresholdTuner:
         self.moves += self._moved
         self._scores = {}
         self._current = []
+
+
+def work_s(step_costs: Tuple[float, float], iterations: int, factorizations: int) -> float:
+    """Return a cycle's estimated solve time, s: its work at :func:`calibrate`'s costs."""
+    per_step, per_factorization = step_costs
+    return iterations * per_step + factorizations * per_factorization
+
+
+class AutoThreshold:
+    """
+    The tuner driving one solver's threshold: the loop of ``solver.auto_threshold``.
+
+    After each cycle, :meth:`record` scores its work and sets the solver's threshold to the
+    tuner's for the next one. The node's pipeline, the bench and the tests all run this loop.
+
+    :param solver: an :class:`~.solvers.FKSolver` (its ``threshold_m`` is set).
+    :param step_costs: (s per step, s per factorization); None: :func:`calibrate` them.
+    :param initial_m: the starting threshold; None: the solver's.
+    """
+
+    def __init__(self, solver, step_costs: Optional[Tuple[float, float]] = None,
+                 initial_m: Optional[float] = None, window: int = WINDOW) -> None:
+        self._solver = solver
+        self.step_costs = step_costs if step_costs is not None else calibrate(
+            solver, solver.geometry.workspace_centre)
+        self.tuner = ThresholdTuner(solver.threshold_m if initial_m is None else initial_m,
+                                    window)
+        solver.threshold_m = self.tuner.threshold_m
+
+    def record(self, iterations: int, factorizations: int) -> float:
+        """Feed the tuner one cycle's work; apply its threshold; return the work, s."""
+        cost = work_s(self.step_costs, iterations, factorizations)
+        self.tuner.record(cost)
+        threshold = self.tuner.threshold_m
+        if threshold != self._solver.threshold_m:
+            self._solver.threshold_m = threshold
+        return cost

@@ -344,36 +344,35 @@ def _trimmed_mean_us(times_ns: Sequence[int]) -> float:
 
 def auto_threshold_section(seconds: float) -> str:
     """Compare the self-tuning threshold with every fixed one, on several motions."""
-    from ...core.tuning import calibrate, ThresholdTuner
+    from ...core.tuning import AutoThreshold, calibrate, work_s
 
     geometry = paper_preset()
-    per_step, per_factorization = calibrate(FKSolver(geometry), geometry.workspace_centre)
+    step_costs = calibrate(FKSolver(geometry), geometry.workspace_centre)
+    per_step, per_factorization = step_costs
     grid = (1e-5, 1e-4, 2.5e-4, 5e-4, 1e-3, 2e-3, 4e-3, 8e-3)
     clock = time.perf_counter_ns
     rows = []
 
-    def run(solver, inputs, tuner=None):
+    def run(solver, inputs, auto=None):
         times, costs = [], []
         for d in inputs:
             start = clock()
-            if tuner is not None:
-                threshold = tuner.threshold_m
-                if threshold != solver.threshold_m:
-                    solver.threshold_m = threshold
             result = solver.solve(d)
-            cost = result.iterations * per_step + result.factorizations * per_factorization
-            if tuner is not None:
-                tuner.record(cost)
+            if auto is not None:
+                costs.append(auto.record(result.iterations, result.factorizations))
+            else:
+                costs.append(work_s(step_costs, result.iterations, result.factorizations))
             times.append(clock() - start)
-            costs.append(cost)
         half = len(inputs) // 2
         return float(np.mean(costs[half:])) * 1e6, _trimmed_mean_us(times[half:])
 
     for trajectory in ('eq23', 'actuators_1_3', 'all_axes', 'steps'):
         inputs = list(np.array(_motion(geometry, trajectory, seconds), dtype=float))
         fixed = {th: run(FKSolver(geometry, threshold_m=th), inputs) for th in grid}
-        tuner = ThresholdTuner(1e-4)
-        auto = run(FKSolver(geometry), inputs, tuner)
+        solver = FKSolver(geometry)
+        auto_threshold = AutoThreshold(solver, step_costs, 1e-4)
+        auto = run(solver, inputs, auto_threshold)
+        tuner = auto_threshold.tuner
         best = min(fixed, key=lambda th: fixed[th][0])
         rows.append([trajectory, f'{best:g}', f'{fixed[best][0]:.2f}', f'{fixed[1e-4][0]:.2f}',
                      f'{tuner.best_m:.3g}', f'{auto[0]:.2f}',

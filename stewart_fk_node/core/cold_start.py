@@ -1,0 +1,130 @@
+# Copyright 2026 stewart_fk_node developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+
+"""
+How a solver starts cold: the network's guess, then the workspace centre, in one budget.
+
+A cold start (first cycle, after a reset or a failure, a jump) tries each start in turn
+until one converges inside the workspace; with a compiled network, or none, the whole of it
+is one compiled call (:func:`.cold.after_warm`).
+"""
+
+from __future__ import annotations
+
+from typing import List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from . import cold, kernel
+from .engine import Outcome, Spent
+from .kernel import KernelResult
+from .results import FKResult, Status, STATUS_CODES
+
+
+class ColdStarts:
+    """
+    The cold starts of :class:`~.solvers.FKSolver`.
+
+    A subclass provides ``_engine``, ``_start`` / ``_start_array`` (the centre), ``_network``
+    (packed weights, :data:`cold.NO_NETWORK`, or None: called from Python),
+    ``initial_guess``, ``warm_start``, ``reset()`` and the settings.
+    """
+
+    def _keep(self) -> Tuple[float, ...]:
+        """Carry a cold solution into the next cycle (warm start); return the pose."""
+        engine = self._engine
+        if self.warm_start:
+            engine.have_pose = True
+            np.add(engine.measured, engine.f, out=engine.model)
+        return tuple(engine.pose.tolist())
+
+    def _guesses(self) -> List[Tuple[str, Sequence[float]]]:
+        """Return the cold starts to try in order: the network's guess (if any), the centre."""
+        guesses = []
+        if self.initial_guess is not None:
+            guess = self.initial_guess(tuple(self._engine.measured.tolist()))
+            if guess is not None:
+                guesses.append(('network', guess))
+        guesses.append(('centre', self._start))
+        return guesses
+
+    def _cold(self, failure: Optional[Outcome], spent: Spent) -> FKResult:
+        """Solve from a cold start within what is left of the budget after ``spent``."""
+        engine = self._engine
+        jump = failure.jump if failure is not None else ''
+        self.reset()
+        last = failure
+        source = 'previous'
+        for source, guess in self._guesses():
+            budget = self.max_iterations - spent.gnrmd - spent.simplified
+            if budget <= 0:
+                break
+            engine.pose[:] = guess
+            engine.have_cols = False
+            worst, total = engine.evaluate()
+            last = engine.iterate(worst, total, self._threshold_for_rule(), self._tolerance_m,
+                                  budget, self._rule, self.renew_ratio, True)
+            spent = spent.add(last)
+            if last.status is Status.CONVERGED:
+                if engine.in_workspace():
+                    pose = self._keep()
+                    return self._cold_result(pose, last, spent, source, jump)
+                last = last._replace(
+                    status=Status.OUTSIDE_WORKSPACE,
+                    message=STATUS_CODES[kernel.OUTSIDE_WORKSPACE][1])
+        return self._cold_result(tuple(engine.pose.tolist()), last, spent, source, jump)
+
+    def _cold_compiled(self, warm: KernelResult, values: Sequence[float]
+                       ) -> Optional[FKResult]:
+        """
+        Solve the cold start after ``warm`` in one compiled call (network compiled, or none).
+
+        :return: the result, or None for inputs that cannot be solved (nothing was solved:
+            the caller says why).
+        """
+        engine = self._engine
+        if values.__class__ is not np.ndarray or values.dtype != np.float64 \
+                or not values.flags.c_contiguous:
+            if engine.take(values)[0]:
+                return None
+            values = engine.values
+        code, worst, total, condition, gnrmd, simplified, factorizations, source, budget = \
+            cold.after_warm(engine.legs, engine.vectors, engine.settings, values, engine.order,
+                            self._network, self._start_array, engine.cols, engine.jac,
+                            engine.work, self._threshold_for_rule(), self._tolerance_m,
+                            self.max_iterations, warm.code, warm.gnrmd_iterations,
+                            warm.simplified_iterations, warm.factorizations, self.warm_start)
+        if code == kernel.BAD_INPUT:
+            return None
+        failure = None if warm.code == kernel.NOT_WARM else \
+            engine.outcome(self.max_iterations, warm)
+        jump = failure.jump if failure is not None else ''
+        spent = Spent(gnrmd, simplified, factorizations)
+        pose = tuple(engine.pose.tolist())
+        name = cold.SOURCES[source] if source >= 0 else 'previous'
+        if code < 0:  # the warm cycle spent the budget before a cold start could begin
+            return self._cold_result(pose, failure, spent, name, jump)
+        last = engine.outcome(budget, KernelResult(code, worst, total, condition, 0, 0, 0))
+        return self._cold_result(pose, last, spent, name, jump)
+
+    def _cold_result(self, pose: Tuple[float, ...], last: Outcome, spent: Spent,
+                     source: str, jump: str) -> FKResult:
+        return FKResult(pose=pose, status=last.status,
+                        iterations=spent.gnrmd + spent.simplified,
+                        gnrmd_iterations=spent.gnrmd, simplified_iterations=spent.simplified,
+                        residual_max_m=last.worst, factorizations=spent.factorizations,
+                        cold_start=True, guess=source, condition=self._engine.condition,
+                        message='' if last.status is Status.CONVERGED else last.message,
+                        jump=jump)

@@ -1,0 +1,131 @@
+# Copyright 2026 stewart_fk_node developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+
+"""
+What a solve returns: :class:`FKResult` with a :class:`Status`, and the kernel's codes mapped.
+
+A numerical failure is a result, never an exception; ``input_error`` says what was wrong
+with an input the solver refused (:data:`INPUT_ERRORS`).
+"""
+
+from __future__ import annotations
+
+import enum
+from typing import NamedTuple, Tuple
+
+from . import kernel
+
+# What is wrong with the input of an INVALID_INPUT result (FKResult.input_error).
+WRONG_COUNT = 'wrong_count'
+NOT_NUMBERS = 'not_numbers'
+NON_FINITE = 'non_finite'
+UNREACHABLE = 'unreachable'  # no pose has these lengths: L0 + L <= 0, or too large to solve
+INPUT_ERRORS = (WRONG_COUNT, NOT_NUMBERS, NON_FINITE, UNREACHABLE)
+
+
+class Status(str, enum.Enum):
+    """Outcome of one solve."""
+
+    CONVERGED = 'converged'
+    MAX_ITERATIONS = 'max_iterations'
+    SINGULAR = 'singular'
+    NO_DESCENT = 'no_descent'
+    INVALID_INPUT = 'invalid_input'
+    OUTSIDE_WORKSPACE = 'outside_workspace'
+
+
+class FKResult(NamedTuple):
+    """
+    One forward kinematics solution.
+
+    :ivar pose: (roll, pitch, yaw, x, y, z) in rad and m, platform {U} in base {L}; the last
+        iterate when ``status`` is not converged (never publish it then).
+    :ivar status: :class:`Status`.
+    :ivar iterations: steps taken (full-Jacobian + simplified).
+    :ivar gnrmd_iterations: full-Jacobian steps (NR, GNRMD or two-step).
+    :ivar simplified_iterations: simplified Newton steps with a fixed C (eq. 16), rejected
+        ones included.
+    :ivar residual_max_m: max |F_i| at ``pose``, m.
+    :ivar factorizations: Jacobian pseudoinverses computed in this solve.
+    :ivar cold_start: whether the solve started from a guess rather than the previous pose.
+    :ivar guess: where the first iterate came from: 'previous', 'network', 'centre', 'given'.
+    :ivar condition: 2-norm condition number of the Jacobian of the C in use (nan if none).
+    :ivar message: why it failed ('' on success).
+    :ivar jump: why a cycle that had a previous pose was solved from a cold start: 'input'
+        (the input changed by more than ``jump_threshold_m``), 'branch' (the branch guard: the
+        warm solution moved further than the input change explains), '' otherwise.
+    :ivar input_error: for ``invalid_input``, one of :data:`INPUT_ERRORS`; '' otherwise.
+    """
+
+    pose: Tuple[float, ...]
+    status: Status
+    iterations: int
+    gnrmd_iterations: int
+    simplified_iterations: int
+    residual_max_m: float
+    factorizations: int
+    cold_start: bool
+    guess: str
+    condition: float
+    message: str
+    jump: str = ''
+    input_error: str = ''
+
+    @property
+    def success(self) -> bool:
+        """Whether the pose solves the input within the tolerance and the workspace."""
+        return self.status is Status.CONVERGED
+
+
+_new = tuple.__new__
+
+
+def warm_result(pose: Tuple[float, ...], result: Tuple) -> FKResult:
+    """
+    Return the FKResult of a converged warm cycle: the per-cycle path's one construction.
+
+    :param result: a :class:`KernelResult`, or the kernel's tuple in its field order (the
+        per-cycle path names no tuple it does not keep).
+
+    Built from a tuple in :class:`FKResult`'s field order, not by keyword: keyword
+    arguments cost a third of a microsecond more, a tenth of a warm solve.
+    ``test_core_solvers`` holds it equal to the keyword form.
+    """
+    _, worst, _, condition, gnrmd, simplified, factorizations = result  # KernelResult's order
+    return _new(FKResult, (pose, Status.CONVERGED, gnrmd + simplified, gnrmd, simplified,
+                           worst, factorizations, False, 'previous', condition, '', '', ''))
+
+
+# Kernel code -> (status, message template, jump). A jump code is not a final status: the
+# cycle is solved again from a cold start; the status stands only when no budget is left.
+STATUS_CODES = {
+    kernel.CONVERGED: (Status.CONVERGED, '', ''),
+    kernel.MAX_ITERATIONS: (Status.MAX_ITERATIONS,
+                            'no convergence in {budget} iterations (max residual {worst:.3g} m)',
+                            ''),
+    kernel.SINGULAR: (Status.SINGULAR, 'singular Jacobian (condition {condition:.3g})', ''),
+    kernel.NO_DESCENT: (Status.NO_DESCENT,
+                        'no descent (lambda below {lambda_min:.3g}, max residual {worst:.3g} m)',
+                        ''),
+    kernel.DIVERGED: (Status.NO_DESCENT, 'the iteration diverged (non-finite residual)', ''),
+    kernel.OUTSIDE_WORKSPACE: (Status.OUTSIDE_WORKSPACE,
+                               'converged outside the workspace bounds (another assembly mode)',
+                               ''),
+    kernel.BAD_INPUT: (Status.INVALID_INPUT, '', ''),
+    kernel.INPUT_JUMP: (Status.MAX_ITERATIONS, 'input jump of {worst:.3g} m', 'input'),
+    kernel.BRANCH_JUMP: (Status.MAX_ITERATIONS,
+                         'the pose jumped further than the input change explains (branch '
+                         'guard) and no iterations were left to solve it again', 'branch'),
+}
