@@ -140,3 +140,26 @@ def test_ignoring_other_joints_still_wants_every_leg_once(names, reason):
     pipeline = FKPipeline({'input.ignore_unknown_joints': True})
     cycle = pipeline.process(names, [0.1] * len(names), 1)
     assert cycle.reject == reason
+
+
+def test_from_params_loads_the_network_that_fits_and_says_why_none_does():
+    fits = FKPipeline.from_params({})
+    assert fits.initial_guess is not None and fits.guess_note == ''
+    assert fits.solver.initial_guess is fits.initial_guess
+    other = FKPipeline.from_params({'geometry.base_radius': 0.9})
+    assert other.initial_guess is None and other.solver.initial_guess is None
+    assert 'trained for geometry' in other.guess_note
+
+
+def test_the_leg_order_is_made_once_per_change_of_names():
+    from stewart_fk_node.pipeline import LegMatcher
+    legs = LegMatcher(NAMES, ignore_unknown_joints=True)
+    assert legs.match(['wrist'] + NAMES[::-1]) == ('', '')
+    assert legs.order == [6, 5, 4, 3, 2, 1] and legs.gather.tolist() == legs.order
+    version = legs.order_version
+    assert legs.match(['wrist'] + NAMES[::-1]) == ('', '') and legs.order_version == version
+    assert legs.leg_rates([9.0, 6, 5, 4, 3, 2, 1]) == [1, 2, 3, 4, 5, 6]
+    assert legs.leg_rates([9.0, 6, 5, 4, 3, 2, math.inf]) is None
+    assert legs.leg_rates([1.0] * 6) is None  # not one per name
+    assert legs.match(NAMES[:5])[0] == 'missing_names' and legs.matched_names is None
+    assert legs.order_version == version + 1

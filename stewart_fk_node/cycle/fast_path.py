@@ -330,7 +330,8 @@ class SerializedCycle:
         self._reader = reader
         self.plan = plan
         self._names_at = -1
-        self._armed_version = -1  # the pipeline's order_version when armed
+        self._legs = pipeline.legs  # its order_version: read every message
+        self._armed_version = -1  # the legs' order_version when armed
         self._names_bytes = b''
         self._names = np.zeros(0, dtype=np.int16)
         n = pipeline.geometry.n_legs
@@ -374,8 +375,7 @@ class SerializedCycle:
         :param receipt_ns: the node's clock at its arrival (ns), for a stamp on arrival under
             /clock; -1: the compiled cycle reads the system's clock, the ROS clock then.
         """
-        pipeline = self._pipeline
-        if pipeline.order_version != self._armed_version:
+        if self._legs.order_version != self._armed_version:
             return RUN_MISS  # the leg order was made again since arm(): not the armed bytes
         # CycleAnswer's fields, unpacked: the steady state reads them once each.
         (result, stamp_ns, solve_ns, rates, by_node, velocity_count,

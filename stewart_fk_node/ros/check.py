@@ -27,8 +27,7 @@ import numpy as np
 
 from .threads import check_cpus, realtime_refusal
 from ..core import inverse_kinematics
-from ..initial_guess import load_initial_guess
-from ..params import defaults, geometry_from_params, PARAMS, yaml_value
+from ..params import defaults, PARAMS, yaml_value
 from ..params_file import DEFAULT_NODE_NAME, read_params_file
 from ..pipeline import FKPipeline
 
@@ -44,9 +43,8 @@ def check_params_file(path: str, node_name: str = DEFAULT_NODE_NAME) -> List[str
     given = read_params_file(path, node_name).require_section()
     values = defaults()
     values.update(given.values)
-    geometry = geometry_from_params(values)
-    guess, note = load_initial_guess(values['initial_guess.model_path'], geometry)
-    pipeline = FKPipeline(values, initial_guess=guess)
+    pipeline = FKPipeline.from_params(values)
+    geometry, guess, note = pipeline.geometry, pipeline.initial_guess, pipeline.guess_note
     values['joint_names'] = pipeline.joint_names
     if values['cpu_affinity']:
         check_cpus(values['cpu_affinity'])

@@ -50,10 +50,9 @@ from ..cycle.fast_path import KIND_MISS, KIND_WRITTEN, SerializedCycle
 from ..cycle.outputs import markers_due, OutputPlan, SLOT_NAMES, START, WRITTEN
 from ..diagnostics import (diagnostic_fields, LEVEL_ERROR, LEVEL_OK, LEVEL_WARN, stats_fields,
                            STATS_KEYS)
-from ..initial_guess import load_initial_guess
 from ..interface import (DIAGNOSTICS, JOINT_STATES, MARKERS, PLATFORM_POSE,
                          PLATFORM_POSE_COV, PLATFORM_TWIST, SOLVER_STATS, TF)
-from ..params import check_value, geometry_from_params
+from ..params import check_value
 from ..params_file import read_params_file
 from ..pipeline import Cycle, FKPipeline
 from ..stamps import InputStamps
@@ -104,14 +103,13 @@ class FKShell:
 
         :raises ValueError: for a bad configuration (the message names the parameter).
         """
-        geometry = geometry_from_params(self._values)
-        guess, note = load_initial_guess(self._values['initial_guess.model_path'], geometry)
-        self._guess_note = note
-        if note:
-            self.get_logger().warning(note)
+        self.pipeline = FKPipeline.from_params(self._values)
+        geometry, guess = self.pipeline.geometry, self.pipeline.initial_guess
+        self._guess_note = self.pipeline.guess_note
+        if self._guess_note:
+            self.get_logger().warning(self._guess_note)
         if guess is not None and guess.reference_note:  # onnxruntime serves, or unchecked
             self.get_logger().warning(guess.reference_note)
-        self.pipeline = FKPipeline(self._values, initial_guess=guess)
         self._frame_id = self._values['frame_id']
         self._hardware_id = self._values['diagnostics.hardware_id']
         self._status_name = f'{self.display_name}: forward kinematics'

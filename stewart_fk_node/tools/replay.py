@@ -34,9 +34,7 @@ from ..core.transforms import rpy_to_quaternion
 from ..cycle.fast_path import KIND_SOLVED, KIND_WRITTEN, SerializedCycle
 from ..cycle.outputs import OutputPlan
 from ..diagnostics import stats_fields, STATS_KEYS
-from ..initial_guess import load_initial_guess
 from ..interface import TF
-from ..params import geometry_from_params
 from ..pipeline import Cycle, FKPipeline
 from ..stamps import InputStamps
 from ..wire import cdr
@@ -90,12 +88,10 @@ def check_configuration(values: Dict) -> None:
 def _pipeline(values: Dict) -> FKPipeline:
     """Build the node's pipeline from parameter values; notes go to stderr."""
     try:
-        geometry = geometry_from_params(values)
-        guess, note = load_initial_guess(values['initial_guess.model_path'], geometry)
-        pipeline = FKPipeline(values, initial_guess=guess)
+        pipeline = FKPipeline.from_params(values)
     except ValueError as exc:
         raise ReplayError(f'configuration: {exc}') from None
-    for line in (note, getattr(guess, 'reference_note', '')):
+    for line in (pipeline.guess_note, getattr(pipeline.initial_guess, 'reference_note', '')):
         if line:
             print(f'stewart_fk_replay: {line}', file=sys.stderr)
     return pipeline

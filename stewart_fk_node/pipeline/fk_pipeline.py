@@ -1,0 +1,296 @@
+# Copyright 2026 stewart_fk_node developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+
+"""
+One JointState-to-pose cycle without ROS: used by the node and the replay tool alike.
+
+:class:`FKPipeline` puts the pieces together: the leg matching by name (:mod:`.legs`), the
+solver carried across cycles, the estimates (:mod:`.estimates`), the counts the diagnostics
+report (:mod:`.statistics`) and the threshold tuner (:class:`core.tuning.AutoThreshold`).
+The ROS shell only converts messages.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+
+from .estimates import PoseEstimates, Twist
+from .legs import LegMatcher
+from .outcome import Cycle
+from .statistics import Statistics
+from ..core import FKResult, FKSolver, Status
+from ..core.kernel import CONVERGED, KernelArrays, KernelResult
+from ..core.results import NOT_NUMBERS
+from ..core.tuning import AutoThreshold
+from ..initial_guess import load_initial_guess
+from ..params import BY_NAME, geometry_from_params, joint_names_of, merged, PARAMS
+
+
+class FKPipeline:
+    """
+    Match legs by name, convert lengths, solve, and count.
+
+    :meth:`from_params` builds one as the node does (the network from
+    ``initial_guess.model_path``); the constructor takes the guess as given.
+
+    :param values: parameter values by dotted name (missing ones take their defaults).
+    :param initial_guess: the network's guess callable for cold starts, or None.
+    :ivar guess_note: why :meth:`from_params` found no network for cold starts, which then
+        begin at the workspace centre ('' otherwise).
+    :raises ValueError: naming the parameter, for a bad configuration.
+    """
+
+    def __init__(self, values: Mapping[str, Any], initial_guess=None) -> None:
+        values = merged(values)
+        self.geometry = geometry_from_params(values)
+        self.legs = LegMatcher(joint_names_of(values, self.geometry.n_legs),
+                               values['input.ignore_unknown_joints'])
+        self.length_mode = values['input.length_mode']
+        self.initial_guess = initial_guess
+        self.guess_note = ''
+        self.solver = FKSolver(self.geometry, initial_guess=initial_guess,
+                               input_lengths=self.length_mode == 'length')
+        self.estimates = PoseEstimates(self.geometry, values)
+        self.stats = Statistics()
+        self._tuner: Optional[AutoThreshold] = None
+        self._step_costs: Optional[Tuple[float, float]] = None  # timed once, when first tuned
+        self._last_stamp_ns: Optional[int] = None
+        for spec in PARAMS:  # the run-time settings, by the table
+            if spec.sets:
+                self.configure(spec.name, values[spec.name])
+
+    @classmethod
+    def from_params(cls, values: Mapping[str, Any]) -> 'FKPipeline':
+        """
+        Build the pipeline of a node with these parameters, its network loaded.
+
+        A model that cannot serve (missing, another geometry's) leaves cold starts at the
+        workspace centre, and :attr:`guess_note` says why.
+
+        :raises ValueError: naming the parameter, for a bad configuration.
+        """
+        values = merged(values)
+        guess, note = load_initial_guess(values['initial_guess.model_path'],
+                                         geometry_from_params(values))
+        pipeline = cls(values, initial_guess=guess)
+        pipeline.guess_note = note
+        return pipeline
+
+    @property
+    def joint_names(self) -> list:
+        """Return leg i's joint name, in the geometry's leg order."""
+        return self.legs.joint_names
+
+    @property
+    def matched_names(self) -> Optional[list]:
+        """Return the names the solver's leg order was made from (None after a mismatch)."""
+        return self.legs.matched_names
+
+    @property
+    def order_version(self) -> int:
+        """Return how many times the leg order was made or dropped (see :class:`LegMatcher`)."""
+        return self.legs.order_version
+
+    @property
+    def kernel_arrays(self) -> KernelArrays:
+        """Return the solver's state as the compiled cycle takes it (:class:`KernelArrays`)."""
+        return self.solver.kernel_arrays
+
+    @property
+    def track(self) -> np.ndarray:
+        """Return the last two solved poses (2, 6), which the compiled cycle pushes onto."""
+        return self.estimates.track
+
+    @property
+    def track_stamps(self) -> np.ndarray:
+        """Return their stamps (see :func:`core.estimates.track_arrays`)."""
+        return self.estimates.track_stamps
+
+    @property
+    def variances_m2(self) -> np.ndarray:
+        """Return the leg measurements' variances (n,), m^2, from ``input.length_stddev``."""
+        return self.estimates.variances_m2
+
+    @property
+    def last_stamp_ns(self) -> Optional[int]:
+        """Return the stamp of the last input's outputs (ns), None before one."""
+        return self._last_stamp_ns
+
+    def reject(self, reason: str, message: str) -> Cycle:
+        """Count an input that cannot be solved (a REJECT_REASONS entry); the next starts cold."""
+        self.solver.reset()  # the next good input starts cold
+        self.estimates.drop()
+        cycle = Cycle(None, reason, message, 0.0)
+        self.stats.record(cycle)
+        return cycle
+
+    def process(self, names: Sequence[str], positions: Sequence[float],
+                stamp_ns: Optional[int] = None, by_node: bool = False) -> Cycle:
+        """
+        Solve one JointState (names and positions in its own order).
+
+        ``positions`` is fastest as a float64 array (what :class:`cdr.JointStateReader`
+        returns); the solver reads it in the message's order.
+
+        A stamp older than or equal to the previous one is counted (``stamps_backwards``,
+        ``stamps_repeated``) but the message is solved as usual: its pose is right for its
+        measurement, and the output keeps the input's stamp.
+
+        :param stamp_ns: the stamp of its outputs, ns, when known.
+        :param by_node: ``stamp_ns`` is the receipt time (``input.stamp``), not the driver's.
+        :return: the :class:`Cycle`; publish a pose only when ``cycle.success``.
+        """
+        self.note_stamp(stamp_ns, by_node)
+        if len(positions) != len(names):
+            return self.reject('wrong_count', f'{len(positions)} positions for '
+                               f'{len(names)} names')
+        legs = self.legs
+        version = legs.order_version
+        reason, message = legs.match(names)
+        if reason:
+            return self.reject(reason, message)
+        if legs.order_version != version:  # the solver reads the message's order itself
+            self.solver.input_order = (legs.order if legs.gather is None
+                                       else range(len(legs.order)))
+        if legs.gather is not None:  # other joints came too: the legs' values taken out
+            positions = np.asarray(positions, dtype=float)[legs.gather]
+        start = time.perf_counter()
+        result = self.solver.solve(positions)
+        return self.finish(result, time.perf_counter() - start, stamp_ns)
+
+    def note_stamp(self, stamp_ns: Optional[int], by_node: bool = False) -> None:
+        """
+        Count a stamp older than or equal to the previous one (see :meth:`process`).
+
+        A receipt time (``by_node``) that equals the previous stamp is the clock's
+        resolution, not a driver repeating itself: not counted as repeated.
+        """
+        if stamp_ns is not None:
+            last = self._last_stamp_ns
+            if last is not None and stamp_ns <= last:
+                if stamp_ns == last:
+                    self.stats.stamps_repeated += not by_node
+                else:
+                    self.stats.stamps_backwards += 1
+            self._last_stamp_ns = stamp_ns
+
+    def finish(self, result: FKResult, elapsed_s: float, stamp_ns: Optional[int]) -> Cycle:
+        """Count a solver result (the tuner, rejects, statistics); return the Cycle."""
+        if self._tuner is not None:
+            self._tuner.record(result.iterations, result.factorizations)
+        if result.status is Status.INVALID_INPUT:
+            reason = 'malformed' if result.input_error == NOT_NUMBERS else result.input_error
+            return self.reject(reason, result.message)
+        cycle = Cycle(result, '', result.message, elapsed_s)
+        self.stats.record(cycle)
+        if result.status is Status.CONVERGED:
+            self.estimates.push(result.pose, stamp_ns)
+        else:
+            self.estimates.drop()
+        return cycle
+
+    def take_kernel_result(self, result: tuple, stamp_ns: int, solve_time_s: float,
+                           by_node: bool = False, bad_velocities: bool = False
+                           ) -> Optional[Cycle]:
+        """
+        Count a warm cycle a compiled caller ran on :attr:`kernel_arrays`; finish a failed one.
+
+        The steady state (converged) is counted without result objects: None, and the caller
+        has pushed the pose onto :attr:`track` and written its outputs. Any other result is
+        taken up by :meth:`FKSolver.resume` (a cold start, a retry, a failure) and counted as
+        :meth:`process` counts: its :class:`Cycle`.
+
+        :param result: the kernel's result tuple (:class:`KernelResult` fields).
+        :param bad_velocities: the message's velocities could not serve (counted).
+        """
+        self.note_stamp(stamp_ns, by_node)
+        if bad_velocities:
+            self.stats.bad_velocities += 1
+        code, worst, _, condition, gnrmd, simplified, factorizations = result  # KernelResult
+        if code != CONVERGED:
+            start = time.perf_counter()
+            solved = self.solver.resume(KernelResult._make(result))
+            return self.finish(solved, solve_time_s + time.perf_counter() - start, stamp_ns)
+        if self._tuner is not None:
+            self._tuner.record(gnrmd + simplified, factorizations)
+        self.stats.record_solved(gnrmd, simplified, worst, condition, solve_time_s)
+        return None
+
+    def sensitivity(self, pose: Sequence[float]) -> Tuple[np.ndarray, float]:
+        """Return J+ at ``pose`` (6, n) and the 2-norm condition number of J (eq. 8)."""
+        return self.estimates.sensitivity(pose)
+
+    def covariance(self, pose: Sequence[float], pinv: np.ndarray) -> np.ndarray:
+        """Pose covariance, ROS order (x, y, z, rot X, rot Y, rot Z), from the leg noise."""
+        return self.estimates.covariance(pose, pinv)
+
+    def twist(self, cycle: Cycle, velocities: Sequence[float],
+              pinv: Optional[np.ndarray] = None) -> Optional[Twist]:
+        """
+        Return the twist of a solved cycle (:class:`Twist`, base axes), or None.
+
+        From the message's velocities (in its order) when it has one finite value per name,
+        else from the poses (see :meth:`PoseEstimates.twist`); velocities that cannot serve
+        are counted (``bad_velocities``).
+
+        :param pinv: J+ at the pose when already computed.
+        """
+        if not cycle.success:
+            return None
+        rates = self.legs.leg_rates(velocities) if len(velocities) else None
+        if len(velocities) and rates is None:
+            self.stats.bad_velocities += 1
+        return self.estimates.twist(cycle.result.pose, rates, pinv)
+
+    @property
+    def threshold_m(self) -> float:
+        """epsilon_max in force, m (the tuner's while :attr:`auto_threshold`)."""
+        return self.solver.threshold_m
+
+    @threshold_m.setter
+    def threshold_m(self, value: float) -> None:
+        self.solver.threshold_m = value
+        if self._tuner is not None:  # a new starting point for the tuner
+            self._tuner = AutoThreshold(self.solver, self._step_costs, value)
+
+    @property
+    def auto_threshold(self) -> bool:
+        """Whether the threshold is being tuned online."""
+        return self._tuner is not None
+
+    @auto_threshold.setter
+    def auto_threshold(self, value: bool) -> None:
+        if value and self._tuner is None:
+            self._tuner = AutoThreshold(self.solver, self._step_costs)
+            self._step_costs = self._tuner.step_costs
+        elif not value:
+            self._tuner = None
+
+    def configure(self, name: str, value: Any) -> None:
+        """
+        Apply a run-time parameter by the table: its ``sets`` names the attribute.
+
+        Parameters the pipeline does not own (diagnostics.*, rclpy's) are left alone.
+
+        :raises ValueError: naming the attribute, for a value the solver refuses.
+        """
+        spec = BY_NAME.get(name)
+        if spec is None or not spec.sets:
+            return
+        owner, attribute = spec.sets.split('.')
+        setattr(self if owner == 'pipeline' else self.solver, attribute, value)

@@ -1,0 +1,149 @@
+# Copyright 2026 stewart_fk_node developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+
+"""The counts of one diagnostics period: what the node's /diagnostics and the replay report."""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Dict, Sequence
+
+from .outcome import Cycle, FAILURE_STATUSES, REJECT_REASONS
+from ..core import Status
+
+
+def percentile(values_sorted: Sequence[float], q: float) -> float:
+    """
+    Return the q-th percentile of ascending ``values_sorted`` (numpy's default 'linear').
+
+    :raises ValueError: for no values or q outside [0, 100].
+    """
+    if not values_sorted:
+        raise ValueError('values_sorted: expected at least one value')
+    if not 0.0 <= q <= 100.0:
+        raise ValueError(f'q: expected a percentage in [0, 100], got {q!r}')
+    position = (len(values_sorted) - 1) * q / 100.0
+    below = int(math.floor(position))
+    above = min(below + 1, len(values_sorted) - 1)
+    fraction = position - below
+    return values_sorted[below] + (values_sorted[above] - values_sorted[below]) * fraction
+
+
+class Statistics:
+    """Counters of one diagnostics period (reset by :meth:`snapshot`)."""
+
+    def __init__(self) -> None:
+        self.total_solves = 0
+        self.total_failures = 0
+        self.total_rejected = 0
+        self.total_lost = 0
+        self._reset()
+
+    def _reset(self) -> None:
+        self.inputs = 0
+        self.solves = 0
+        self.failures = dict.fromkeys(FAILURE_STATUSES, 0)
+        self.rejected = dict.fromkeys(REJECT_REASONS, 0)
+        self.gnrmd = []
+        self.simplified = []
+        self.times_s = []
+        self.cold_starts = {'network': 0, 'centre': 0}
+        self.jumps = {'input': 0, 'branch': 0}  # warm cycles solved cold instead (FKResult.jump)
+        self.max_residual_m = 0.0
+        self.last_message = ''
+        self.stamps_backwards = 0
+        self.stamps_repeated = 0
+        self.bad_velocities = 0
+        self.max_condition = 0.0
+        self.lost = 0
+
+    def record_lost(self, count: int) -> None:
+        """Count inputs that never reached the node (DDS reported them lost)."""
+        self.lost += count
+        self.total_lost += count
+
+    def record(self, cycle: Cycle) -> None:
+        """Count one input."""
+        result = cycle.result
+        if cycle.reject:
+            self.inputs += 1
+            self.rejected[cycle.reject] += 1
+            self.total_rejected += 1
+            self.last_message = cycle.message
+            return
+        if result.cold_start and result.guess in self.cold_starts:
+            self.cold_starts[result.guess] += 1
+        if result.jump:
+            self.jumps[result.jump] += 1
+        if result.status is Status.CONVERGED:
+            self.record_solved(result.gnrmd_iterations, result.simplified_iterations,
+                               result.residual_max_m, result.condition, cycle.solve_time_s)
+            return
+        self.inputs += 1
+        self.times_s.append(cycle.solve_time_s)
+        self.gnrmd.append(result.gnrmd_iterations)
+        self.simplified.append(result.simplified_iterations)
+        self.failures[result.status.value] += 1
+        self.total_failures += 1
+        self.last_message = cycle.message
+
+    def record_solved(self, gnrmd_iterations: int, simplified_iterations: int,
+                      residual_max_m: float, condition: float, solve_time_s: float) -> None:
+        """Count one input solved (also called without a Cycle, by the serialized path)."""
+        self.inputs += 1
+        self.solves += 1
+        self.total_solves += 1
+        self.times_s.append(solve_time_s)
+        self.gnrmd.append(gnrmd_iterations)
+        self.simplified.append(simplified_iterations)
+        if residual_max_m > self.max_residual_m:
+            self.max_residual_m = residual_max_m
+        if condition > self.max_condition:  # NaN (no factorization) compares False
+            self.max_condition = condition
+
+    def snapshot(self) -> Dict[str, Any]:
+        """
+        Return this period's figures and start a new period.
+
+        Plain Python over the period's lists, no numpy: it runs in the executor thread between
+        two messages, and numpy's per-call overheads made it ~0.5 ms with cold caches.
+        """
+        gnrmd, simplified, times_s = self.gnrmd, self.simplified, self.times_s
+        n = len(times_s)
+        times_sorted = sorted(times_s)
+        out = {
+            'inputs': self.inputs,
+            'solves': self.solves,
+            'failures': dict(self.failures),
+            'rejected': dict(self.rejected),
+            'gnrmd_mean': sum(gnrmd) / len(gnrmd) if gnrmd else 0.0,
+            'gnrmd_max': int(max(gnrmd)) if gnrmd else 0,
+            'simplified_mean': sum(simplified) / len(simplified) if simplified else 0.0,
+            'simplified_max': int(max(simplified)) if simplified else 0,
+            'cold_starts': dict(self.cold_starts),
+            'jumps': dict(self.jumps),
+            'time_mean_us': 1e6 * math.fsum(times_s) / n if n else 0.0,
+            'time_p99_us': 1e6 * percentile(times_sorted, 99.0) if n else 0.0,
+            'time_max_us': 1e6 * times_sorted[-1] if n else 0.0,
+            'max_residual_m': self.max_residual_m,
+            'last_message': self.last_message,
+            'stamps_backwards': self.stamps_backwards,
+            'stamps_repeated': self.stamps_repeated,
+            'bad_velocities': self.bad_velocities,
+            'max_condition': self.max_condition,
+            'lost': self.lost,
+        }
+        self._reset()
+        return out
