@@ -26,6 +26,7 @@ from typing import Any, Dict, List, Optional, Tuple
 
 from .core import Status
 from .pipeline import Cycle, FAILURE_STATUSES, REJECT_REASONS
+from .wire.cdr import diagnostic_array
 from .wire.text import fixed_text, general_text
 
 # diagnostic_msgs/DiagnosticStatus levels (its byte constants).
@@ -33,6 +34,16 @@ LEVEL_OK = b'\x00'
 LEVEL_WARN = b'\x01'
 LEVEL_ERROR = b'\x02'
 LEVEL_STALE = b'\x03'
+
+
+def status_name(node_name: str) -> str:
+    """Return the name of a node's /diagnostics status (its fully qualified name, no '/')."""
+    return f'{node_name}: forward kinematics'
+
+
+def stats_status_name(node_name: str) -> str:
+    """Return the name of a node's per-cycle ``~/solver_stats`` status."""
+    return f'{node_name}: solver_stats'
 
 
 def _level(snapshot: Dict[str, Any], failures: int, rejected: int,
@@ -196,6 +207,19 @@ def render_stats_table() -> str:
 def render_diagnostics_table() -> str:
     """Return the README's table of the /diagnostics keys."""
     return _key_table(DIAGNOSTIC_FIELDS)
+
+
+def stats_array(sec: int, nanosec: int, name: str, hardware_id: str, cycle: Cycle,
+                threshold_m: float) -> bytes:
+    """
+    Return one cycle's ``~/solver_stats`` as a serialized DiagnosticArray, stamped like it.
+
+    OK for a solved cycle, ERROR otherwise (:func:`stats_fields`): the node's and the replay
+    tool's, and what the compiled cycle writes in the steady state.
+    """
+    ok, message, fields = stats_fields(cycle, threshold_m)
+    return diagnostic_array(sec, nanosec, '', (LEVEL_OK if ok else LEVEL_ERROR)[0], name,
+                            message, hardware_id, tuple(zip(STATS_KEYS, fields)))
 
 
 def stats_fields(cycle: Cycle, threshold_m: float) -> Tuple[bool, str, Tuple[str, ...]]:

@@ -91,9 +91,9 @@ def _capture(node):
     """Return every output's published bytes, by output, caught at the node's publishers."""
     out = {name: [] for name in OUTPUTS}
     for name in OUTPUTS:
-        getattr(node, f'_{name}_pub').publish = out[name].append
-        node._wants.want(name, True)  # as while subscribed
-    node._wants.control[MARKERS_PERIOD_NS] = 0  # every pose: comparable message by message
+        getattr(node.outputs, name).publish = out[name].append
+        node.outputs.plan.want(name, True)  # as while subscribed
+    node.outputs.plan.control[MARKERS_PERIOD_NS] = 0  # every pose: comparable one by one
     return out
 
 
@@ -263,7 +263,7 @@ def test_names_changed_while_an_optional_output_was_subscribed(graph):
     geometry = paper_preset()
     node = start_node(graph)
     published = []
-    node._pose_pub.publish = published.append
+    node.outputs.pose.publish = published.append
     pose = np.array([0.02, -0.01, 0.03, 0.01, 0.02, 0.21])
     lengths = inverse_kinematics(geometry, pose)
     order = [5, 4, 3, 2, 1, 0]
@@ -274,9 +274,9 @@ def test_names_changed_while_an_optional_output_was_subscribed(graph):
 
     node._on_joint_state(message(NAMES, 1))
     node._on_joint_state(message(NAMES, 2))
-    node._wants.want('stats', True)  # a subscriber came
+    node.outputs.plan.want('stats', True)  # a subscriber came
     node._on_joint_state(message([NAMES[k] for k in order], 3))
-    node._wants.want('stats', False)  # ... and went
+    node.outputs.plan.want('stats', False)  # ... and went
     node._on_joint_state(message(NAMES, 4))
     node._on_joint_state(message(NAMES, 5))
     assert len(published) == 5

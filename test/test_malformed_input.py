@@ -74,7 +74,7 @@ def rclpy_decodes(raw):
 def test_the_node_refuses_exactly_what_rclpy_refuses(graph, shape):
     node = start_node(graph)
     published = []
-    node._pose_pub.publish = published.append  # the bytes the node would send
+    node.outputs.pose.publish = published.append  # the bytes the node would send
     good = _valid(*shape)
     stats = node.pipeline.stats
     disagree, answered, refused = [], 0, 0

@@ -140,7 +140,7 @@ def test_corrupted_bytes_never_raise_and_publish_only_exact_poses(graph):
     from sensor_msgs.msg import JointState
     node = start_node(graph)
     published = []
-    node._pose_pub.publish = published.append  # the bytes the node would send
+    node.outputs.pose.publish = published.append  # the bytes the node would send
     rng = random.Random(11)
     geometry = paper_preset()
     good = serialize_message(joint_state(NAMES, inverse_kinematics(geometry, POSE), sec=5))
@@ -499,7 +499,7 @@ def test_the_standard_qos_overrides_set_the_input_and_outputs(graph):
         'qos_overrides./platform_pose.publisher.depth': 3})
     assert node._subscription.qos_profile.reliability == ReliabilityPolicy.RELIABLE
     assert node._subscription.qos_profile.depth == 7
-    assert node._pose_pub.qos_profile.depth == 3
+    assert node.outputs.pose.qos_profile.depth == 3
     assert graph.spin_until(lambda: graph.probe.get_subscriptions_info_by_topic(
         '/joint_states'))
     info = graph.probe.get_subscriptions_info_by_topic('/joint_states')[0]

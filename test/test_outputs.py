@@ -112,8 +112,18 @@ def test_the_general_way_publishes_no_estimate_at_a_singular_pose(graph):
     from stewart_fk_node.pipeline import Cycle
     node = start_node(graph)
     published = []
-    node._cov_pub.publish = node._twist_pub.publish = published.append
+    outputs = node.outputs
+    outputs.cov.publish = outputs.twist.publish = published.append
+    outputs.pose.publish = lambda data: None
+    outputs.plan.want('cov', True)  # as while subscribed
+    outputs.plan.want('twist', True)
     flat = (0.0, 0.0, 0.0, 0.0, 0.0, float(paper_preset().base_points[0, 2]))
     cycle = Cycle(warm_result(flat, (0, 0.0, 0.0, 1.0, 1, 0, 1)), '', '', 0.0)
-    node._publish_estimates(1, 2, cycle, (0.0, 0.0, 0.0, 1.0), [0.01] * 6, True, True)
+    outputs.publish_cycle(1_000_000_002, cycle, [0.01] * 6)
     assert published == []
+    # Where J is regular the covariance goes out (the twist wants matched names or a track).
+    regular = (0.0, 0.0, 0.0, 0.0, 0.0, 0.2)
+    outputs.publish_cycle(1_000_000_002, Cycle(warm_result(regular, (0, 0.0, 0.0, 1.0, 1, 0,
+                                                                     1)), '', '', 0.0),
+                          [0.01] * 6)
+    assert len(published) == 1

@@ -23,14 +23,10 @@ from __future__ import annotations
 
 import gc
 import time
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence
 
-from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, TwistStamped
-import numpy as np
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.event_handler import (PublisherEventCallbacks, QoSPublisherMatchedInfo,
-                                 SubscriptionEventCallbacks)
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.lifecycle import LifecycleState, Node as LifecycleNode, TransitionCallbackReturn
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -38,23 +34,21 @@ from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from rclpy.qos_overriding_options import QoSOverridingOptions
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
-from visualization_msgs.msg import MarkerArray
 
 from .cli import params_files_of
 from .main import run_node
 from .markers import MARKER_PERIOD_S, PlatformMarkers
+from .outputs import NodeOutputs
 from .parameters import declare_from_table
 from .threads import pin_process, set_realtime_priority
-from ..core.transforms import rpy_to_quaternion
 from ..cycle.fast_path import KIND_MISS, KIND_WRITTEN, SerializedCycle
-from ..cycle.outputs import markers_due, OutputPlan, SLOT_NAMES, START, WRITTEN
-from ..diagnostics import (diagnostic_fields, LEVEL_ERROR, LEVEL_OK, LEVEL_WARN, stats_fields,
-                           STATS_KEYS)
-from ..interface import (DIAGNOSTICS, JOINT_STATES, MARKERS, PLATFORM_POSE,
-                         PLATFORM_POSE_COV, PLATFORM_TWIST, SOLVER_STATS, TF)
+from ..cycle.outputs import OutputPlan
+from ..diagnostics import (diagnostic_fields, LEVEL_OK, LEVEL_WARN, stats_status_name,
+                           status_name)
+from ..interface import JOINT_STATES
 from ..params import check_value
 from ..params_file import read_params_file
-from ..pipeline import Cycle, FKPipeline
+from ..pipeline import FKPipeline
 from ..stamps import InputStamps
 from ..wire import cdr
 
@@ -67,20 +61,36 @@ class FKShell:
     compiled kernels), :meth:`activate` (subscription, publishers, diagnostics timer),
     :meth:`deactivate` and :meth:`cleanup` undo the last two. :class:`StewartFKNode` runs the
     first three at once; :class:`StewartFKLifecycleNode` on its transitions.
+
+    :ivar pipeline: the pipeline while configured, else None.
+    :ivar outputs: the publishers while active (:class:`NodeOutputs`), else None.
     """
 
     def declare(self, params_files: Sequence[str] = ()) -> None:
         """
-        Declare the parameter table and register the parameter callbacks.
+        Declare the node's state, the parameter table, and the parameter callbacks.
 
         :param params_files: the ``--params-file`` files the node was started with: one none
             of whose sections applies to this node's name is warned about.
         """
+        # The whole state of the shell; configure() and activate() fill it in.
+        self.pipeline: Optional[FKPipeline] = None
+        self.outputs: Optional[NodeOutputs] = None
+        self._serialized: Optional[SerializedCycle] = None  # the compiled cycle
+        self._plan: Optional[OutputPlan] = None
+        self._markers: Optional[PlatformMarkers] = None
+        self._stamps: Optional[InputStamps] = None
+        self._joint_states = cdr.JointStateReader()
+        self._subscription = None
+        self._diag_timer = None
+        self._active = False
+        self._last_input_ns: Optional[int] = None  # monotonic
+        self._period_start_ns = 0
+        self._clock_ns: Callable[[], int] = time.time_ns  # the ROS clock (see below)
+        self._receipt_from_ros = False
         self._values = declare_from_table(self)
         for path in params_files:
             self._report_params_file(path)
-        self.pipeline: Optional[FKPipeline] = None
-        self._active = False
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
 
@@ -103,73 +113,35 @@ class FKShell:
 
         :raises ValueError: for a bad configuration (the message names the parameter).
         """
-        self.pipeline = FKPipeline.from_params(self._values)
-        geometry, guess = self.pipeline.geometry, self.pipeline.initial_guess
-        self._guess_note = self.pipeline.guess_note
-        if self._guess_note:
-            self.get_logger().warning(self._guess_note)
-        if guess is not None and guess.reference_note:  # onnxruntime serves, or unchecked
-            self.get_logger().warning(guess.reference_note)
-        self._frame_id = self._values['frame_id']
-        self._hardware_id = self._values['diagnostics.hardware_id']
-        self._status_name = f'{self.display_name}: forward kinematics'
-        self._stamps = InputStamps(self._values['input.stamp'],
-                                   self._values['input.max_stamp_age'])
+        values = self._values
+        self.pipeline = pipeline = FKPipeline.from_params(values)
+        for note in (pipeline.guess_note, getattr(pipeline.initial_guess, 'reference_note', '')):
+            if note:  # no network, onnxruntime serves, or unchecked
+                self.get_logger().warning(note)
+        self._stamps = InputStamps(values['input.stamp'], values['input.max_stamp_age'])
         self._follow_sim_time()
-        self._joint_states = cdr.JointStateReader()
-        self._pose_writer = cdr.PoseStampedWriter(self._frame_id)
-        self._markers = PlatformMarkers(geometry, self._frame_id)
-        self._tf_writer = cdr.TFMessageWriter(self._frame_id,
-                                              self._values['platform_frame_id'])
-        self._make_writers()
-        self._serialized = SerializedCycle(self.pipeline, self._joint_states, self._plan(),
+        self._markers = PlatformMarkers(pipeline.geometry, values['frame_id'])
+        self._plan = OutputPlan.of(
+            values['frame_id'], values['platform_frame_id'], pipeline.variances_m2,
+            stats_status_name(self.display_name), values['diagnostics.hardware_id'],
+            (self._markers.template, self._markers.offsets), MARKER_PERIOD_S)
+        self._serialized = SerializedCycle(pipeline, self._joint_states, self._plan,
                                            self._stamps.code)
+        geometry = pipeline.geometry
         self.get_logger().info(
             f'{geometry.n_legs} legs (fingerprint {geometry.fingerprint()}), joints '
-            f'{self.pipeline.joint_names}, {self.pipeline.length_mode} input, frame '
-            f"'{self._frame_id}', initial guess: {_guess_kind(guess)}")
-
-    def _make_writers(self) -> None:
-        """Make the CDR writers of the optional outputs (fixed layouts, reused buffers)."""
-        self._cov_writer = cdr.PoseWithCovarianceWriter(self._frame_id)
-        self._twist_writer = cdr.TwistStampedWriter(self._frame_id)
-        self._stats_name = f'{self.display_name}: solver_stats'
-
-    def _plan(self) -> OutputPlan:
-        """Return the slots of every output for the compiled cycle."""
-        return OutputPlan.of(self._frame_id, self._values['platform_frame_id'],
-                             self.pipeline.variances_m2, self._stats_name, self._hardware_id,
-                             (self._markers.template, self._markers.offsets), MARKER_PERIOD_S)
+            f'{pipeline.joint_names}, {pipeline.length_mode} input, frame '
+            f"'{values['frame_id']}', initial guess: {_guess_kind(pipeline.initial_guess)}")
 
     def activate(self) -> None:
         """Create the publishers, the subscription and the diagnostics timer."""
-        qos_options = QoSOverridingOptions.with_default_policies()
-        self._pose_pub = self.create_publisher(PoseStamped, PLATFORM_POSE.name, 10,
-                                               qos_overriding_options=qos_options)
-        # The optional outputs are computed only while subscribed. Their subscriber counts
-        # follow the publishers' matched events: asking rcl for them every cycle cost more
-        # than the solve.
-        self._wants = self._serialized.plan
-        self._wants.want('pose', True)
-        self._cov_pub = self._optional_publisher('cov', PoseWithCovarianceStamped,
-                                                 PLATFORM_POSE_COV.name)
-        self._twist_pub = self._optional_publisher('twist', TwistStamped, PLATFORM_TWIST.name)
-        self._stats_pub = self._optional_publisher('stats', DiagnosticArray,
-                                                   SOLVER_STATS.name)
-        self._diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS.name, 10,
-                                               qos_overriding_options=qos_options)
-        self._markers_pub = self._optional_publisher('markers', MarkerArray, MARKERS.name)
-        self._tf_pub = self._tf_publisher()
-        self._wants.want('tf', self._tf_pub is not None)
-        slots = self._wants.slots
-        self._slot_starts = slots[:, START].tolist()
-        self._slot_publishers = [
-            (SLOT_NAMES.index(name), publisher) for name, publisher in (
-                ('pose', self._pose_pub), ('tf', self._tf_pub), ('cov', self._cov_pub),
-                ('twist', self._twist_pub), ('stats', self._stats_pub),
-                ('markers', self._markers_pub)) if publisher is not None]
+        values = self._values
+        self.outputs = NodeOutputs(
+            self, self.pipeline, self._plan, self._markers, values['frame_id'],
+            values['platform_frame_id'], stats_status_name(self.display_name),
+            values['diagnostics.hardware_id'], values['tf.publish'])
         # input.queue_depth is the default; qos_overrides./joint_states.subscription.* win.
-        qos = QoSProfile(depth=self._values['input.queue_depth'],
+        qos = QoSProfile(depth=values['input.queue_depth'],
                          reliability=qos_profile_sensor_data.reliability,
                          durability=qos_profile_sensor_data.durability,
                          history=qos_profile_sensor_data.history)
@@ -177,30 +149,16 @@ class FKShell:
         # silent; those a full queue replaces DDS does not report (docs/design.md).
         self._subscription = self.create_subscription(
             JointState, JOINT_STATES.name, self._on_joint_state, qos, raw=True,
-            qos_overriding_options=qos_options,
+            qos_overriding_options=QoSOverridingOptions.with_default_policies(),
             event_callbacks=SubscriptionEventCallbacks(
                 message_lost=lambda info: self.pipeline.stats.record_lost(
                     info.total_count_change)))
-        self._last_input_ns: Optional[int] = None
+        self._last_input_ns = None
         self._period_start_ns = time.monotonic_ns()
-        self._diag_timer = self.create_timer(self._values['diagnostics.period'],
+        self._diag_timer = self.create_timer(values['diagnostics.period'],
                                              self._publish_diagnostics)
         self._active = True
         self.get_logger().info(self._interface_line())
-
-    def _tf_publisher(self):
-        """Return the /tf publisher, or None (tf.publish off, or tf2_msgs not installed)."""
-        if not self._values['tf.publish']:
-            return None
-        try:
-            from tf2_msgs.msg import TFMessage
-        except ImportError:
-            self.get_logger().info('TF off: tf2_msgs is not installed here (the pip route has '
-                                   'no tf2_msgs wheel; a system ROS 2 has it); set tf.publish '
-                                   'false to say nothing')
-            return None
-        # tf2_ros' TransformBroadcaster: reliable, volatile, depth 100.
-        return self.create_publisher(TFMessage, TF.name, QoSProfile(depth=100))
 
     def _interface_line(self) -> str:
         """Return the resolved topics and the input's QoS, for the log at start."""
@@ -208,24 +166,21 @@ class FKShell:
         reliability = 'best effort' if qos.reliability == ReliabilityPolicy.BEST_EFFORT \
             else 'reliable'
         return (f'listening on {self._subscription.topic_name} ({reliability}, depth '
-                f'{qos.depth}), publishing {self._pose_pub.topic_name}, '
-                f'{self._cov_pub.topic_name}, {self._twist_pub.topic_name}, '
-                f'{self._stats_pub.topic_name}, {self._diag_pub.topic_name}')
+                f'{qos.depth}), publishing {self.outputs.topics}')
 
     def deactivate(self) -> None:
         """Destroy the subscription, the publishers and the timer: nothing in, nothing out."""
         self._active = False
         self.destroy_timer(self._diag_timer)
         self.destroy_subscription(self._subscription)
-        for publisher in (self._pose_pub, self._cov_pub, self._twist_pub, self._stats_pub,
-                          self._diag_pub, self._markers_pub, self._tf_pub):
-            if publisher is not None:
-                self.destroy_publisher(publisher)
+        self.outputs.destroy()
+        self.outputs = None
 
     def cleanup(self) -> None:
         """Release the pipeline, the model and the serialized path."""
         self.pipeline = None
         self._serialized = None
+        self._plan = None
 
     @property
     def display_name(self) -> str:
@@ -236,17 +191,6 @@ class FKShell:
     def parameter_values(self) -> Dict[str, Any]:
         """Return the table's parameters in force now, by dotted name (a copy)."""
         return dict(self._values)
-
-    def _optional_publisher(self, key: str, msg_type, topic: str):
-        """Publish ``topic`` (the plan's slot ``key``) while subscribed."""
-        def matched(info: QoSPublisherMatchedInfo) -> None:
-            self._wants.want(key, info.current_count > 0)
-
-        publisher = self.create_publisher(
-            msg_type, topic, 10, event_callbacks=PublisherEventCallbacks(matched=matched),
-            qos_overriding_options=QoSOverridingOptions.with_default_policies())
-        self._wants.want(key, publisher.get_subscription_count() > 0)
-        return publisher
 
     # -- parameters -------------------------------------------------------------------------
 
@@ -274,57 +218,51 @@ class FKShell:
     # -- the cycle --------------------------------------------------------------------------
 
     def _on_joint_state(self, raw: bytes) -> None:
-        # Raw in, serialized out: rclpy's message objects cost more CPU than the solve
-        # (docs/design.md). In the steady state one compiled call writes every wanted
-        # output (fast_path), stamped as input.stamp says; the rest goes the general way.
-        serialized = self._serialized
+        # Raw in, serialized out: in the steady state one compiled call writes every wanted
+        # output (cycle.fast_path), stamped as input.stamp says; the rest goes the general
+        # way: decode, process, publish.
         stamps = self._stamps
         # Under /clock the compiled cycle cannot read the ROS clock: it is given it.
         receipt_ns = (self._ros_clock_ns() if self._receipt_from_ros and stamps.by_node(raw)
                       else -1)
+        serialized = self._serialized
         run = serialized.run(raw, receipt_ns)
-        if run.kind is not KIND_MISS:
-            self._last_input_ns = time.monotonic_ns()
-            if serialized.by_node != stamps.last_by_node:
-                self._note_stamping(serialized.by_node)
-            if run.kind is KIND_WRITTEN:
-                lengths = self._wants.slots[:, WRITTEN].tolist()
-                buffer = self._wants.buffer
-                starts = self._slot_starts
-                for slot, publisher in self._slot_publishers:
-                    if lengths[slot]:
-                        start = starts[slot]
-                        publisher.publish(buffer[start:start + lengths[slot]].tobytes())
-            else:  # read, and solved past a failed warm cycle
-                sec, nanosec = divmod(run.stamp_ns, 1_000_000_000)
-                self._publish_cycle(sec, nanosec, run.cycle, run.velocities)
-            return
-        decoded = self._decode(raw)
         self._last_input_ns = time.monotonic_ns()
+        if run.kind is KIND_MISS:
+            self._general(raw, receipt_ns)
+            return
+        if serialized.by_node != stamps.last_by_node:
+            self._follow_stamping(serialized.by_node)
+        if run.kind is KIND_WRITTEN:
+            self.outputs.publish_written()
+        else:  # read, and solved past a failed warm cycle
+            self.outputs.publish_cycle(run.stamp_ns, run.cycle, run.velocities)
+
+    def _general(self, raw: bytes, receipt_ns: int) -> None:
+        """Decode, solve and publish a message the compiled cycle did not read."""
+        decoded = self._decode(raw)
         if decoded is None:  # undecodable: counted as malformed
             return
-        by_node = stamps.by_node(raw)
-        if by_node != stamps.last_by_node:
-            self._note_stamping(by_node)
-        if by_node and receipt_ns < 0:
-            receipt_ns = self._clock_ns()
         sec, nanosec, names, positions, velocities = decoded
+        stamp_ns = sec * 1_000_000_000 + nanosec
+        by_node = self._stamps.by_node(raw)
+        self._follow_stamping(by_node)
         if by_node:
-            sec, nanosec = divmod(receipt_ns, 1_000_000_000)
-        elif stamps.watching_age:  # the first input comes this way
-            self._check_stamp_age(sec * 1_000_000_000 + nanosec, self._clock_ns())
-        cycle = self.pipeline.process(names, positions, sec * 1_000_000_000 + nanosec,
-                                      by_node)
+            stamp_ns = receipt_ns if receipt_ns >= 0 else self._clock_ns()
+        elif self._stamps.watching_age:  # the first input comes this way
+            self._check_stamp_age(stamp_ns, self._clock_ns())
+        cycle = self.pipeline.process(names, positions, stamp_ns, by_node)
         # For these names if the pipeline matched them, else disarmed: the names (and so the
         # leg order) may change from one message to the next.
-        serialized.arm()
-        self._publish_cycle(sec, nanosec, cycle, velocities)
+        self._serialized.arm()
+        self.outputs.publish_cycle(stamp_ns, cycle, velocities)
 
-    def _note_stamping(self, by_node: bool) -> None:
-        """Take note that inputs are now stamped on arrival, or by the driver (input.stamp)."""
-        note = self._stamps.note(bool(by_node))
-        if note:
-            self.get_logger().info(note)
+    def _follow_stamping(self, by_node: bool) -> None:
+        """Take note when inputs become stamped on arrival, or by the driver (input.stamp)."""
+        if by_node != self._stamps.last_by_node:
+            note = self._stamps.note(bool(by_node))
+            if note:
+                self.get_logger().info(note)
 
     def _ros_clock_ns(self) -> int:
         return self.get_clock().now().nanoseconds
@@ -354,33 +292,6 @@ class FKShell:
             return self._deserialize(raw, 'not little-endian CDR')
         return decoded
 
-    def _publish_cycle(self, sec: int, nanosec: int, cycle: Cycle, velocities) -> None:
-        """Publish the general way's outputs of a cycle: its pose and estimates, if solved."""
-        wants = self._wants
-        if cycle.success:
-            quaternion = self._publish_pose(sec, nanosec, cycle)
-            # The estimator outputs cost a Jacobian at the pose: only while subscribed.
-            want_cov = wants.wanted('cov')
-            want_twist = wants.wanted('twist')
-            if want_cov or want_twist:
-                self._publish_estimates(sec, nanosec, cycle, quaternion, velocities,
-                                        want_cov, want_twist)
-        if wants.wanted('stats'):
-            self._publish_stats(sec, nanosec, cycle)
-
-    def _publish_pose(self, sec: int, nanosec: int, cycle: Cycle) -> Tuple[float, ...]:
-        """Publish a solved cycle's pose (and its /tf, markers); return its quaternion."""
-        pose = cycle.result.pose
-        roll, pitch, yaw, x, y, z = pose
-        quaternion = rpy_to_quaternion(roll, pitch, yaw)
-        self._pose_pub.publish(self._pose_writer.write(sec, nanosec, x, y, z, *quaternion))
-        if self._tf_pub is not None:
-            self._tf_pub.publish(self._tf_writer.write(sec, nanosec, x, y, z, *quaternion))
-        wants = self._wants
-        if wants.wanted('markers') and markers_due(wants.control):  # as the compiled cycle
-            self._markers_pub.publish(self._markers.update(pose, sec, nanosec))
-        return quaternion
-
     def _deserialize(self, raw: bytes, problem: str):
         """Decode what the fast reader does not (big-endian CDR), or count it as malformed."""
         try:
@@ -388,40 +299,11 @@ class FKShell:
         except RuntimeError as exc:  # rmw's RMWError: Fast CDR refused the bytes
             cycle = self.pipeline.reject('malformed', f'undecodable JointState ({problem}; '
                                          f'{type(exc).__name__})')
-            if self._wants.wanted('stats'):
-                self._publish_stats(0, 0, cycle)  # no stamp to copy
+            if self._plan.wanted('stats'):
+                self.outputs.publish_stats(0, 0, cycle)  # no stamp to copy
             return None
         return (msg.header.stamp.sec, msg.header.stamp.nanosec, list(msg.name),
                 list(msg.position), list(msg.velocity))
-
-    def _publish_estimates(self, sec: int, nanosec: int, cycle: Cycle, quaternion,
-                           velocities, want_cov: bool, want_twist: bool) -> None:
-        # Encoded to CDR directly, as the pose: rclpy message objects cost more than the maths.
-        # At a singular J there is no estimate (inf entries): nothing is published, as the
-        # compiled cycle does (core.estimates.NO_C).
-        pose = cycle.result.pose
-        pinv = None
-        if want_cov:
-            pinv, _ = self.pipeline.sensitivity(pose)
-            covariance = self.pipeline.covariance(pose, pinv).ravel()
-            if np.all(np.isfinite(covariance)):
-                self._cov_pub.publish(self._cov_writer.write(
-                    sec, nanosec, (pose[3], pose[4], pose[5], *quaternion),
-                    covariance.tolist()))
-        if not want_twist:
-            return
-        twist = self.pipeline.twist(cycle, velocities, pinv)
-        if twist is not None and np.isfinite(np.concatenate(twist[:2])).all():
-            linear, angular, _ = twist
-            self._twist_pub.publish(self._twist_writer.write(sec, nanosec, linear.tolist(),
-                                                             angular.tolist()))
-
-    def _publish_stats(self, sec: int, nanosec: int, cycle: Cycle) -> None:
-        # Only while subscribed: nobody records the stats otherwise.
-        ok, message, fields = stats_fields(cycle, self.pipeline.solver.threshold_m)
-        self._stats_pub.publish(cdr.diagnostic_array(
-            sec, nanosec, '', (LEVEL_OK if ok else LEVEL_ERROR)[0], self._stats_name, message,
-            self._hardware_id, tuple(zip(STATS_KEYS, fields))))
 
     def _publish_diagnostics(self) -> None:
         # Encoded to CDR directly: built as rclpy message objects (~35 KeyValues) the status
@@ -430,24 +312,24 @@ class FKShell:
         period_s = max((now_ns - self._period_start_ns) * 1e-9, 1e-9)
         self._period_start_ns = now_ns
         since = None if self._last_input_ns is None else (now_ns - self._last_input_ns) * 1e-9
+        pipeline = self.pipeline
         level, message, values = diagnostic_fields(
-            self.pipeline.stats.snapshot(), period_s, since,
-            self._values['diagnostics.stale_timeout'],
-            self.pipeline.solver.threshold_m, self.pipeline.solver.tolerance_m,
-            self._values['diagnostics.condition_warn'], self.pipeline.auto_threshold,
-            self._stamps.source)
-        if self._guess_note and level == LEVEL_OK:
+            pipeline.stats.snapshot(), period_s, since,
+            self._values['diagnostics.stale_timeout'], pipeline.solver.threshold_m,
+            pipeline.solver.tolerance_m, self._values['diagnostics.condition_warn'],
+            pipeline.auto_threshold, self._stamps.source)
+        if pipeline.guess_note and level == LEVEL_OK:
             level = LEVEL_WARN
-            message = f'{message}; {self._guess_note}'
+            message = f'{message}; {pipeline.guess_note}'
         clock_ns = self.get_clock().now().nanoseconds
         if since is not None and not self._stamps.last_by_node and self._stamps.watching_age:
             # The compiled path reads no clock: the last input's arrival on the node's clock.
-            self._check_stamp_age(self.pipeline.last_stamp_ns or 0,
+            self._check_stamp_age(pipeline.last_stamp_ns or 0,
                                   clock_ns - (now_ns - self._last_input_ns))
         sec, nanosec = divmod(clock_ns, 1_000_000_000)
-        self._diag_pub.publish(cdr.diagnostic_array(
-            sec, nanosec, '', level[0], self._status_name, message,  # a level is one byte
-            self._hardware_id, values))
+        self.outputs.diagnostics.publish(cdr.diagnostic_array(
+            sec, nanosec, '', level[0], status_name(self.display_name), message,  # one byte
+            self._values['diagnostics.hardware_id'], values))
 
 
 class StewartFKNode(FKShell, Node):

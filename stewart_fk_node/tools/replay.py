@@ -33,8 +33,9 @@ from typing import Dict, Optional, Tuple
 from ..core.transforms import rpy_to_quaternion
 from ..cycle.fast_path import KIND_SOLVED, KIND_WRITTEN, SerializedCycle
 from ..cycle.outputs import OutputPlan
-from ..diagnostics import stats_fields, STATS_KEYS
+from ..diagnostics import stats_array, stats_status_name
 from ..interface import TF
+from ..params import NODE_NAME
 from ..pipeline import Cycle, FKPipeline
 from ..stamps import InputStamps
 from ..wire import cdr
@@ -42,7 +43,7 @@ from ..wire import cdr
 JOINT_STATE = 'sensor_msgs/msg/JointState'
 POSE_STAMPED = 'geometry_msgs/msg/PoseStamped'
 DIAGNOSTIC_ARRAY = 'diagnostic_msgs/msg/DiagnosticArray'
-STATS_STATUS_NAME = 'stewart_fk_node: solver_stats'
+STATS_STATUS_NAME = stats_status_name(NODE_NAME)  # the node's, without a namespace
 
 
 class ReplayError(Exception):
@@ -165,10 +166,8 @@ class _Output:
                 self._writer.write(self._tf, timestamp, cdr.tf_message(
                     sec, nanosec, self._frame_id, self._platform_frame_id, pose7))
             self.poses += 1
-        ok, message, fields = stats_fields(cycle, threshold_m)
-        self._writer.write(self._stats, timestamp, cdr.diagnostic_array(
-            sec, nanosec, '', 0 if ok else 2, STATS_STATUS_NAME, message, self._hardware_id,
-            tuple(zip(STATS_KEYS, fields))))
+        self._writer.write(self._stats, timestamp, stats_array(
+            sec, nanosec, STATS_STATUS_NAME, self._hardware_id, cycle, threshold_m))
         if self._csv is not None:
             self._csv.writerow(_csv_row(sec, nanosec, cycle, threshold_m))
 
