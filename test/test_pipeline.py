@@ -111,7 +111,8 @@ def test_a_converged_kernel_result_is_counted_like_a_solved_cycle():
                                       ((0, 5e-9, 1e-17, 20.0, 1, 1, 1), 5, 4e-5)):
         assert pipeline.take_kernel_result(result, stamp_ns, seconds) is None
     snapshot = pipeline.stats.snapshot()
-    assert (snapshot['solves'], snapshot['gnrmd_max'], snapshot['simplified_max']) == (2, 1, 2)
+    assert (snapshot['solves'], snapshot['gnrmd_iterations_max'],
+            snapshot['simplified_iterations_max']) == (2, 1, 2)
     assert snapshot['max_residual_m'] == 5e-9 and snapshot['max_condition'] == 20.0
     assert snapshot['stamps_backwards'] == 1
     assert snapshot['time_max_us'] == pytest.approx(40.0)

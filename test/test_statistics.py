@@ -41,9 +41,9 @@ def test_snapshot_figures_equal_numpys_and_reset():
     rng = np.random.default_rng(3)
     stats = Statistics()
     times_s = rng.lognormal(-12.0, 0.5, size=500)
-    gnrmd = rng.integers(0, 4, size=500)
-    simplified = rng.integers(0, 3, size=500)
-    for t, g, s in zip(times_s, gnrmd, simplified):
+    gnrmd_iterations = rng.integers(0, 4, size=500)
+    simplified_iterations = rng.integers(0, 3, size=500)
+    for t, g, s in zip(times_s, gnrmd_iterations, simplified_iterations):
         stats.record_solved(int(g), int(s), 1e-9, 10.0, float(t))
     snap = stats.snapshot()
     assert snap['inputs'] == snap['solves'] == 500
@@ -51,11 +51,13 @@ def test_snapshot_figures_equal_numpys_and_reset():
     np.testing.assert_allclose(snap['time_p99_us'], 1e6 * np.percentile(times_s, 99),
                                rtol=1e-12)
     np.testing.assert_allclose(snap['time_max_us'], 1e6 * times_s.max(), rtol=1e-12)
-    np.testing.assert_allclose(snap['gnrmd_mean'], gnrmd.mean(), rtol=1e-12)
-    np.testing.assert_allclose(snap['simplified_mean'], simplified.mean(), rtol=1e-12)
-    assert snap['gnrmd_max'] == gnrmd.max() and snap['simplified_max'] == simplified.max()
+    for name, values in (('gnrmd_iterations', gnrmd_iterations),
+                         ('simplified_iterations', simplified_iterations)):
+        np.testing.assert_allclose(snap[f'{name}_mean'], values.mean(), rtol=1e-12)
+        assert snap[f'{name}_max'] == values.max()
     empty = stats.snapshot()  # a new period: nothing counted yet
-    assert empty['inputs'] == 0 and empty['time_p99_us'] == 0.0 and empty['gnrmd_max'] == 0
+    assert empty['inputs'] == 0 and empty['time_p99_us'] == 0.0
+    assert empty['gnrmd_iterations_max'] == 0
 
 
 def test_lost_inputs_are_counted_per_period_and_in_total():

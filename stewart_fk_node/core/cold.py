@@ -99,17 +99,20 @@ _COLD = 'Tuple((int64, float64, float64, float64, int64, int64, int64, int64, in
 @njit(f'{_COLD}({_A2}, {_A2}, {_A1}, {_A1}, {_A1}, {_A2}, {_A2}, {_A2}, float64, float64, '
       'int64, int64, int64, int64, boolean)', cache=True, nogil=True)
 def cold_cycle(legs, vectors, settings, net, start, cols, jac, work, threshold, tolerance,
-               max_iterations, gnrmd, simplified, factorizations, warm_start):
+               max_iterations, gnrmd_iterations, simplified_iterations, factorizations,
+               warm_start):
     """
     Solve from a cold start: the network's guess (``net``, empty: none), then ``start``.
 
     The state is reset first (no P_pre, no C); each start gets what is left of
-    ``max_iterations`` after the steps already spent (``gnrmd``, ``simplified``, counted in
-    with ``factorizations``). A converged pose outside the workspace is another assembly mode:
-    the next start is tried. With ``warm_start`` a solution becomes P_pre.
+    ``max_iterations`` after the steps already spent (``gnrmd_iterations``,
+    ``simplified_iterations``, counted in with ``factorizations``). A converged pose outside
+    the workspace is another assembly mode: the next start is tried. With ``warm_start`` a
+    solution becomes P_pre.
 
-    :return: (code, worst, total, condition, gnrmd, simplified, factorizations in all, the
-        source of the last start tried (SOURCE_*), the budget it had).
+    :return: (code, worst, total, condition, gnrmd_iterations, simplified_iterations,
+        factorizations in all, the source of the last start tried (SOURCE_*), the budget it
+        had).
     """
     n = legs.shape[0]
     pose = vectors[POSE, :6]
@@ -132,7 +135,7 @@ def cold_cycle(legs, vectors, settings, net, start, cols, jac, work, threshold, 
         else:
             guess[:] = start
         source = attempt
-        budget = max_iterations - gnrmd - simplified
+        budget = max_iterations - gnrmd_iterations - simplified_iterations
         if budget <= 0:  # the pose stays the warm cycle's last iterate
             break
         pose[:] = guess
@@ -141,8 +144,8 @@ def cold_cycle(legs, vectors, settings, net, start, cols, jac, work, threshold, 
         code, worst, total, condition, g, s, k = iterate(
             legs, pose, measured, f, worst, total, cols, state, threshold, tolerance, budget,
             int(settings[RULE]), settings[RENEW_RATIO], True, jac, work, scratch)
-        gnrmd += g
-        simplified += s
+        gnrmd_iterations += g
+        simplified_iterations += s
         factorizations += k
         if code == CONVERGED:
             if in_bounds(pose, vectors[LOW, :6], vectors[HIGH, :6]):
@@ -152,14 +155,15 @@ def cold_cycle(legs, vectors, settings, net, start, cols, jac, work, threshold, 
                         vectors[MODEL, i] = measured[i] + f[i]
                 break
             code = OUTSIDE_WORKSPACE
-    return (code, worst, total, condition, gnrmd, simplified, factorizations, source, budget)
+    return (code, worst, total, condition, gnrmd_iterations, simplified_iterations,
+            factorizations, source, budget)
 
 
 @njit(f'{_COLD}({_A2}, {_A2}, {_A1}, {_A1}, int64[::1], {_A1}, {_A1}, {_A2}, {_A2}, {_A2}, '
       'float64, float64, int64, int64, int64, int64, int64, boolean)', cache=True, nogil=True)
 def after_warm(legs, vectors, settings, values, order, net, start, cols, jac, work, threshold,
-               tolerance, max_iterations, warm_code, gnrmd, simplified, factorizations,
-               warm_start):
+               tolerance, max_iterations, warm_code, gnrmd_iterations, simplified_iterations,
+               factorizations, warm_start):
     """
     Go on from a warm cycle that did not converge (``warm_code``) to :func:`cold_cycle`.
 
@@ -177,4 +181,5 @@ def after_warm(legs, vectors, settings, values, order, net, start, cols, jac, wo
         if not ok:
             return (BAD_INPUT, math.inf, math.inf, math.nan, 0, 0, 0, SOURCE_NONE, 0)
     return cold_cycle(legs, vectors, settings, net, start, cols, jac, work, threshold,
-                      tolerance, max_iterations, gnrmd, simplified, factorizations, warm_start)
+                      tolerance, max_iterations, gnrmd_iterations, simplified_iterations,
+                      factorizations, warm_start)

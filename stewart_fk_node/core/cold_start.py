@@ -68,7 +68,7 @@ class ColdStarts:
         last = failure
         source = 'previous'
         for source, guess in self._guesses():
-            budget = self.max_iterations - spent.gnrmd - spent.simplified
+            budget = self.max_iterations - spent.gnrmd_iterations - spent.simplified_iterations
             if budget <= 0:
                 break
             engine.pose[:] = guess
@@ -100,18 +100,18 @@ class ColdStarts:
             if engine.take(values)[0]:
                 return None
             values = engine.values
-        code, worst, total, condition, gnrmd, simplified, factorizations, source, budget = \
-            cold.after_warm(engine.legs, engine.vectors, engine.settings, values, engine.order,
-                            self._network, self._start_array, engine.cols, engine.jac,
-                            engine.work, self._threshold_for_rule(), self._tolerance_m,
-                            self.max_iterations, warm.code, warm.gnrmd_iterations,
-                            warm.simplified_iterations, warm.factorizations, self.warm_start)
+        (code, worst, total, condition, gnrmd_iterations, simplified_iterations, factorizations,
+         source, budget) = cold.after_warm(
+            engine.legs, engine.vectors, engine.settings, values, engine.order, self._network,
+            self._start_array, engine.cols, engine.jac, engine.work, self._threshold_for_rule(),
+            self._tolerance_m, self.max_iterations, warm.code, warm.gnrmd_iterations,
+            warm.simplified_iterations, warm.factorizations, self.warm_start)
         if code == kernel.BAD_INPUT:
             return None
         failure = None if warm.code == kernel.NOT_WARM else \
             engine.outcome(self.max_iterations, warm)
         jump = failure.jump if failure is not None else ''
-        spent = Spent(gnrmd, simplified, factorizations)
+        spent = Spent(gnrmd_iterations, simplified_iterations, factorizations)
         pose = tuple(engine.pose.tolist())
         name = cold.SOURCES[source] if source >= 0 else 'previous'
         if code < 0:  # the warm cycle spent the budget before a cold start could begin
@@ -122,8 +122,9 @@ class ColdStarts:
     def _cold_result(self, pose: Tuple[float, ...], last: Outcome, spent: Spent,
                      source: str, jump: str) -> FKResult:
         return FKResult(pose=pose, status=last.status,
-                        iterations=spent.gnrmd + spent.simplified,
-                        gnrmd_iterations=spent.gnrmd, simplified_iterations=spent.simplified,
+                        iterations=spent.gnrmd_iterations + spent.simplified_iterations,
+                        gnrmd_iterations=spent.gnrmd_iterations,
+                        simplified_iterations=spent.simplified_iterations,
                         residual_max_m=last.worst, factorizations=spent.factorizations,
                         cold_start=True, guess=source, condition=self._engine.condition,
                         message='' if last.status is Status.CONVERGED else last.message,

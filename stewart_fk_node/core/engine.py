@@ -62,13 +62,13 @@ class Outcome(NamedTuple):
 class Spent(NamedTuple):
     """The work of one cycle so far (steps count against ``max_iterations``)."""
 
-    gnrmd: int = 0
-    simplified: int = 0
+    gnrmd_iterations: int = 0
+    simplified_iterations: int = 0
     factorizations: int = 0
 
     def add(self, outcome: Outcome) -> 'Spent':
-        return Spent(self.gnrmd + outcome.gnrmd_iterations,
-                     self.simplified + outcome.simplified_iterations,
+        return Spent(self.gnrmd_iterations + outcome.gnrmd_iterations,
+                     self.simplified_iterations + outcome.simplified_iterations,
                      self.factorizations + outcome.factorizations)
 
 

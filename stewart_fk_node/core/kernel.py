@@ -345,9 +345,9 @@ def iterate(legs, pose, measured, f, worst, total, cols, state, threshold, toler
     spare = scratch[2, :n]
     have_cols = state[HAVE_COLS] != 0.0
     condition = state[CONDITION]
-    n_gnrmd = 0
-    n_simplified = 0
-    n_factorizations = 0
+    gnrmd_iterations = 0
+    simplified_iterations = 0
+    factorizations = 0
     c_at_pose = False     # cols == J+(pose)
     after_gnrmd = False   # the last step was a full-Jacobian one: C = J+(P_eps) if asked
     force_damped = False  # a full simplified step failed the monitor: take a damped one
@@ -356,13 +356,13 @@ def iterate(legs, pose, measured, f, worst, total, cols, state, threshold, toler
         if worst < tolerance:  # eq. (19)
             code = CONVERGED
             break
-        if n_gnrmd + n_simplified >= budget:  # eq. (20)
+        if gnrmd_iterations + simplified_iterations >= budget:  # eq. (20)
             code = MAX_ITERATIONS
             break
         full = worst >= threshold or force_damped
         if not c_at_pose and (full or not have_cols or (after_gnrmd and c_at_handover)):
             condition = pseudoinverse(legs, pose, jac, cols, work)  # eq. (10), (17)
-            n_factorizations += 1
+            factorizations += 1
             if not condition <= SINGULAR_CONDITION:
                 have_cols = False
                 code = SINGULAR
@@ -376,12 +376,12 @@ def iterate(legs, pose, measured, f, worst, total, cols, state, threshold, toler
             if code != _STEP_TAKEN:
                 break
             force_damped = False
-            n_gnrmd += 1
+            gnrmd_iterations += 1
             after_gnrmd = True
         else:
             step(pose, cols, f, 1.0, candidate)  # eq. (16)
             new_worst, new_total = residual(legs, candidate, measured, spare)
-            n_simplified += 1
+            simplified_iterations += 1
             after_gnrmd = False
             if not new_total < total:  # the monitor, eq. (18)
                 # Renew C at P_k and step again; if C was J+(P_k) already, damp instead.
@@ -399,7 +399,7 @@ def iterate(legs, pose, measured, f, worst, total, cols, state, threshold, toler
         c_at_pose = False
     state[HAVE_COLS] = 1.0 if have_cols else 0.0
     state[CONDITION] = condition
-    return (code, worst, total, condition, n_gnrmd, n_simplified, n_factorizations)
+    return (code, worst, total, condition, gnrmd_iterations, simplified_iterations, factorizations)
 
 
 @njit(f'boolean({_A1}, {_A1}, {_A2}, {_A1}, float64)', cache=True, nogil=True)
@@ -545,13 +545,14 @@ def warm_cycle(legs, vectors, settings, values, order, cols, jac, work):
     if settings[PREDICTOR] != 0.0 and state[HAVE_STEP] != 0.0:
         worst, total = _predict(legs, pose, vectors[LAST_STEP, :6], vectors[MEASURED, :n], f,
                                 worst, total, scratch[0, :6], scratch[2, :n])
-    code, worst, total, condition, n_gnrmd, n_simplified, n_factorizations = iterate(
+    (code, worst, total, condition, gnrmd_iterations, simplified_iterations,
+     factorizations) = iterate(
         legs, pose, vectors[MEASURED, :n], f, worst, total, cols, state, settings[THRESHOLD],
         settings[TOLERANCE], int(settings[BUDGET]), int(settings[RULE]),
         settings[RENEW_RATIO], settings[C_AT_HANDOVER] != 0.0, jac, work, scratch)
     if code == CONVERGED:
         code = _accept(legs, vectors, settings, cols)
-    return (code, worst, total, condition, n_gnrmd, n_simplified, n_factorizations)
+    return (code, worst, total, condition, gnrmd_iterations, simplified_iterations, factorizations)
 
 
 class KernelResult(NamedTuple):

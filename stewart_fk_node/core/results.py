@@ -103,9 +103,11 @@ def warm_result(pose: Tuple[float, ...], result: Tuple) -> FKResult:
     arguments cost a third of a microsecond more, a tenth of a warm solve.
     ``test_core_solvers`` holds it equal to the keyword form.
     """
-    _, worst, _, condition, gnrmd, simplified, factorizations = result  # KernelResult's order
-    return _new(FKResult, (pose, Status.CONVERGED, gnrmd + simplified, gnrmd, simplified,
-                           worst, factorizations, False, 'previous', condition, '', '', ''))
+    # KernelResult's order
+    _, worst, _, condition, gnrmd_iterations, simplified_iterations, factorizations = result
+    return _new(FKResult, (pose, Status.CONVERGED, gnrmd_iterations + simplified_iterations,
+                           gnrmd_iterations, simplified_iterations, worst, factorizations,
+                           False, 'previous', condition, '', '', ''))
 
 
 # Kernel code -> (status, message template, jump). A jump code is not a final status: the

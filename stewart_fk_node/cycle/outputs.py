@@ -124,8 +124,8 @@ def put_markers(out, start, offsets, legs, pose, sec, nanosec, numbers):
 @njit(types.int64(_OUT, types.int64, types.int64, types.int64, types.int64, types.int64,
                   types.float64, types.float64, types.float64, _TEXT, _I1), cache=True,
       nogil=True)
-def put_stats_values(out, pos, gnrmd, simplified, factorizations, solve_ns, worst,
-                     threshold, condition, keys, key_offsets):
+def put_stats_values(out, pos, gnrmd_iterations, simplified_iterations, factorizations,
+                     solve_ns, worst, threshold, condition, keys, key_offsets):
     """
     Append the stats' key-value pairs of a converged warm cycle (STATS_KEYS order).
 
@@ -136,11 +136,11 @@ def put_stats_values(out, pos, gnrmd, simplified, factorizations, solve_ns, wors
         pos = text.put_string(out, pos, keys[key_offsets[k]:key_offsets[k + 1]])
         data_at = text.begin_string(out, pos)
         if k == 0:
-            pos = text.put_int(out, data_at, gnrmd + simplified)
+            pos = text.put_int(out, data_at, gnrmd_iterations + simplified_iterations)
         elif k == 1:
-            pos = text.put_int(out, data_at, gnrmd)
+            pos = text.put_int(out, data_at, gnrmd_iterations)
         elif k == 2:
-            pos = text.put_int(out, data_at, simplified)
+            pos = text.put_int(out, data_at, simplified_iterations)
         elif k == 3:
             pos = text.put_int(out, data_at, factorizations)
         elif k == 4:
@@ -226,14 +226,14 @@ def markers_due(control):
                  types.int64, types.int64, types.int64, types.int64, types.float64,
                  types.float64, types.float64), cache=True, nogil=True)
 def write_others(buffer, slots, control, sec, nanosec, legs, pose, keys, key_offsets,
-                 marker_offsets, numbers, gnrmd, simplified, factorizations, solve_ns, worst,
-                 condition, threshold):
+                 marker_offsets, numbers, gnrmd_iterations, simplified_iterations,
+                 factorizations, solve_ns, worst, condition, threshold):
     """Write the wanted stats and, when due, the markers (see the module)."""
     if slots[STATS, WANT] != 0:
         start = slots[STATS, START]
         put_stamp(buffer, start + 4, sec, nanosec)
-        end = put_stats_values(buffer, slots[STATS, DATA_AT], gnrmd, simplified,
-                               factorizations, solve_ns, worst,
+        end = put_stats_values(buffer, slots[STATS, DATA_AT], gnrmd_iterations,
+                               simplified_iterations, factorizations, solve_ns, worst,
                                threshold, condition, keys, key_offsets)
         slots[STATS, WRITTEN] = end - start
     if slots[MARKERS, WANT] != 0 and markers_due(control):

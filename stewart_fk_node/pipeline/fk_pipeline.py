@@ -221,14 +221,16 @@ class FKPipeline:
         self.note_stamp(stamp_ns, by_node)
         if bad_velocities:
             self.stats.bad_velocities += 1
-        code, worst, _, condition, gnrmd, simplified, factorizations = result  # KernelResult
+        # KernelResult's fields
+        code, worst, _, condition, gnrmd_iterations, simplified_iterations, factorizations = result
         if code != CONVERGED:
             start = time.perf_counter()
             solved = self.solver.resume(KernelResult._make(result))
             return self.finish(solved, solve_time_s + time.perf_counter() - start, stamp_ns)
         if self._tuner is not None:
-            self._tuner.record(gnrmd + simplified, factorizations)
-        self.stats.record_solved(gnrmd, simplified, worst, condition, solve_time_s)
+            self._tuner.record(gnrmd_iterations + simplified_iterations, factorizations)
+        self.stats.record_solved(gnrmd_iterations, simplified_iterations, worst, condition,
+                                 solve_time_s)
         return None
 
     def sensitivity(self, pose: Sequence[float]) -> Tuple[np.ndarray, float]:

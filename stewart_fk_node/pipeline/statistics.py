@@ -41,6 +41,10 @@ def percentile(values_sorted: Sequence[float], q: float) -> float:
     return values_sorted[below] + (values_sorted[above] - values_sorted[below]) * fraction
 
 
+def _mean(values: Sequence[int]) -> float:
+    return sum(values) / len(values) if values else 0.0
+
+
 class Statistics:
     """Counters of one diagnostics period (reset by :meth:`snapshot`)."""
 
@@ -56,8 +60,8 @@ class Statistics:
         self.solves = 0
         self.failures = dict.fromkeys(FAILURE_STATUSES, 0)
         self.rejected = dict.fromkeys(REJECT_REASONS, 0)
-        self.gnrmd = []
-        self.simplified = []
+        self.gnrmd_iterations = []
+        self.simplified_iterations = []
         self.times_s = []
         self.cold_starts = {'network': 0, 'centre': 0}
         self.jumps = {'input': 0, 'branch': 0}  # warm cycles solved cold instead (FKResult.jump)
@@ -93,8 +97,8 @@ class Statistics:
             return
         self.inputs += 1
         self.times_s.append(cycle.solve_time_s)
-        self.gnrmd.append(result.gnrmd_iterations)
-        self.simplified.append(result.simplified_iterations)
+        self.gnrmd_iterations.append(result.gnrmd_iterations)
+        self.simplified_iterations.append(result.simplified_iterations)
         self.failures[result.status.value] += 1
         self.total_failures += 1
         self.last_message = cycle.message
@@ -106,8 +110,8 @@ class Statistics:
         self.solves += 1
         self.total_solves += 1
         self.times_s.append(solve_time_s)
-        self.gnrmd.append(gnrmd_iterations)
-        self.simplified.append(simplified_iterations)
+        self.gnrmd_iterations.append(gnrmd_iterations)
+        self.simplified_iterations.append(simplified_iterations)
         if residual_max_m > self.max_residual_m:
             self.max_residual_m = residual_max_m
         if condition > self.max_condition:  # NaN (no factorization) compares False
@@ -120,7 +124,7 @@ class Statistics:
         Plain Python over the period's lists, no numpy: it runs in the executor thread between
         two messages, and numpy's per-call overheads made it ~0.5 ms with cold caches.
         """
-        gnrmd, simplified, times_s = self.gnrmd, self.simplified, self.times_s
+        times_s = self.times_s
         n = len(times_s)
         times_sorted = sorted(times_s)
         out = {
@@ -128,10 +132,10 @@ class Statistics:
             'solves': self.solves,
             'failures': dict(self.failures),
             'rejected': dict(self.rejected),
-            'gnrmd_mean': sum(gnrmd) / len(gnrmd) if gnrmd else 0.0,
-            'gnrmd_max': int(max(gnrmd)) if gnrmd else 0,
-            'simplified_mean': sum(simplified) / len(simplified) if simplified else 0.0,
-            'simplified_max': int(max(simplified)) if simplified else 0,
+            'gnrmd_iterations_mean': _mean(self.gnrmd_iterations),
+            'gnrmd_iterations_max': max(self.gnrmd_iterations, default=0),
+            'simplified_iterations_mean': _mean(self.simplified_iterations),
+            'simplified_iterations_max': max(self.simplified_iterations, default=0),
             'cold_starts': dict(self.cold_starts),
             'jumps': dict(self.jumps),
             'time_mean_us': 1e6 * math.fsum(times_s) / n if n else 0.0,

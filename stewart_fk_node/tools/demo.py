@@ -67,7 +67,7 @@ class Monitor(Node):
         self.max_angle_err = 0.0
         self.max_position_err = 0.0
         self.iterations: List[int] = []
-        self.simplified: List[int] = []
+        self.simplified_iterations: List[int] = []
         self.solve_us: List[float] = []
         self.failures = 0
         self.last_failure = ''
@@ -104,7 +104,7 @@ class Monitor(Node):
             self.run.add_stats(_ns(msg), values)
         if values.get('iterations'):
             self.iterations.append(int(values['iterations']))
-            self.simplified.append(int(values['simplified_iterations']))
+            self.simplified_iterations.append(int(values['simplified_iterations']))
             self.solve_us.append(float(values['solve_time_us']))
         if status.level != status.OK:
             self.failures += 1
@@ -114,7 +114,7 @@ class Monitor(Node):
         """Return the one-line status."""
         recent = self.solve_us[-1000:]
         its = self.iterations[-1000:]
-        simp = self.simplified[-1000:]
+        simp = self.simplified_iterations[-1000:]
         solve = (f'{np.median(recent):5.1f} us (p99 {np.percentile(recent, 99):5.1f})'
                  if recent else '   - ')
         return (f't {elapsed:5.1f} s | rate {rate:6.1f} Hz | poses {self.poses}/{sent} | '
