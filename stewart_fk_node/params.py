@@ -198,7 +198,8 @@ def check_value(name: str, value: Any) -> Optional[str]:
     Return why ``value`` is not acceptable for the table's ``name``, or None.
 
     What a ParameterDescriptor cannot say: finiteness, the choices of a string, the
-    per-leg noise. Names the table does not own pass (rclpy's, QoS overrides).
+    per-leg noise, distinct CPUs. Names the table does not own pass (rclpy's, QoS
+    overrides).
     """
     spec = BY_NAME.get(name)
     if spec is None:
@@ -209,6 +210,8 @@ def check_value(name: str, value: Any) -> Optional[str]:
         return f'{name} must hold finite values'
     if name == 'input.length_stddev' and (not value or min(value) < 0.0):
         return f'{name} must hold one or n values >= 0 m'
+    if name == 'cpu_affinity' and (min(value, default=0) < 0 or len(set(value)) < len(value)):
+        return f'{name}: CPUs must be distinct numbers >= 0, got {list(value)}'
     if spec.choices and value not in spec.choices:
         return f'{name} must be one of {spec.choices}, got {value!r}'
     return None

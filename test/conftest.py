@@ -64,3 +64,15 @@ def graph(ros_domain_id):
     harness = Harness(ros_domain_id)
     yield harness
     harness.close()
+
+
+@pytest.fixture
+def running_node(graph, request):
+    """
+    Return a node running in the test's graph, a driver it has matched, and its poses.
+
+    The node's parameters (dotted names) come from ``@pytest.mark.node_params(**{...})``.
+    """
+    from ros_harness import run_node
+    marker = request.node.get_closest_marker('node_params')
+    return run_node(graph, **(marker.kwargs if marker else {}))

@@ -15,6 +15,7 @@
 """A real rclpy graph for tests: one context per test, spun until a condition holds."""
 
 import time
+from typing import NamedTuple
 
 from geometry_msgs.msg import PoseStamped
 import rclpy
@@ -115,6 +116,23 @@ def start_node(graph, **params):
     from stewart_fk_node.ros.node import StewartFKNode
     overrides = [Parameter(k, value=v) for k, v in params.items()]
     return graph.add(StewartFKNode(context=graph.context, parameter_overrides=overrides))
+
+
+class RunningNode(NamedTuple):
+    """A node in a harness, a driver publishing JointState to it, and its poses as caught."""
+
+    node: object
+    pub: object
+    poses: list
+
+
+def run_node(graph, **params):
+    """Start a node (:func:`start_node`) with a driver it has matched and a pose catcher."""
+    node = start_node(graph, **params)
+    poses = graph.poses()
+    pub = graph.publisher()
+    graph.wait_for_subscriber(pub)
+    return RunningNode(node, pub, poses)
 
 
 def values(status):

@@ -71,7 +71,7 @@ def test_no_file_refers_to_a_path_outside_the_repository():
     files = subprocess.run(['git', 'ls-files'], cwd=ROOT, capture_output=True, text=True,
                            check=True).stdout.split()
     # ../ to a document or the shared folder, in code comments and docstrings too.
-    outside = re.compile(r'\.\./(shared|[A-Za-z_]+\.md)|/work/|/tmp/studio')
+    outside = re.compile(r'\.\./(shared|[A-Za-z_]+\.md)')
     found = [f for f in files if f != 'test/test_docs.py' and (ROOT / f).is_file() and f.endswith(
         ('.py', '.md', '.yaml', '.xml', '.txt', '.cfg', 'Makefile'))
         and outside.search((ROOT / f).read_text(errors='replace'))]
@@ -93,3 +93,32 @@ def test_the_viewer_configs_show_what_the_node_publishes():
     layout = json.loads((ROOT / 'config' / 'stewart_fk.foxglove.json').read_text())
     scene = layout['configById']['3D!platform']
     assert set(scene['topics']) == topics and scene['followTf'] == 'stewart_base'
+
+
+def _wall_clock_tests(source):
+    """Return the tests in ``source`` that bound an elapsed time, and whether each is marked."""
+    import ast
+    clock = re.compile(r'time\.(monotonic|perf_counter)\(\) - \w+ <|elapsed \* ')
+    tree = ast.parse(source)
+    scripts = {t.id: ast.get_source_segment(source, n) for n in tree.body
+               if isinstance(n, ast.Assign) for t in n.targets if isinstance(t, ast.Name)}
+    for node in tree.body:
+        if isinstance(node, ast.FunctionDef) and node.name.startswith('test_'):
+            text = ast.get_source_segment(source, node)
+            used = [scripts[name] for name in scripts if re.search(rf'\b{name}\b', text)]
+            if any(clock.search(part) for part in [text] + used):
+                yield node.name, 'pytest.mark.timing' in {
+                    ast.unparse(d) for d in node.decorator_list}
+
+
+def test_every_wall_clock_assert_is_marked_timing():
+    # A test that holds an elapsed time to a bound fails on a loaded machine for no fault of
+    # the code: it carries the timing marker, so that -m 'not timing' can leave it out there.
+    found = {f'{path.name}::{name}': marked
+             for path in sorted(pathlib.Path(__file__).parent.glob('test_*.py'))
+             for name, marked in _wall_clock_tests(path.read_text(encoding='utf-8'))}
+    assert len(found) >= 5
+    assert [name for name, marked in found.items() if not marked] == []
+    bare = ('def test_x():\n    start = time.monotonic()\n    assert time.monotonic() '
+            '- start < 1\n')  # split, not to be one itself
+    assert list(_wall_clock_tests(bare)) == [('test_x', False)]

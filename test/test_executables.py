@@ -22,6 +22,7 @@ import subprocess
 import sys
 import time
 
+from bad_configs import for_door, NODE
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
 import numpy as np
@@ -184,19 +185,7 @@ def test_node_subprocess_sigterm_and_diagnostics(graph, tmp_path):
         _stop(proc, signal.SIGTERM)
 
 
-@pytest.mark.parametrize('body, message', [
-    ('    geometry.home_length: 0.1\n', 'geometry.home_length'),
-    ('    joint_names: [a, b]\n', 'joint_names'),
-    ('    input.length_mode: inches\n', 'input.length_mode'),
-    ('    initial_guess.model_path: /nonexistent/model.onnx\n', 'initial_guess.model_path'),
-    ('    input.length_stddev: [1.0e-5, 2.0e-5]\n', 'input.length_stddev'),
-    ('    cpu_affinity: [-1]\n', 'cpu_affinity'),
-    ('    cpu_affinity: [4096]\n', 'cpu_affinity'),
-    ('    realtime_priority: 100\n', 'realtime_priority: Invalid parameter value (100)'),
-    ('    solver.max_iterations: 0\n', 'solver.max_iterations: Invalid parameter value (0)'),
-    ("    solver.tolerance: 'tight'\n", 'solver.tolerance: Trying to set parameter'),
-    ('    realtime_priority: 10\n', 'realtime_priority: the OS refused SCHED_FIFO priority 10'),
-])
+@pytest.mark.parametrize('body, message', for_door(NODE))
 def test_bad_configuration_stops_the_node_with_a_clear_error(tmp_path, body, message,
                                                              ros_domain_id):
     # The node runs without the right to real-time scheduling, as most accounts do.

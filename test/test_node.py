@@ -36,11 +36,8 @@ NAMES = [f'leg_{i + 1}' for i in range(6)]
 POSE = np.array([0.03, -0.02, 0.05, 0.01, -0.02, 0.22])
 
 
-def test_pose_out_with_the_input_stamp(graph):
-    start_node(graph)
-    poses = graph.poses()
-    pub = graph.publisher()
-    graph.wait_for_subscriber(pub)
+def test_pose_out_with_the_input_stamp(graph, running_node):
+    _, pub, poses = running_node
     disp = inverse_kinematics(paper_preset(), POSE)
     pub.publish(joint_state(NAMES, disp, sec=42, nanosec=123))
     assert graph.spin_until(lambda: poses)
@@ -50,11 +47,9 @@ def test_pose_out_with_the_input_stamp(graph):
     np.testing.assert_allclose(pose_vector(msg), POSE, atol=1e-6)
 
 
-def test_names_in_another_order_and_length_mode(graph):
-    start_node(graph, **{'input.length_mode': 'length', 'frame_id': 'base_link'})
-    poses = graph.poses()
-    pub = graph.publisher()
-    graph.wait_for_subscriber(pub)
+@pytest.mark.node_params(**{'input.length_mode': 'length', 'frame_id': 'base_link'})
+def test_names_in_another_order_and_length_mode(graph, running_node):
+    _, pub, poses = running_node
     geometry = paper_preset()
     lengths = inverse_kinematics(geometry, POSE) + geometry.home_lengths
     order = [3, 0, 5, 1, 4, 2]
@@ -519,11 +514,9 @@ def test_descriptors_carry_the_constraints_a_range_cannot_say():
     assert descriptor_of(BY_NAME['solver.tolerance']).floating_point_range[0].to_value == 1e-2
 
 
-def test_an_aggregate_joint_state_with_other_joints_when_asked(graph):
-    start_node(graph, **{'input.ignore_unknown_joints': True})
-    poses = graph.poses()
-    pub = graph.publisher()
-    graph.wait_for_subscriber(pub)
+@pytest.mark.node_params(**{'input.ignore_unknown_joints': True})
+def test_an_aggregate_joint_state_with_other_joints_when_asked(graph, running_node):
+    _, pub, poses = running_node
     names = ['gripper'] + NAMES[::-1] + ['wrist']
     disp = inverse_kinematics(paper_preset(), POSE)
     positions = [0.5] + list(disp[::-1]) + [-0.5]
@@ -534,6 +527,7 @@ def test_an_aggregate_joint_state_with_other_joints_when_asked(graph):
         np.testing.assert_allclose(pose_vector(msg), POSE, atol=1e-6)
 
 
+@pytest.mark.timing
 def test_markers_draw_the_legs_of_the_solved_pose_at_a_viewers_rate(graph):
     from stewart_fk_node.core.kinematics import platform_joints
     from visualization_msgs.msg import Marker, MarkerArray

@@ -20,13 +20,13 @@ import subprocess
 import sys
 import time
 
+from bad_configs import CHECK, for_door, write
 import pytest
 from stewart_fk_node.ros.cli import strip_ros_args
 from stewart_fk_node.ros.node_main import main
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 EXAMPLE = os.path.join(ROOT, 'config', 'own_platform_example.yaml')
-HEADER = '/**:\n  ros__parameters:\n'
 
 
 @pytest.mark.parametrize('argv, kept', [
@@ -68,25 +68,23 @@ def test_check_params_of_the_default_config_uses_the_bundled_network(capsys):
     assert 'initial guess: network ' in capsys.readouterr().out
 
 
-@pytest.mark.parametrize('body, problem', [
-    (None, "params file '{path}': No such file"),
-    ('    solver.max_iterations: 0\n', 'solver.max_iterations must be in [1, 1000]'),
-    ('    joint_names: [a, b]\n', 'joint_names: 2 names for 6 legs'),
-    ('    geometry.home_length: 0.1\n', 'geometry.home_length: 0.1 m cannot span the'),
-    ('    workspace.min: [0.0, 0.0, 0.0, 0.1, 0.0, 0.0]\n', 'workspace'),
-    ("    initial_guess.model_path: '/nonexistent.onnx'\n", 'initial_guess.model_path: no such'),
-    ('    cpu_affinity: [4096]\n', 'cpu_affinity: CPU [4096] not available'),
-])
-def test_a_bad_file_is_a_configuration_error_naming_what(tmp_path, capsys, body, problem):
-    path = tmp_path / 'params.yaml'
-    if body is not None:
-        path.write_text(HEADER + body)
-    assert main(['stewart_fk_node', '--check-params', str(path)]) == 2
+def _check_fails(capsys, path, problem):
+    assert main(['stewart_fk_node', '--check-params', path]) == 2
     captured = capsys.readouterr()
     assert captured.out == ''
     assert captured.err.startswith('stewart_fk_node: configuration error: ')
-    assert problem.format(path=path) in captured.err, captured.err
+    assert problem in captured.err, captured.err
     assert len(captured.err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize('body, problem', for_door(CHECK))
+def test_a_bad_file_is_a_configuration_error_naming_what(tmp_path, capsys, body, problem):
+    _check_fails(capsys, write(tmp_path, body), problem)
+
+
+def test_a_missing_file_is_a_configuration_error(tmp_path, capsys):
+    path = str(tmp_path / 'params.yaml')
+    _check_fails(capsys, path, f"params file '{path}': No such file")
 
 
 def _node(cache, *options):
@@ -95,6 +93,7 @@ def _node(cache, *options):
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
+@pytest.mark.timing
 @pytest.mark.slow
 def test_precompile_says_it_compiles_once_and_later_starts_are_quiet(tmp_path):
     first = _node(tmp_path / 'cache', '--precompile')

@@ -17,6 +17,7 @@
 import os
 import sqlite3
 
+from bad_configs import for_door, REPLAY, write
 from bags import NAMES, read_topic, TYPESTORE, write_bag
 import numpy as np
 import pytest
@@ -74,6 +75,7 @@ def _fails(capsys, argv, message):
     assert main(argv + ['--no-progress']) == 2
     err = capsys.readouterr().err
     assert message in err, err
+    return err
 
 
 def test_missing_bag(tmp_path, capsys):
@@ -138,12 +140,12 @@ def test_garbage_sqlite_file(tmp_path, capsys):
     assert not (tmp_path / 'out').exists()
 
 
-def test_bad_params_file(tmp_path, capsys):
+@pytest.mark.parametrize('body, problem', for_door(REPLAY))
+def test_a_bad_params_file_stops_the_replay_naming_what(tmp_path, capsys, body, problem):
     write_bag(tmp_path / 'in', seconds=0.1)
-    params = tmp_path / 'p.yaml'
-    params.write_text('stewart_fk_node:\n  ros__parameters:\n    solver.threshold: 1\n')
-    _fails(capsys, [str(tmp_path / 'in'), str(tmp_path / 'out'), '--params-file',
-                    str(params)], 'solver.threshold must be double, got 1')
+    err = _fails(capsys, [str(tmp_path / 'in'), str(tmp_path / 'out'), '--params-file',
+                          write(tmp_path, body)], problem)
+    assert err.startswith('stewart_fk_replay: error: ') and len(err.strip().splitlines()) == 1
     assert os.path.exists(tmp_path / 'in') and not os.path.exists(tmp_path / 'out')
 
 

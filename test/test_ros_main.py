@@ -36,6 +36,7 @@ def context(ros_domain_id):
     rclpy.try_shutdown(context=context)
 
 
+@pytest.mark.timing
 @pytest.mark.parametrize('kind', EXECUTORS)
 def test_spin_until_delivers_and_ends_on_its_future(context, kind):
     executor = make_executor(kind, context)
@@ -65,6 +66,7 @@ def test_spin_until_delivers_and_ends_on_its_future(context, kind):
     node.destroy_node()
 
 
+@pytest.mark.timing
 def test_spin_until_returns_on_shutdown(context):
     executor = make_executor('events', context)
     node = rclpy.create_node('spin_probe', context=context)
@@ -124,6 +126,7 @@ def test_apply_dds_profile_exports_the_variable(monkeypatch, tmp_path):
     assert os.environ[PROFILE_VARIABLE] == DDS_PROFILE
 
 
+@pytest.mark.timing
 @pytest.mark.parametrize('kind', EXECUTORS)
 def test_spin_until_ends_quietly_whenever_the_context_shuts_down(ros_domain_id, kind):
     # SIGINT / SIGTERM shut the context down at any moment, also between the loop's ok()
@@ -180,6 +183,7 @@ print('not-ended')
 """
 
 
+@pytest.mark.timing
 @pytest.mark.slow
 @pytest.mark.parametrize('kind', EXECUTORS)
 def test_ctrl_c_shuts_down_the_spin_without_a_keyboard_interrupt(ros_domain_id, kind):
@@ -213,6 +217,7 @@ print(code, time.monotonic() - start < 10.0)
 """
 
 
+@pytest.mark.timing
 @pytest.mark.slow
 def test_ctrl_c_before_rclpy_init_still_ends_the_node(ros_domain_id):
     done = subprocess.run([sys.executable, '-c', _SIGINT_BEFORE_INIT], capture_output=True,
