@@ -183,7 +183,7 @@ def test_serialized_path_gives_the_general_paths_outputs_and_counts(graph):
 def cycle():
     pipeline = FKPipeline({})
     reader = cdr.JointStateReader()
-    plan = OutputPlan.of('base', 'platform', pipeline.variances_m2)
+    plan = OutputPlan.of('base', 'platform', pipeline.estimates.variances_m2)
     return pipeline, reader, SerializedCycle(pipeline, reader, plan)
 
 

@@ -34,7 +34,8 @@ def _warm_cycle(**wanted):
     """Return (pipeline, plan, the raw input) after a converged compiled cycle."""
     pipeline = FKPipeline({})
     reader = cdr.JointStateReader()
-    plan = OutputPlan.of('base', 'platform', pipeline.variances_m2, 'node: solver_stats', 'hw')
+    plan = OutputPlan.of('base', 'platform', pipeline.estimates.variances_m2,
+                         'node: solver_stats', 'hw')
     for name, want in wanted.items():
         plan.want(name, want)
     serialized = SerializedCycle(pipeline, reader, plan)

@@ -92,17 +92,17 @@ def test_a_reject_carries_its_reason_as_data(names, positions, reason, words):
 
 def test_the_order_version_changes_whenever_the_leg_order_is_made_or_dropped():
     pipeline = FKPipeline({})
-    seen = [pipeline.order_version]
+    seen = [pipeline.legs.order_version]
     pipeline.process(NAMES, list(DISP))
-    seen.append(pipeline.order_version)
+    seen.append(pipeline.legs.order_version)
     pipeline.process(NAMES, list(DISP))  # the same names: the cached order holds
-    seen.append(pipeline.order_version)
+    seen.append(pipeline.legs.order_version)
     pipeline.process(NAMES[::-1], list(DISP[::-1]))
-    seen.append(pipeline.order_version)
+    seen.append(pipeline.legs.order_version)
     pipeline.process(['x'] * 6, list(DISP))
-    seen.append(pipeline.order_version)
+    seen.append(pipeline.legs.order_version)
     assert seen[1] > seen[0] and seen[2] == seen[1] and seen[4] > seen[3] > seen[2]
-    assert pipeline.matched_names is None
+    assert pipeline.legs.matched_names is None
 
 
 def test_a_converged_kernel_result_is_counted_like_a_solved_cycle():

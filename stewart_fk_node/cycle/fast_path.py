@@ -338,7 +338,7 @@ class SerializedCycle:
         self.arrays = CycleArrays(
             plan.buffer, plan.slots, plan.control, plan.per_leg, plan.numbers, plan.keys,
             plan.key_offsets, plan.marker_offsets, estimates.estimate_array(n),
-            pipeline.track, pipeline.track_stamps, *pipeline.kernel_arrays)
+            pipeline.estimates.track, pipeline.estimates.track_stamps, *pipeline.kernel_arrays)
         self._arrays = tuple(self.arrays)  # * of a plain tuple: CPython's fast path
         self._take = pipeline.take_kernel_result
 
@@ -350,16 +350,16 @@ class SerializedCycle:
     def arm(self) -> None:
         """Arm for the reader's last names if the pipeline matched them, else disarm."""
         pipeline = self._pipeline
-        names = pipeline.matched_names
+        names = self._legs.matched_names
         layout = self._reader.names_layout
         if (names is None or layout is None or layout.names != names
                 or not _LITTLE_ENDIAN_HOST
                 or len(names) != pipeline.geometry.n_legs):  # other joints: the general way
             self._names_at = -1
             self._armed_version = -1
-        elif (pipeline.order_version != self._armed_version
+        elif (self._legs.order_version != self._armed_version
               or layout.raw != self._names_bytes or layout.offset != self._names_at):
-            self._armed_version = pipeline.order_version
+            self._armed_version = self._legs.order_version
             self._names_bytes = layout.raw
             self._names = names_pattern(layout.raw, layout.offset)
             self._names_at = layout.offset

@@ -50,6 +50,10 @@ class FKPipeline:
 
     :param values: parameter values by dotted name (missing ones take their defaults).
     :param initial_guess: the network's guess callable for cold starts, or None.
+    :ivar legs: the leg matching (:class:`LegMatcher`).
+    :ivar solver: the solver, carried across cycles.
+    :ivar estimates: the covariance, the twist and the track (:class:`PoseEstimates`).
+    :ivar stats: this diagnostics period's counts (:class:`Statistics`).
     :ivar guess_note: why :meth:`from_params` found no network for cold starts, which then
         begin at the workspace centre ('' otherwise).
     :raises ValueError: naming the parameter, for a bad configuration.
@@ -69,7 +73,6 @@ class FKPipeline:
         self.stats = Statistics()
         self._tuner: Optional[AutoThreshold] = None
         self._step_costs: Optional[Tuple[float, float]] = None  # timed once, when first tuned
-        self._last_stamp_ns: Optional[int] = None
         for spec in PARAMS:  # the run-time settings, by the table
             if spec.sets:
                 self.configure(spec.name, values[spec.name])
@@ -97,39 +100,9 @@ class FKPipeline:
         return self.legs.joint_names
 
     @property
-    def matched_names(self) -> Optional[list]:
-        """Return the names the solver's leg order was made from (None after a mismatch)."""
-        return self.legs.matched_names
-
-    @property
-    def order_version(self) -> int:
-        """Return how many times the leg order was made or dropped (see :class:`LegMatcher`)."""
-        return self.legs.order_version
-
-    @property
     def kernel_arrays(self) -> KernelArrays:
         """Return the solver's state as the compiled cycle takes it (:class:`KernelArrays`)."""
         return self.solver.kernel_arrays
-
-    @property
-    def track(self) -> np.ndarray:
-        """Return the last two solved poses (2, 6), which the compiled cycle pushes onto."""
-        return self.estimates.track
-
-    @property
-    def track_stamps(self) -> np.ndarray:
-        """Return their stamps (see :func:`core.estimates.track_arrays`)."""
-        return self.estimates.track_stamps
-
-    @property
-    def variances_m2(self) -> np.ndarray:
-        """Return the leg measurements' variances (n,), m^2, from ``input.length_stddev``."""
-        return self.estimates.variances_m2
-
-    @property
-    def last_stamp_ns(self) -> Optional[int]:
-        """Return the stamp of the last input's outputs (ns), None before one."""
-        return self._last_stamp_ns
 
     def reject(self, reason: str, message: str) -> Cycle:
         """Count an input that cannot be solved (a REJECT_REASONS entry); the next starts cold."""
@@ -155,7 +128,7 @@ class FKPipeline:
         :param by_node: ``stamp_ns`` is the receipt time (``input.stamp``), not the driver's.
         :return: the :class:`Cycle`; publish a pose only when ``cycle.success``.
         """
-        self.note_stamp(stamp_ns, by_node)
+        self.stats.note_stamp(stamp_ns, by_node)
         if len(positions) != len(names):
             return self.reject('wrong_count', f'{len(positions)} positions for '
                                f'{len(names)} names')
@@ -172,22 +145,6 @@ class FKPipeline:
         start = time.perf_counter()
         result = self.solver.solve(positions)
         return self.finish(result, time.perf_counter() - start, stamp_ns)
-
-    def note_stamp(self, stamp_ns: Optional[int], by_node: bool = False) -> None:
-        """
-        Count a stamp older than or equal to the previous one (see :meth:`process`).
-
-        A receipt time (``by_node``) that equals the previous stamp is the clock's
-        resolution, not a driver repeating itself: not counted as repeated.
-        """
-        if stamp_ns is not None:
-            last = self._last_stamp_ns
-            if last is not None and stamp_ns <= last:
-                if stamp_ns == last:
-                    self.stats.stamps_repeated += not by_node
-                else:
-                    self.stats.stamps_backwards += 1
-            self._last_stamp_ns = stamp_ns
 
     def finish(self, result: FKResult, elapsed_s: float, stamp_ns: Optional[int]) -> Cycle:
         """Count a solver result (the tuner, rejects, statistics); return the Cycle."""
@@ -218,7 +175,7 @@ class FKPipeline:
         :param result: the kernel's result tuple (:class:`KernelResult` fields).
         :param bad_velocities: the message's velocities could not serve (counted).
         """
-        self.note_stamp(stamp_ns, by_node)
+        self.stats.note_stamp(stamp_ns, by_node)
         if bad_velocities:
             self.stats.bad_velocities += 1
         # KernelResult's fields
@@ -232,14 +189,6 @@ class FKPipeline:
         self.stats.record_solved(gnrmd_iterations, simplified_iterations, worst, condition,
                                  solve_time_s)
         return None
-
-    def sensitivity(self, pose: Sequence[float]) -> Tuple[np.ndarray, float]:
-        """Return J+ at ``pose`` (6, n) and the 2-norm condition number of J (eq. 8)."""
-        return self.estimates.sensitivity(pose)
-
-    def covariance(self, pose: Sequence[float], pinv: np.ndarray) -> np.ndarray:
-        """Pose covariance, ROS order (x, y, z, rot X, rot Y, rot Z), from the leg noise."""
-        return self.estimates.covariance(pose, pinv)
 
     def twist(self, cycle: Cycle, velocities: Sequence[float],
               pinv: Optional[np.ndarray] = None) -> Optional[Twist]:

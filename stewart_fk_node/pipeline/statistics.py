@@ -18,7 +18,7 @@
 from __future__ import annotations
 
 import math
-from typing import Any, Dict, Sequence
+from typing import Any, Dict, Optional, Sequence
 
 from .outcome import Cycle, FAILURE_STATUSES, REJECT_REASONS
 from ..core import Status
@@ -53,6 +53,7 @@ class Statistics:
         self.total_failures = 0
         self.total_rejected = 0
         self.total_lost = 0
+        self.last_stamp_ns: Optional[int] = None  # the last input's outputs', ns
         self._reset()
 
     def _reset(self) -> None:
@@ -72,6 +73,24 @@ class Statistics:
         self.bad_velocities = 0
         self.max_condition = 0.0
         self.lost = 0
+
+    def note_stamp(self, stamp_ns: Optional[int], by_node: bool = False) -> None:
+        """
+        Count a stamp older than or equal to the previous one; remember it.
+
+        The message is solved as usual (its pose is right for its measurement, and the
+        output keeps the input's stamp). A receipt time (``by_node``) that equals the
+        previous stamp is the clock's resolution, not a driver repeating itself: not counted
+        as repeated.
+        """
+        if stamp_ns is not None:
+            last = self.last_stamp_ns
+            if last is not None and stamp_ns <= last:
+                if stamp_ns == last:
+                    self.stamps_repeated += not by_node
+                else:
+                    self.stamps_backwards += 1
+            self.last_stamp_ns = stamp_ns
 
     def record_lost(self, count: int) -> None:
         """Count inputs that never reached the node (DDS reported them lost)."""

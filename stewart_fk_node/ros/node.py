@@ -23,31 +23,28 @@ from __future__ import annotations
 
 import gc
 import time
-from typing import Any, Callable, Dict, List, Optional, Sequence
+from typing import Any, Dict, List, Optional, Sequence
 
-from rcl_interfaces.msg import SetParametersResult
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.lifecycle import LifecycleState, Node as LifecycleNode, TransitionCallbackReturn
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from rclpy.qos_overriding_options import QoSOverridingOptions
-from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 
 from .cli import params_files_of
+from .inputs import decode_joint_state, InputClock
 from .main import run_node
 from .markers import MARKER_PERIOD_S, PlatformMarkers
 from .outputs import NodeOutputs
-from .parameters import declare_from_table
+from .parameters import check_parameters, declare_from_table, report_params_file
 from .threads import pin_process, set_realtime_priority
 from ..cycle.fast_path import KIND_MISS, KIND_WRITTEN, SerializedCycle
 from ..cycle.outputs import OutputPlan
 from ..diagnostics import (diagnostic_fields, LEVEL_OK, LEVEL_WARN, stats_status_name,
                            status_name)
 from ..interface import JOINT_STATES
-from ..params import check_value
-from ..params_file import read_params_file
 from ..pipeline import FKPipeline
 from ..stamps import InputStamps
 from ..wire import cdr
@@ -79,33 +76,18 @@ class FKShell:
         self._serialized: Optional[SerializedCycle] = None  # the compiled cycle
         self._plan: Optional[OutputPlan] = None
         self._markers: Optional[PlatformMarkers] = None
-        self._stamps: Optional[InputStamps] = None
+        self._input_clock: Optional[InputClock] = None  # input.stamp on the node's clock
         self._joint_states = cdr.JointStateReader()
         self._subscription = None
         self._diag_timer = None
         self._active = False
         self._last_input_ns: Optional[int] = None  # monotonic
         self._period_start_ns = 0
-        self._clock_ns: Callable[[], int] = time.time_ns  # the ROS clock (see below)
-        self._receipt_from_ros = False
         self._values = declare_from_table(self)
         for path in params_files:
-            self._report_params_file(path)
-        self.add_on_set_parameters_callback(self._check_parameters)
+            report_params_file(self, path)
+        self.add_on_set_parameters_callback(check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
-
-    def _report_params_file(self, path: str) -> None:
-        """Warn about a params file that gives this node nothing (a namespace it misses)."""
-        try:
-            given = read_params_file(path, self.get_fully_qualified_name())
-        except ValueError as exc:  # rcl took it, so this is what rcl reads otherwise
-            self.get_logger().warning(str(exc))
-            return
-        warning = given.stray_warning()
-        if warning:
-            self.get_logger().warning(warning + '; running with the defaults')
-        elif given.unknown:
-            self.get_logger().warning(given.unknown_warning())
 
     def configure(self) -> None:
         """
@@ -118,15 +100,15 @@ class FKShell:
         for note in (pipeline.guess_note, getattr(pipeline.initial_guess, 'reference_note', '')):
             if note:  # no network, onnxruntime serves, or unchecked
                 self.get_logger().warning(note)
-        self._stamps = InputStamps(values['input.stamp'], values['input.max_stamp_age'])
-        self._follow_sim_time()
+        self._input_clock = InputClock(self, InputStamps(values['input.stamp'],
+                                                         values['input.max_stamp_age']))
         self._markers = PlatformMarkers(pipeline.geometry, values['frame_id'])
         self._plan = OutputPlan.of(
-            values['frame_id'], values['platform_frame_id'], pipeline.variances_m2,
+            values['frame_id'], values['platform_frame_id'], pipeline.estimates.variances_m2,
             stats_status_name(self.display_name), values['diagnostics.hardware_id'],
             (self._markers.template, self._markers.offsets), MARKER_PERIOD_S)
         self._serialized = SerializedCycle(pipeline, self._joint_states, self._plan,
-                                           self._stamps.code)
+                                           self._input_clock.stamps.code)
         geometry = pipeline.geometry
         self.get_logger().info(
             f'{geometry.n_legs} legs (fingerprint {geometry.fingerprint()}), joints '
@@ -158,15 +140,7 @@ class FKShell:
         self._diag_timer = self.create_timer(values['diagnostics.period'],
                                              self._publish_diagnostics)
         self._active = True
-        self.get_logger().info(self._interface_line())
-
-    def _interface_line(self) -> str:
-        """Return the resolved topics and the input's QoS, for the log at start."""
-        qos = self._subscription.qos_profile
-        reliability = 'best effort' if qos.reliability == ReliabilityPolicy.BEST_EFFORT \
-            else 'reliable'
-        return (f'listening on {self._subscription.topic_name} ({reliability}, depth '
-                f'{qos.depth}), publishing {self.outputs.topics}')
+        self.get_logger().info(_interface_line(self._subscription, self.outputs))
 
     def deactivate(self) -> None:
         """Destroy the subscription, the publishers and the timer: nothing in, nothing out."""
@@ -194,17 +168,10 @@ class FKShell:
 
     # -- parameters -------------------------------------------------------------------------
 
-    def _check_parameters(self, parameters: List[Parameter]) -> SetParametersResult:
-        for parameter in parameters:
-            problem = check_value(parameter.name, parameter.value)
-            if problem:
-                return SetParametersResult(successful=False, reason=problem)
-        return SetParametersResult(successful=True)
-
     def _apply_parameters(self, parameters: List[Parameter]) -> None:
         for parameter in parameters:
             if parameter.name == 'use_sim_time' and self.pipeline is not None:
-                self._follow_sim_time()
+                self._input_clock.follow_sim_time()
             if parameter.name in self._values:
                 self._values[parameter.name] = parameter.value
             if self.pipeline is not None:  # else configure() takes the new value
@@ -221,18 +188,17 @@ class FKShell:
         # Raw in, serialized out: in the steady state one compiled call writes every wanted
         # output (cycle.fast_path), stamped as input.stamp says; the rest goes the general
         # way: decode, process, publish.
-        stamps = self._stamps
-        # Under /clock the compiled cycle cannot read the ROS clock: it is given it.
-        receipt_ns = (self._ros_clock_ns() if self._receipt_from_ros and stamps.by_node(raw)
-                      else -1)
+        clock = self._input_clock
+        # Under /clock the compiled cycle cannot read the ROS clock: it is handed it.
+        receipt_ns = clock.receipt_ns(raw) if clock.receipt_from_ros else -1
         serialized = self._serialized
         run = serialized.run(raw, receipt_ns)
         self._last_input_ns = time.monotonic_ns()
         if run.kind is KIND_MISS:
             self._general(raw, receipt_ns)
             return
-        if serialized.by_node != stamps.last_by_node:
-            self._follow_stamping(serialized.by_node)
+        if serialized.by_node != clock.stamps.last_by_node:
+            clock.follow_stamping(serialized.by_node)
         if run.kind is KIND_WRITTEN:
             self.outputs.publish_written()
         else:  # read, and solved past a failed warm cycle
@@ -240,70 +206,26 @@ class FKShell:
 
     def _general(self, raw: bytes, receipt_ns: int) -> None:
         """Decode, solve and publish a message the compiled cycle did not read."""
-        decoded = self._decode(raw)
-        if decoded is None:  # undecodable: counted as malformed
+        decoded, problem = decode_joint_state(self._joint_states, raw)
+        if decoded is None:  # counted as malformed, nothing published but its stats
+            cycle = self.pipeline.reject('malformed', problem)
+            if self._plan.wanted('stats'):
+                self.outputs.publish_stats(0, 0, cycle)  # no stamp to copy
             return
         sec, nanosec, names, positions, velocities = decoded
         stamp_ns = sec * 1_000_000_000 + nanosec
-        by_node = self._stamps.by_node(raw)
-        self._follow_stamping(by_node)
+        clock = self._input_clock
+        by_node = clock.stamps.by_node(raw)
+        clock.follow_stamping(by_node)
         if by_node:
-            stamp_ns = receipt_ns if receipt_ns >= 0 else self._clock_ns()
-        elif self._stamps.watching_age:  # the first input comes this way
-            self._check_stamp_age(stamp_ns, self._clock_ns())
+            stamp_ns = receipt_ns if receipt_ns >= 0 else clock.now_ns()
+        elif clock.stamps.watching_age:  # the first input comes this way
+            clock.check_age(stamp_ns, clock.now_ns())
         cycle = self.pipeline.process(names, positions, stamp_ns, by_node)
         # For these names if the pipeline matched them, else disarmed: the names (and so the
         # leg order) may change from one message to the next.
         self._serialized.arm()
         self.outputs.publish_cycle(stamp_ns, cycle, velocities)
-
-    def _follow_stamping(self, by_node: bool) -> None:
-        """Take note when inputs become stamped on arrival, or by the driver (input.stamp)."""
-        if by_node != self._stamps.last_by_node:
-            note = self._stamps.note(bool(by_node))
-            if note:
-                self.get_logger().info(note)
-
-    def _ros_clock_ns(self) -> int:
-        return self.get_clock().now().nanoseconds
-
-    def _follow_sim_time(self) -> None:
-        """Read the clock as rclpy does: /clock with use_sim_time, else the system's."""
-        # rclpy's Clock.now() costs ~6 us a call; the ROS clock without /clock is the
-        # system's (CLOCK_REALTIME): time.time_ns() here, and the compiled cycle reads it
-        # itself.
-        sim_time = self.get_parameter('use_sim_time').value
-        self._clock_ns = self._ros_clock_ns if sim_time else time.time_ns
-        self._receipt_from_ros = sim_time and self._stamps.mode != 'header'
-
-    def _check_stamp_age(self, header_ns: int, clock_ns: int) -> None:
-        """Warn once when a driver's header stamp is far from the node's clock."""
-        warning = self._stamps.age_warning(header_ns, clock_ns)
-        if warning:
-            self.get_logger().warning(warning)
-
-    def _decode(self, raw: bytes):
-        """Return (sec, nanosec, names, positions, velocities), or None (counted malformed)."""
-        try:
-            decoded = self._joint_states.read(raw)
-        except ValueError as exc:
-            return self._deserialize(raw, str(exc))
-        if decoded is None:
-            return self._deserialize(raw, 'not little-endian CDR')
-        return decoded
-
-    def _deserialize(self, raw: bytes, problem: str):
-        """Decode what the fast reader does not (big-endian CDR), or count it as malformed."""
-        try:
-            msg = deserialize_message(raw, JointState)
-        except RuntimeError as exc:  # rmw's RMWError: Fast CDR refused the bytes
-            cycle = self.pipeline.reject('malformed', f'undecodable JointState ({problem}; '
-                                         f'{type(exc).__name__})')
-            if self._plan.wanted('stats'):
-                self.outputs.publish_stats(0, 0, cycle)  # no stamp to copy
-            return None
-        return (msg.header.stamp.sec, msg.header.stamp.nanosec, list(msg.name),
-                list(msg.position), list(msg.velocity))
 
     def _publish_diagnostics(self) -> None:
         # Encoded to CDR directly: built as rclpy message objects (~35 KeyValues) the status
@@ -317,15 +239,16 @@ class FKShell:
             pipeline.stats.snapshot(), period_s, since,
             self._values['diagnostics.stale_timeout'], pipeline.solver.threshold_m,
             pipeline.solver.tolerance_m, self._values['diagnostics.condition_warn'],
-            pipeline.auto_threshold, self._stamps.source)
+            pipeline.auto_threshold, self._input_clock.stamps.source)
         if pipeline.guess_note and level == LEVEL_OK:
             level = LEVEL_WARN
             message = f'{message}; {pipeline.guess_note}'
         clock_ns = self.get_clock().now().nanoseconds
-        if since is not None and not self._stamps.last_by_node and self._stamps.watching_age:
+        stamps = self._input_clock.stamps
+        if since is not None and not stamps.last_by_node and stamps.watching_age:
             # The compiled path reads no clock: the last input's arrival on the node's clock.
-            self._check_stamp_age(pipeline.last_stamp_ns or 0,
-                                  clock_ns - (now_ns - self._last_input_ns))
+            self._input_clock.check_age(pipeline.stats.last_stamp_ns or 0,
+                                        clock_ns - (now_ns - self._last_input_ns))
         sec, nanosec = divmod(clock_ns, 1_000_000_000)
         self.outputs.diagnostics.publish(cdr.diagnostic_array(
             sec, nanosec, '', level[0], status_name(self.display_name), message,  # one byte
@@ -392,6 +315,15 @@ class StewartFKLifecycleNode(FKShell, LifecycleNode):
             self.deactivate()
         self.cleanup()
         return TransitionCallbackReturn.SUCCESS
+
+
+def _interface_line(subscription, outputs: NodeOutputs) -> str:
+    """Return the resolved topics and the input's QoS, for the log at start."""
+    qos = subscription.qos_profile
+    reliability = 'best effort' if qos.reliability == ReliabilityPolicy.BEST_EFFORT \
+        else 'reliable'
+    return (f'listening on {subscription.topic_name} ({reliability}, depth {qos.depth}), '
+            f'publishing {outputs.topics}')
 
 
 def _guess_kind(guess) -> str:

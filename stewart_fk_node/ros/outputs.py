@@ -176,8 +176,8 @@ class NodeOutputs:
         pose = cycle.result.pose
         pinv: Optional[np.ndarray] = None
         if want_cov:
-            pinv, _ = self._pipeline.sensitivity(pose)
-            covariance = self._pipeline.covariance(pose, pinv).ravel()
+            pinv, _ = self._pipeline.estimates.sensitivity(pose)
+            covariance = self._pipeline.estimates.covariance(pose, pinv).ravel()
             if np.all(np.isfinite(covariance)):
                 self.cov.publish(self._cov_writer.write(
                     sec, nanosec, (pose[3], pose[4], pose[5], *quaternion),

@@ -12,19 +12,20 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Declare the parameter table's entries on a node, with their descriptors."""
+"""The parameter table on a node: declared with its descriptors, checked on every set."""
 
 from __future__ import annotations
 
-from typing import Any, Dict, Mapping, Optional, Sequence
+from typing import Any, Dict, List, Mapping, Optional, Sequence
 
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                ParameterType)
+                                ParameterType, SetParametersResult)
 import rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from ..params import default_joint_names, defaults, PARAMS, ParamSpec
+from ..params import check_value, default_joint_names, defaults, PARAMS, ParamSpec
+from ..params_file import read_params_file
 
 _TYPES = {
     'double': (ParameterType.PARAMETER_DOUBLE, Parameter.Type.DOUBLE),
@@ -111,3 +112,26 @@ def declare_from_table(node: Node, prefixes: Sequence[str] = ('',),
             values[spec.name] = _declare_one(
                 node, spec, given.get(spec.name, default_joint_names(n_legs)))
     return values
+
+
+def check_parameters(parameters: List[Parameter]) -> SetParametersResult:
+    """Refuse what a descriptor cannot say (:func:`params.check_value`): the on-set callback."""
+    for parameter in parameters:
+        problem = check_value(parameter.name, parameter.value)
+        if problem:
+            return SetParametersResult(successful=False, reason=problem)
+    return SetParametersResult(successful=True)
+
+
+def report_params_file(node: Node, path: str) -> None:
+    """Warn about a ``--params-file`` that gives ``node`` nothing (a namespace it misses)."""
+    try:
+        given = read_params_file(path, node.get_fully_qualified_name())
+    except ValueError as exc:  # rcl took it, so this is what rcl reads otherwise
+        node.get_logger().warning(str(exc))
+        return
+    warning = given.stray_warning()
+    if warning:
+        node.get_logger().warning(warning + '; running with the defaults')
+    elif given.unknown:
+        node.get_logger().warning(given.unknown_warning())

@@ -141,8 +141,9 @@ class _Output:
         """Return the node's compiled cycle writing this bag's outputs (None with a CSV)."""
         if self._csv is not None:
             return None  # the CSV's rows come from the general way's cycle
-        plan = OutputPlan.of(self._frame_id, self._platform_frame_id, pipeline.variances_m2,
-                             STATS_STATUS_NAME, self._hardware_id)
+        plan = OutputPlan.of(self._frame_id, self._platform_frame_id,
+                             pipeline.estimates.variances_m2, STATS_STATUS_NAME,
+                             self._hardware_id)
         for name in self._connections:
             plan.want(name, True)
         self._plan = plan

@@ -208,8 +208,8 @@ def node_steps_section(geometry: Geometry, seconds: float, rounds: int) -> str:
         for name, guess in guesses.items():
             pipeline = FKPipeline(defaults(), initial_guess=guess)
             reader = cdr.JointStateReader()
-            serialized = SerializedCycle(pipeline, reader,
-                                         OutputPlan.of('base', 'platform', pipeline.variances_m2))
+            plan = OutputPlan.of('base', 'platform', pipeline.estimates.variances_m2)
+            serialized = SerializedCycle(pipeline, reader, plan)
             stats = pipeline.stats
             for raw in messages:
                 before = sum(stats.cold_starts.values())
