@@ -33,6 +33,10 @@ from .kernel import KernelResult
 from .results import FKResult, Status, STATUS_CODES
 
 
+# The engine's own arrays and checked inputs only (see kernel.entry_point).
+_AFTER_WARM = kernel.entry_point(cold.after_warm)
+
+
 class ColdStarts:
     """
     The cold starts of :class:`~.solvers.FKSolver`.
@@ -96,12 +100,12 @@ class ColdStarts:
         """
         engine = self._engine
         if values.__class__ is not np.ndarray or values.dtype != np.float64 \
-                or not values.flags.c_contiguous:
+                or not values.flags.c_contiguous or not values.flags.writeable:
             if engine.take(values)[0]:
                 return None
             values = engine.values
         (code, worst, total, condition, gnrmd_iterations, simplified_iterations, factorizations,
-         source, budget) = cold.after_warm(
+         source, budget) = _AFTER_WARM(
             engine.legs, engine.vectors, engine.settings, values, engine.order, self._network,
             self._start_array, engine.cols, engine.jac, engine.work, self._threshold_for_rule(),
             self._tolerance_m, self.max_iterations, warm.code, warm.gnrmd_iterations,

@@ -555,6 +555,19 @@ def warm_cycle(legs, vectors, settings, values, order, cols, jac, work):
     return (code, worst, total, condition, gnrmd_iterations, simplified_iterations, factorizations)
 
 
+def entry_point(dispatcher):
+    """
+    Return the machine code's own entry of a function compiled for one signature.
+
+    A call through it skips numba's type dispatch (~0.6 us with twenty arguments, a fifth of
+    a warm cycle) but checks no type: an array of another dtype or layout is read as if it
+    were the declared one. Only for callers whose arguments are the declared types by
+    construction (their own preallocated arrays, bytes they checked).
+    """
+    (signature,) = dispatcher.signatures
+    return dispatcher.overloads[signature].entry_point
+
+
 class KernelResult(NamedTuple):
     """
     What :func:`iterate` and :func:`warm_cycle` return, by name (``KernelResult._make(out)``).

@@ -341,6 +341,8 @@ class SerializedCycle:
             pipeline.estimates.track, pipeline.estimates.track_stamps, *pipeline.kernel_arrays)
         self._arrays = tuple(self.arrays)  # * of a plain tuple: CPython's fast path
         self._take = pipeline.take_kernel_result
+        # Its own arrays and checked bytes only: the compiled call without type dispatch.
+        self._cycle = kernel.entry_point(joint_state_cycle)
 
     @property
     def armed(self) -> bool:
@@ -377,10 +379,12 @@ class SerializedCycle:
         """
         if self._legs.order_version != self._armed_version:
             return RUN_MISS  # the leg order was made again since arm(): not the armed bytes
+        if raw.__class__ is not bytes:  # a bytearray or memoryview: what the call reads
+            raw = bytes(raw)
         # CycleAnswer's fields, unpacked: the steady state reads them once each.
         (result, stamp_ns, solve_ns, rates, by_node, velocity_count,
-         velocity_at) = joint_state_cycle(raw, self._stamping, receipt_ns, self._names_at,
-                                          self._names, *self._arrays)
+         velocity_at) = self._cycle(raw, self._stamping, receipt_ns, self._names_at,
+                                    self._names, *self._arrays)
         if result[0] == MISS:
             return RUN_MISS
         self.by_node = by_node

@@ -31,7 +31,7 @@ cycle, 0 for none). ``control`` (int64): the entries named below.
 
 from __future__ import annotations
 
-from typing import Dict, Optional, Sequence
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from numba import njit, types
 import numpy as np
@@ -281,6 +281,7 @@ class OutputPlan:
             parts.append(template + bytes(room - len(template)))
             size += room
         self.buffer = np.frombuffer(b''.join(parts) + bytes(8), dtype=np.uint8).copy()
+        self._starts = self.slots[:, START].tolist()
         encoded = [key.encode() for key in stats_keys]
         self.keys = np.frombuffer(b''.join(encoded), dtype=np.uint8)
         self.key_offsets = np.cumsum([0] + [len(key) for key in encoded]).astype(np.int64)
@@ -321,9 +322,22 @@ class OutputPlan:
 
     def written(self) -> Dict[str, bytes]:
         """Return the messages written by the last cycle, by slot name (cleared by it)."""
-        out = {}
-        for slot, length in enumerate(self.slots[:, WRITTEN].tolist()):
-            if length:
-                start = int(self.slots[slot, START])
-                out[SLOT_NAMES[slot]] = self.buffer[start:start + length].tobytes()
-        return out
+        return dict(self.written_to([(slot, name) for slot, name in enumerate(SLOT_NAMES)]))
+
+    def targets(self, by_name: Dict[str, Any]) -> List[Tuple[int, Any]]:
+        """Return (slot, target) for each slot name in ``by_name`` (for :meth:`written_to`)."""
+        return [(SLOT_NAMES.index(name), target) for name, target in by_name.items()
+                if target is not None]
+
+    def written_to(self, targets: List[Tuple[int, Any]]) -> List[Tuple[Any, bytes]]:
+        """
+        Return (target, bytes) of each of ``targets``' slots the last cycle wrote, in order.
+
+        Once per message on the compiled path (the node's publishers, the replay's
+        connections): one pass, no per-slot lookups.
+        """
+        lengths = self.slots[:, WRITTEN].tolist()
+        starts = self._starts
+        buffer = self.buffer
+        return [(target, buffer[starts[slot]:starts[slot] + lengths[slot]].tobytes())
+                for slot, target in targets if lengths[slot]]

@@ -37,7 +37,7 @@ from visualization_msgs.msg import MarkerArray
 
 from .markers import PlatformMarkers
 from ..core.transforms import rpy_to_quaternion
-from ..cycle.outputs import markers_due, OutputPlan, SLOT_NAMES, START, WRITTEN
+from ..cycle.outputs import markers_due, OutputPlan
 from ..diagnostics import stats_array
 from ..interface import (DIAGNOSTICS, MARKERS, PLATFORM_POSE, PLATFORM_POSE_COV,
                          PLATFORM_TWIST, SOLVER_STATS, TF)
@@ -87,10 +87,9 @@ class NodeOutputs:
         self.markers = self._optional('markers', MarkerArray, MARKERS.name)
         self.tf = self._tf_publisher() if tf_publish else None
         plan.want('tf', self.tf is not None)
-        self._starts = plan.slots[:, START].tolist()
-        self._slots = [(SLOT_NAMES.index(name), publisher) for name, publisher in (
-            ('pose', self.pose), ('tf', self.tf), ('cov', self.cov), ('twist', self.twist),
-            ('stats', self.stats), ('markers', self.markers)) if publisher is not None]
+        self._targets = plan.targets({'pose': self.pose, 'tf': self.tf, 'cov': self.cov,
+                                      'twist': self.twist, 'stats': self.stats,
+                                      'markers': self.markers})
 
     def _optional(self, key: str, msg_type, topic: str):
         """Publish ``topic`` (the plan's slot ``key``) while subscribed."""
@@ -130,13 +129,8 @@ class NodeOutputs:
 
     def publish_written(self) -> None:
         """Publish what the compiled cycle wrote into the plan's slots."""
-        lengths = self.plan.slots[:, WRITTEN].tolist()
-        buffer = self.plan.buffer
-        starts = self._starts
-        for slot, publisher in self._slots:
-            if lengths[slot]:
-                start = starts[slot]
-                publisher.publish(buffer[start:start + lengths[slot]].tobytes())
+        for publisher, data in self.plan.written_to(self._targets):
+            publisher.publish(data)
 
     def publish_cycle(self, stamp_ns: int, cycle: Cycle, velocities: Sequence[float]) -> None:
         """Publish a cycle of the general way: its pose and estimates if solved, its stats."""

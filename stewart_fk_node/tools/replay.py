@@ -147,12 +147,14 @@ class _Output:
         for name in self._connections:
             plan.want(name, True)
         self._plan = plan
+        self._targets = plan.targets(self._connections)
         return SerializedCycle(pipeline, reader, plan, stamps.code)
 
     def write_slots(self, timestamp: int) -> None:
         """Write what the compiled cycle wrote (a solved warm cycle: pose, /tf, stats)."""
-        for name, data in self._plan.written().items():
-            self._writer.write(self._connections[name], timestamp, data)
+        write = self._writer.write
+        for connection, data in self._plan.written_to(self._targets):
+            write(connection, timestamp, data)
         self.poses += 1
 
     def write(self, timestamp: int, sec: int, nanosec: int, cycle: Cycle,
@@ -221,7 +223,8 @@ def _solve_all(reader, connections: list, pipeline: FKPipeline, output: _Output,
     messages = 0
     for connection, timestamp, raw in reader.messages(connections=connections):
         messages += 1
-        bar.update(messages)
+        if bar.enabled and not messages & 255:  # it redraws at most every 0.2 s anyway
+            bar.update(messages)
         if serialized is not None:
             run = serialized.run(raw, -1 if header_only else timestamp)
             if run.kind is KIND_WRITTEN:
