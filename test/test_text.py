@@ -66,3 +66,13 @@ def test_the_compiled_realtime_clock_is_time_time_ns():
     now = realtime_ns()
     after = time.time_ns()
     assert before <= now <= after
+
+
+def test_put_int_is_str_of_the_integer():
+    from stewart_fk_node.wire.text import put_int
+    buffer = np.zeros(32, dtype=np.uint8)
+    rng = np.random.default_rng(3)
+    values = [0, 1, 9, 10, 99, 100, -1, -10, 2**62, -(2**62), 10**18]
+    values += rng.integers(-10**12, 10**12, 2000).tolist()
+    for value in values:
+        assert buffer[:put_int(buffer, 0, value)].tobytes().decode() == str(value), value

@@ -36,6 +36,8 @@ _TEXT = types.Array(types.uint8, 1, 'C', readonly=True)
 
 _NAN = np.frombuffer(b'nan', dtype=np.uint8)
 _INF = np.frombuffer(b'inf', dtype=np.uint8)
+# 10^0 ... 10^22: every one exact in a double (and so equal to 10.0 ** k), a load not a pow().
+_POW10 = np.array([10.0 ** k for k in range(23)])
 
 
 @njit(types.int64(_OUT, types.int64, _TEXT), cache=True, nogil=True)
@@ -54,11 +56,15 @@ def put_int(out, pos, value):
         pos += 1
         value = -value
     digits = 1
-    while value // 10 ** digits:
+    rest = value // 10
+    while rest:
         digits += 1
-    for k in range(digits):
-        out[pos + digits - 1 - k] = 48 + (value // 10 ** k) % 10
-    return pos + digits
+        rest //= 10
+    end = pos + digits
+    for k in range(digits):  # the last digit first: one division a digit, no powers
+        out[end - 1 - k] = 48 + value % 10
+        value //= 10
+    return end
 
 
 @njit(types.float64(types.float64, types.int64), cache=True, nogil=True)
@@ -70,21 +76,22 @@ def _scaled(x, k):
     while k < -22:
         x /= 1e22
         k += 22
-    return x * 10.0 ** k if k >= 0 else x / 10.0 ** -k
+    return x * _POW10[k] if k >= 0 else x / _POW10[-k]
 
 
 @njit(types.int64(_OUT, types.int64, types.float64, types.int64), cache=True, nogil=True)
 def _put_fixed(out, pos, x, decimals):
     """Write finite ``x`` >= 0 with ``decimals`` digits after the point."""
     scaled = np.rint(_scaled(x, decimals))
-    unit = 10.0 ** decimals
+    unit = _scaled(1.0, decimals)
     whole = math.floor(scaled / unit)
     pos = put_int(out, pos, np.int64(whole))
     if decimals:
         out[pos] = 46  # '.'
         fraction = np.int64(scaled - whole * unit)
         for k in range(decimals):
-            out[pos + decimals - k] = 48 + (fraction // 10 ** k) % 10
+            out[pos + decimals - k] = 48 + fraction % 10
+            fraction //= 10
         pos += decimals + 1
     return pos
 
@@ -100,12 +107,18 @@ def _put_positional(out, pos, mantissa, used, exponent):
         for _ in range(-exponent - 1):
             out[pos] = 48
             pos += 1
+    scale = np.int64(1)
+    for _ in range(used - 1):  # 10^(used - 1): the leading digit's place
+        scale *= 10
     for k in range(max(used, exponent + 1)):
         if k == exponent + 1 and exponent >= 0:
             out[pos] = 46
             pos += 1
-        place = used - 1 - k
-        out[pos] = 48 + ((mantissa // 10 ** place) % 10 if place >= 0 else 0)
+        if k < used:
+            out[pos] = 48 + (mantissa // scale) % 10
+            scale //= 10
+        else:
+            out[pos] = 48
         pos += 1
     return pos
 
