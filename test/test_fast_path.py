@@ -218,33 +218,49 @@ def test_not_armed_until_the_pipeline_matched_the_names(cycle):
     assert serialized.run(other) is RUN_MISS and pipeline.stats.inputs == inputs
 
 
-def test_a_cold_solver_is_solved_through_the_solver_from_the_same_bytes(cycle):
+def test_a_cold_start_is_solved_and_written_inside_the_compiled_call(cycle):
     pipeline, reader, serialized = cycle
+    geometry = paper_preset()
     assert _general(pipeline, reader, serialize_message(
         joint_state(NAMES, np.full(6, 0.17)))).success
     serialized.arm()
     nan = serialize_message(joint_state(NAMES, [math.nan] + [0.17] * 5))
-    rejected = serialized.run(nan)
+    rejected = serialized.run(nan)  # an input error: back to the solver, nothing solved
     assert rejected.kind == KIND_SOLVED and rejected.cycle.reject == 'non_finite'
     assert pipeline.solver.previous_pose is None
-    solved = serialized.run(serialize_message(joint_state(NAMES, np.full(6, 0.17))))
-    assert solved.kind == KIND_SOLVED  # read, then solved cold, not warm
-    assert solved.cycle.success and solved.cycle.result.cold_start
-    assert serialized.run(serialize_message(joint_state(NAMES, np.full(6, 0.1701)))) \
-        is RUN_WRITTEN
+    for k, value in enumerate((0.17, 0.02)):  # without P_pre; then a jump from it
+        assert serialized.run(serialize_message(joint_state(NAMES, np.full(6, value),
+                                                            sec=5 + k))) is RUN_WRITTEN
+        pose = pose_vector(deserialize_message(serialized.plan.written()['pose'], PoseStamped))
+        np.testing.assert_allclose(inverse_kinematics(geometry, pose), value, atol=1e-7)
+    snapshot = pipeline.stats.snapshot()
+    assert snapshot['cold_starts']['centre'] == 3 and snapshot['jumps']['input'] == 1
+    assert serialized.run(serialize_message(joint_state(NAMES, np.full(6, 0.0201)))) \
+        is RUN_WRITTEN  # warm again, from the cold solution
 
 
-def test_a_failed_warm_cycle_hands_back_the_velocities_of_the_same_bytes(cycle):
-    # The node publishes the general way's twist from them: it never decodes twice.
-    pipeline, reader, serialized = cycle
+def test_a_cold_start_goes_back_to_the_solver_when_the_guess_runs_in_python():
+    # A guess onnxruntime serves is called from Python: the solver takes the cold start,
+    # with the velocities of the same bytes (the node never decodes twice).
+    calls = []
+
+    def guess(measured):
+        calls.append(measured)
+        return None  # then the centre
+
+    pipeline = FKPipeline({}, initial_guess=guess)
+    reader = cdr.JointStateReader()
+    serialized = SerializedCycle(pipeline, reader, OutputPlan.of(
+        'base', 'platform', pipeline.estimates.variances_m2))
     assert _general(pipeline, reader, serialize_message(
         joint_state(NAMES, np.full(6, 0.17)))).success
     serialized.arm()
     msg = joint_state(NAMES, np.full(6, 0.02))  # a jump: solved cold
     msg.velocity = [0.5, -0.25, 1e-3, 0.0, 2.0, -7.5]
     run = serialized.run(serialize_message(msg))
-    assert run.kind == KIND_SOLVED and run.cycle.success
+    assert run.kind == KIND_SOLVED and run.cycle.success and run.cycle.result.cold_start
     assert run.velocities == list(msg.velocity) and run.stamp_ns == 1_000_000_000
+    assert len(calls) == 2  # the first message's cold start, and this one's
 
 
 def test_the_cycle_arrays_name_the_compiled_calls_parameters():
@@ -254,7 +270,9 @@ def test_the_cycle_arrays_name_the_compiled_calls_parameters():
     parameters = list(inspect.signature(joint_state_cycle.py_func).parameters)
     assert parameters[:5] == ['raw', 'stamping', 'receipt_ns', 'names_at', 'names']
     assert tuple(parameters[5:]) == CycleArrays._fields
-    assert CycleArrays._fields[-len(KernelArrays._fields):] == KernelArrays._fields
+    kernel = CycleArrays._fields.index('legs')
+    assert CycleArrays._fields[kernel:kernel + len(KernelArrays._fields)] == KernelArrays._fields
+    assert CycleArrays._fields[-3:] == ('net', 'start_pose', 'cold_flags')
 
 
 def test_names_changed_while_an_optional_output_was_subscribed(graph):

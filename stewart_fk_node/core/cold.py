@@ -37,6 +37,8 @@ from .kernel import (BAD_INPUT, CONDITION, CONVERGED, F, HAVE_COLS, HAVE_POSE, H
 
 # cold_cycle's source of the last start: none tried (the budget was spent), or which.
 SOURCE_NONE, SOURCE_NETWORK, SOURCE_CENTRE = -1, 0, 1
+# The code of a caller's after_warm result when it ran no cold start (no kernel code).
+NOT_RUN = -100
 SOURCES = ('network', 'centre')
 NO_NETWORK = np.zeros(0)
 

@@ -112,6 +112,19 @@ class ColdStarts:
             warm.simplified_iterations, warm.factorizations, self.warm_start)
         if code == kernel.BAD_INPUT:
             return None
+        return self.cold_result(warm, (code, worst, total, condition, gnrmd_iterations,
+                                       simplified_iterations, factorizations, source, budget))
+
+    def cold_result(self, warm: KernelResult, cold_out: tuple) -> FKResult:
+        """
+        Return the cycle's result from a warm cycle and the cold start that followed it.
+
+        :param cold_out: what :func:`cold.after_warm` returned (not BAD_INPUT), on the
+            engine's arrays: by this solver or by a compiled caller (:attr:`cold_arrays`).
+        """
+        engine = self._engine
+        (code, worst, total, condition, gnrmd_iterations, simplified_iterations, factorizations,
+         source, budget) = cold_out
         failure = None if warm.code == kernel.NOT_WARM else \
             engine.outcome(self.max_iterations, warm)
         jump = failure.jump if failure is not None else ''

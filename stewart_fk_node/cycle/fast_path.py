@@ -39,8 +39,9 @@ import numpy as np
 from . import outputs
 from .outputs import (COV, MARKERS, OutputPlan, POSE, RATES_BAD, SIZE, START, STATS, TF, TWIST,
                       WANT, WRITTEN)
-from ..core import estimates, kernel
+from ..core import cold, estimates, kernel
 from ..core.kernel import KernelArrays
+from ..core.solvers import ColdArrays
 from ..pipeline import Cycle, FKPipeline
 from ..stamps import STAMP_AUTO, STAMP_HEADER, STAMP_RECEIPT
 from ..wire import cdr
@@ -49,6 +50,9 @@ from ..wire.clock import monotonic_ns, realtime_ns
 # joint_state_cycle's first value when the bytes are not the armed layout: nothing was read
 # or changed. Otherwise the first value is a kernel code.
 MISS = -1
+# cold_flags: go on to the cold start in the same call (the network is compiled, or none);
+# a cold solution becomes P_pre (FKSolver.warm_start).
+COLD_HERE, WARM_START = range(2)
 
 _BYTES = types.Bytes(types.uint8, 1, 'C', readonly=True)
 # joint_state_cycle copies the CDR's little-endian doubles as they are: never armed elsewhere.
@@ -171,6 +175,8 @@ class CycleAnswer(NamedTuple):
     :ivar by_node: 1 when the stamp is the receipt time, else 0.
     :ivar velocity_count: the velocities in the message.
     :ivar velocity_at: where they start in it.
+    :ivar cold_out: :func:`cold.after_warm`'s result when the cold start ran in the call
+        (converged: the outputs are written), else code :data:`cold.NOT_RUN`.
     """
 
     result: tuple
@@ -180,27 +186,35 @@ class CycleAnswer(NamedTuple):
     by_node: int
     velocity_count: int
     velocity_at: int
+    cold_out: tuple
 
 
 # The arrays joint_state_cycle takes after the message, in its order: the outputs' and the
-# pipeline's, then the solver's (KernelArrays). The compiled call takes them one by one (a
-# record crossing into numba costs twice as much); a test holds these names to its parameters.
+# pipeline's, then the solver's (KernelArrays, then what a cold start takes: ColdArrays).
+# The compiled call takes them one by one (a record crossing into numba costs twice as
+# much); a test holds these names to its parameters.
 CycleArrays = namedtuple('CycleArrays', (
     'buffer', 'slots', 'control', 'per_leg', 'numbers', 'keys', 'key_offsets', 'marker_offsets',
-    'est', 'track', 'stamps') + KernelArrays._fields)
+    'est', 'track', 'stamps') + KernelArrays._fields
+    + ('net', 'start_pose', 'cold_flags'))
 
+
+# cold.after_warm's result (its fields: cold_start.ColdStarts.cold_result); its code is
+# cold.NOT_RUN when the call ran no cold start.
+_COLD = cold.after_warm.nopython_signatures[0].return_type
 
 _ANSWER = types.Tuple((_RESULT, types.int64, types.int64, types.int64, types.int64,
-                       types.int64, types.int64))
+                       types.int64, types.int64, _COLD))
 
 
 @njit(_ANSWER(
     _BYTES, types.int64, types.int64, types.int64, types.int16[::1], types.uint8[::1],
     types.int64[:, ::1], _I1, _F2, _F1, _TEXT, _I1, _I1, _F2, _F2, _I1, _F2, _F2, _F1, _F1,
-    _I1, _F2, _F2, _F2), cache=True, nogil=True)
+    _I1, _F2, _F2, _F2, _F1, _F1, _I1), cache=True, nogil=True)
 def joint_state_cycle(raw, stamping, receipt_ns, names_at, names, buffer, slots, control, per_leg,
                       numbers, keys, key_offsets, marker_offsets, est, track, stamps, legs,
-                      vectors, settings, values, order, cols, jac, work):
+                      vectors, settings, values, order, cols, jac, work, net, start_pose,
+                      cold_flags):
     """
     Decode, solve warm and write every wanted output of one serialized JointState.
 
@@ -208,8 +222,10 @@ def joint_state_cycle(raw, stamping, receipt_ns, names_at, names, buffer, slots,
     stamp ``stamping`` (a stamps.STAMP_ code) chooses: its header's, or the receipt time
     (see :func:`_stamp`). Then the positions go into
     ``values`` (the solver's input buffer) and :func:`kernel.warm_cycle` runs on the solver's
-    arrays (``legs`` ... ``work``); when it converges, the pose goes on the pipeline's
-    ``track`` and into the pose slot, and the other wanted slots are written
+    arrays (``legs`` ... ``work``). When it does not converge and ``cold_flags[COLD_HERE]``,
+    the cold start follows in the same call (:func:`cold.after_warm` with ``net`` and
+    ``start_pose``: :attr:`FKSolver.cold_arrays`). When either converges, the pose goes on
+    the pipeline's ``track`` and into the pose slot, and the other wanted slots are written
     (:mod:`.outputs`: ``buffer`` ... ``marker_offsets``; ``est``: the estimator's J+).
 
     :return: a :class:`CycleAnswer` as a plain tuple.
@@ -218,8 +234,9 @@ def joint_state_cycle(raw, stamping, receipt_ns, names_at, names, buffer, slots,
         slots[slot, WRITTEN] = 0
     n = values.shape[0]
     start, velocity_count, velocity_at = _layout(raw, names_at, names, n)
+    no_cold = (cold.NOT_RUN, 0.0, 0.0, 0.0, 0, 0, 0, 0, 0)
     if start < 0:
-        return (MISS, 0.0, 0.0, 0.0, 0, 0, 0), 0, 0, 0, 0, 0, 0
+        return (MISS, 0.0, 0.0, 0.0, 0, 0, 0), 0, 0, 0, 0, 0, 0, no_cold
     stamp_ns, by_node = _stamp(raw, stamping, receipt_ns)
     sec = stamp_ns // 1_000_000_000
     nanosec = stamp_ns - sec * 1_000_000_000
@@ -228,10 +245,25 @@ def joint_state_cycle(raw, stamping, receipt_ns, names_at, names, buffer, slots,
         value_bytes[k] = raw[start + k]
     began = monotonic_ns()
     result = kernel.warm_cycle(legs, vectors, settings, values, order, cols, jac, work)
+    code, worst, _, condition, gnrmd, simplified, factorizations = result
+    how = outputs.WARM
+    after = no_cold
+    if code != kernel.CONVERGED and code != kernel.BAD_INPUT and cold_flags[COLD_HERE] != 0:
+        after = cold.after_warm(legs, vectors, settings, values, order, net, start_pose, cols,
+                                jac, work, settings[kernel.THRESHOLD], settings[kernel.TOLERANCE],
+                                np.int64(settings[kernel.BUDGET]), code, gnrmd, simplified,
+                                factorizations, cold_flags[WARM_START] != 0)
+        if after[0] == kernel.CONVERGED:  # the stats' cold start, as FKResult has it
+            code, worst, gnrmd, simplified, factorizations = (after[0], after[1], after[4],
+                                                              after[5], after[6])
+            condition = vectors[kernel.STATE, kernel.CONDITION]
+            jump = 1 if result[0] == kernel.INPUT_JUMP else 2 if \
+                result[0] == kernel.BRANCH_JUMP else 0
+            how = 1 + after[7] + 2 * jump
     solve_ns = monotonic_ns() - began
-    if result[0] != kernel.CONVERGED:
+    if code != kernel.CONVERGED:
         return (result, stamp_ns, solve_ns, outputs.RATES_NONE, by_node, velocity_count,
-                velocity_at)
+                velocity_at, after)
     pose = vectors[kernel.POSE, :6]
     estimates.track_push(track, stamps, pose, stamp_ns)
     rates_state = outputs.RATES_NONE
@@ -250,10 +282,20 @@ def joint_state_cycle(raw, stamping, receipt_ns, names_at, names, buffer, slots,
                                 per_leg, est, track, stamps, numbers)
     if slots[STATS, WANT] != 0 or slots[MARKERS, WANT] != 0:
         outputs.write_others(buffer, slots, control, sec, nanosec, legs, pose, keys,
-                             key_offsets, marker_offsets, numbers, result[4], result[5],
-                             result[6], solve_ns, result[1], result[3],
-                             settings[kernel.THRESHOLD])
-    return result, stamp_ns, solve_ns, rates_state, by_node, velocity_count, velocity_at
+                             key_offsets, marker_offsets, numbers, gnrmd, simplified,
+                             factorizations, solve_ns, worst, condition,
+                             settings[kernel.THRESHOLD], how)
+    return result, stamp_ns, solve_ns, rates_state, by_node, velocity_count, velocity_at, after
+
+
+def _cold_arrays(arrays: Optional[ColdArrays]) -> tuple:
+    """Return (net, start_pose, cold_flags) of the compiled call from the solver's arrays."""
+    flags = np.zeros(2, dtype=np.int64)
+    if arrays is None:  # the guess runs in Python: every cold start goes back to the solver
+        return cold.NO_NETWORK, np.zeros(6), flags
+    flags[COLD_HERE] = 1
+    flags[WARM_START] = int(arrays.warm_start)
+    return arrays.net, arrays.start, flags
 
 
 def names_pattern(names_bytes: bytes, names_at: int) -> np.ndarray:
@@ -338,7 +380,8 @@ class SerializedCycle:
         self.arrays = CycleArrays(
             plan.buffer, plan.slots, plan.control, plan.per_leg, plan.numbers, plan.keys,
             plan.key_offsets, plan.marker_offsets, estimates.estimate_array(n),
-            pipeline.estimates.track, pipeline.estimates.track_stamps, *pipeline.kernel_arrays)
+            pipeline.estimates.track, pipeline.estimates.track_stamps, *pipeline.kernel_arrays,
+            *_cold_arrays(pipeline.cold_arrays))
         self._arrays = tuple(self.arrays)  # * of a plain tuple: CPython's fast path
         self._take = pipeline.take_kernel_result
         # Its own arrays and checked bytes only: the compiled call without type dispatch.
@@ -382,13 +425,14 @@ class SerializedCycle:
         if raw.__class__ is not bytes:  # a bytearray or memoryview: what the call reads
             raw = bytes(raw)
         # CycleAnswer's fields, unpacked: the steady state reads them once each.
-        (result, stamp_ns, solve_ns, rates, by_node, velocity_count,
-         velocity_at) = self._cycle(raw, self._stamping, receipt_ns, self._names_at,
-                                    self._names, *self._arrays)
+        (result, stamp_ns, solve_ns, rates, by_node, velocity_count, velocity_at,
+         cold_out) = self._cycle(raw, self._stamping, receipt_ns, self._names_at, self._names,
+                                 *self._arrays)
         if result[0] == MISS:
             return RUN_MISS
         self.by_node = by_node
-        cycle = self._take(result, stamp_ns, solve_ns * 1e-9, by_node, rates == RATES_BAD)
+        cycle = self._take(result, stamp_ns, solve_ns * 1e-9, by_node, rates == RATES_BAD,
+                           cold_out)
         if cycle is None:
             return RUN_WRITTEN
         velocities = (np.frombuffer(raw, '<f8', velocity_count, velocity_at).tolist()

@@ -57,8 +57,17 @@ PLATFORM_POINTS = 4
 
 # The stats' fixed values in the steady state (Status.CONVERGED, a warm start).
 _FALSE = np.frombuffer(b'False', dtype=np.uint8)
+_TRUE = np.frombuffer(b'True', dtype=np.uint8)
 _PREVIOUS = np.frombuffer(b'previous', dtype=np.uint8)
+_NETWORK = np.frombuffer(b'network', dtype=np.uint8)
+_CENTRE = np.frombuffer(b'centre', dtype=np.uint8)
 _EMPTY = np.zeros(0, dtype=np.uint8)
+_INPUT = np.frombuffer(b'input', dtype=np.uint8)
+_BRANCH = np.frombuffer(b'branch', dtype=np.uint8)
+
+# How a converged cycle started, as the stats say it (cold_start, guess, jump): WARM, or a
+# cold start from cold.SOURCE_* s after a jump j (0 none, 1 input, 2 branch), 1 + s + 2 j.
+WARM = 0
 STATS_MESSAGE = 'converged'  # Status.CONVERGED's value
 STATS_LEVEL = LEVEL_OK[0]
 STATS_CAPACITY = 1024
@@ -122,12 +131,14 @@ def put_markers(out, start, offsets, legs, pose, sec, nanosec, numbers):
 
 
 @njit(types.int64(_OUT, types.int64, types.int64, types.int64, types.int64, types.int64,
-                  types.float64, types.float64, types.float64, _TEXT, _I1), cache=True,
-      nogil=True)
+                  types.float64, types.float64, types.float64, _TEXT, _I1, types.int64),
+      cache=True, nogil=True)
 def put_stats_values(out, pos, gnrmd_iterations, simplified_iterations, factorizations,
-                     solve_ns, worst, threshold, condition, keys, key_offsets):
+                     solve_ns, worst, threshold, condition, keys, key_offsets, how):
     """
-    Append the stats' key-value pairs of a converged warm cycle (STATS_KEYS order).
+    Append the stats' key-value pairs of a converged cycle (STATS_KEYS order).
+
+    ``how``: :data:`WARM`, or how the cold start began (see there).
 
     The same text as :func:`stewart_fk_node.diagnostics.stats_fields` (a test holds them):
     ``keys`` holds the keys' bytes back to back, key k from ``key_offsets[k]``.
@@ -148,15 +159,20 @@ def put_stats_values(out, pos, gnrmd_iterations, simplified_iterations, factoriz
         elif k == 5:
             pos = text.put_number(out, data_at, worst, 3, False)
         elif k == 6:
-            pos = text.put_text(out, data_at, _FALSE)
+            pos = text.put_text(out, data_at, _TRUE if how != WARM else _FALSE)
         elif k == 7:
-            pos = text.put_text(out, data_at, _PREVIOUS)
+            if how == WARM:
+                pos = text.put_text(out, data_at, _PREVIOUS)
+            else:
+                pos = text.put_text(out, data_at, _NETWORK if (how - 1) % 2 == 0 else _CENTRE)
         elif k == 8:
             pos = text.put_number(out, data_at, threshold, 6, False)
         elif k == 9:
             pos = text.put_number(out, data_at, condition, 4, False)
         else:
-            pos = text.put_text(out, data_at, _EMPTY)
+            jump = 0 if how == WARM else (how - 1) // 2
+            pos = text.put_text(out, data_at, _INPUT if jump == 1 else
+                                _BRANCH if jump == 2 else _EMPTY)
         pos = text.end_string(out, data_at, pos)
     return pos
 
@@ -224,17 +240,17 @@ def markers_due(control):
 
 @njit(types.void(_OUT, _I2, _I1, types.int64, types.int64, _F2, _F1, _TEXT, _I1, _I1, _F1,
                  types.int64, types.int64, types.int64, types.int64, types.float64,
-                 types.float64, types.float64), cache=True, nogil=True)
+                 types.float64, types.float64, types.int64), cache=True, nogil=True)
 def write_others(buffer, slots, control, sec, nanosec, legs, pose, keys, key_offsets,
                  marker_offsets, numbers, gnrmd_iterations, simplified_iterations,
-                 factorizations, solve_ns, worst, condition, threshold):
-    """Write the wanted stats and, when due, the markers (see the module)."""
+                 factorizations, solve_ns, worst, condition, threshold, how):
+    """Write the wanted stats and, when due, the markers (see the module; ``how``: WARM)."""
     if slots[STATS, WANT] != 0:
         start = slots[STATS, START]
         put_stamp(buffer, start + 4, sec, nanosec)
         end = put_stats_values(buffer, slots[STATS, DATA_AT], gnrmd_iterations,
                                simplified_iterations, factorizations, solve_ns, worst,
-                               threshold, condition, keys, key_offsets)
+                               threshold, condition, keys, key_offsets, how)
         slots[STATS, WRITTEN] = end - start
     if slots[MARKERS, WANT] != 0 and markers_due(control):
         put_markers(buffer, slots[MARKERS, START], marker_offsets, legs, pose, sec, nanosec,

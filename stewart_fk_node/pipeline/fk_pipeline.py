@@ -33,9 +33,10 @@ from .estimates import PoseEstimates, Twist
 from .legs import LegMatcher
 from .outcome import Cycle
 from .statistics import Statistics
-from ..core import FKResult, FKSolver, Status
-from ..core.kernel import CONVERGED, KernelArrays, KernelResult
+from ..core import cold, FKResult, FKSolver, Status
+from ..core.kernel import BAD_INPUT, CONVERGED, KernelArrays, KernelResult
 from ..core.results import NOT_NUMBERS
+from ..core.solvers import ColdArrays
 from ..core.tuning import AutoThreshold
 from ..initial_guess import load_initial_guess
 from ..params import BY_NAME, geometry_from_params, joint_names_of, merged, PARAMS
@@ -104,6 +105,11 @@ class FKPipeline:
         """Return the solver's state as the compiled cycle takes it (:class:`KernelArrays`)."""
         return self.solver.kernel_arrays
 
+    @property
+    def cold_arrays(self) -> Optional[ColdArrays]:
+        """Return what the compiled cycle's own cold start takes (see the solver's)."""
+        return self.solver.cold_arrays
+
     def reject(self, reason: str, message: str) -> Cycle:
         """Count an input that cannot be solved (a REJECT_REASONS entry); the next starts cold."""
         self.solver.reset()  # the next good input starts cold
@@ -146,8 +152,13 @@ class FKPipeline:
         result = self.solver.solve(positions)
         return self.finish(result, time.perf_counter() - start, stamp_ns)
 
-    def finish(self, result: FKResult, elapsed_s: float, stamp_ns: Optional[int]) -> Cycle:
-        """Count a solver result (the tuner, rejects, statistics); return the Cycle."""
+    def finish(self, result: FKResult, elapsed_s: float, stamp_ns: Optional[int],
+               tracked: bool = False) -> Cycle:
+        """
+        Count a solver result (the tuner, rejects, statistics); return the Cycle.
+
+        :param tracked: a compiled caller has pushed its pose on the track already.
+        """
         if self._tuner is not None:
             self._tuner.record(result.iterations, result.factorizations)
         if result.status is Status.INVALID_INPUT:
@@ -155,25 +166,29 @@ class FKPipeline:
             return self.reject(reason, result.message)
         cycle = Cycle(result, '', result.message, elapsed_s)
         self.stats.record(cycle)
-        if result.status is Status.CONVERGED:
-            self.estimates.push(result.pose, stamp_ns)
-        else:
+        if result.status is not Status.CONVERGED:
             self.estimates.drop()
+        elif not tracked:
+            self.estimates.push(result.pose, stamp_ns)
         return cycle
 
     def take_kernel_result(self, result: tuple, stamp_ns: int, solve_time_s: float,
-                           by_node: bool = False, bad_velocities: bool = False
-                           ) -> Optional[Cycle]:
+                           by_node: bool = False, bad_velocities: bool = False,
+                           cold_out: Optional[tuple] = None) -> Optional[Cycle]:
         """
         Count a warm cycle a compiled caller ran on :attr:`kernel_arrays`; finish a failed one.
 
         The steady state (converged) is counted without result objects: None, and the caller
-        has pushed the pose onto :attr:`track` and written its outputs. Any other result is
-        taken up by :meth:`FKSolver.resume` (a cold start, a retry, a failure) and counted as
-        :meth:`process` counts: its :class:`Cycle`.
+        has pushed the pose onto the track and written its outputs. So for a cold start the
+        caller ran itself (``cold_out``, :attr:`cold_arrays`) that converged; one that did
+        not is the cycle's failure. Any other result is taken up by :meth:`FKSolver.resume`
+        (a cold start, a retry, a failure). Both are counted as :meth:`process` counts.
 
         :param result: the kernel's result tuple (:class:`KernelResult` fields).
         :param bad_velocities: the message's velocities could not serve (counted).
+        :param cold_out: :func:`cold.after_warm`'s result, code :data:`cold.NOT_RUN` (or
+            None) when the caller ran no cold start.
+        :return: None when the caller's outputs stand, else the :class:`Cycle` to publish.
         """
         self.stats.note_stamp(stamp_ns, by_node)
         if bad_velocities:
@@ -182,8 +197,14 @@ class FKPipeline:
         code, worst, _, condition, gnrmd_iterations, simplified_iterations, factorizations = result
         if code != CONVERGED:
             start = time.perf_counter()
-            solved = self.solver.resume(KernelResult._make(result))
-            return self.finish(solved, solve_time_s + time.perf_counter() - start, stamp_ns)
+            warm = KernelResult._make(result)
+            if cold_out is None or cold_out[0] in (cold.NOT_RUN, BAD_INPUT):
+                solved = self.solver.resume(warm)
+                return self.finish(solved, solve_time_s + time.perf_counter() - start, stamp_ns)
+            solved = self.solver.cold_result(warm, cold_out)
+            cycle = self.finish(solved, solve_time_s + time.perf_counter() - start, stamp_ns,
+                                tracked=solved.success)
+            return None if solved.success else cycle
         if self._tuner is not None:
             self._tuner.record(gnrmd_iterations + simplified_iterations, factorizations)
         self.stats.record_solved(gnrmd_iterations, simplified_iterations, worst, condition,

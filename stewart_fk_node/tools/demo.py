@@ -246,7 +246,7 @@ def summary(monitor: Monitor, sent: int, elapsed: float) -> str:
         lines.append(f'  max error against the true pose: {monitor.max_position_err * 1e3:.2e}'
                      f' mm, {math.degrees(monitor.max_angle_err):.2e} deg')
         lines.append(f'  iterations per cycle: mean {np.mean(monitor.iterations):.3f} '
-                     f'(simplified Newton {np.mean(monitor.simplified):.3f}), max '
+                     f'(simplified Newton {np.mean(monitor.simplified_iterations):.3f}), max '
                      f'{max(monitor.iterations)}')
         lines.append(f'  solve time: median {np.median(solve):.1f} us, p99 '
                      f'{np.percentile(solve, 99):.1f} us, max {solve.max():.1f} us')
