@@ -194,12 +194,13 @@ class FKShell:
         serialized = self._serialized
         run = serialized.run(raw, receipt_ns)
         self._last_input_ns = time.monotonic_ns()
-        if run.kind is KIND_MISS:
+        kind = run.kind
+        if kind is KIND_MISS:
             self._general(raw, receipt_ns)
             return
         if serialized.by_node != clock.stamps.last_by_node:
             clock.follow_stamping(serialized.by_node)
-        if run.kind is KIND_WRITTEN:
+        if kind is KIND_WRITTEN:
             self.outputs.publish_written()
         else:  # read, and solved past a failed warm cycle
             self.outputs.publish_cycle(run.stamp_ns, run.cycle, run.velocities)

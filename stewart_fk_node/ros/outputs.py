@@ -37,7 +37,7 @@ from visualization_msgs.msg import MarkerArray
 
 from .markers import PlatformMarkers
 from ..core.transforms import rpy_to_quaternion
-from ..cycle.outputs import markers_due, OutputPlan
+from ..cycle.outputs import markers_due, OutputPlan, START, WRITTEN
 from ..diagnostics import stats_array
 from ..interface import (DIAGNOSTICS, MARKERS, PLATFORM_POSE, PLATFORM_POSE_COV,
                          PLATFORM_TWIST, SOLVER_STATS, TF)
@@ -87,9 +87,10 @@ class NodeOutputs:
         self.markers = self._optional('markers', MarkerArray, MARKERS.name)
         self.tf = self._tf_publisher() if tf_publish else None
         plan.want('tf', self.tf is not None)
-        self._targets = plan.targets({'pose': self.pose, 'tf': self.tf, 'cov': self.cov,
-                                      'twist': self.twist, 'stats': self.stats,
-                                      'markers': self.markers})
+        starts = plan.slots[:, START].tolist()
+        self._slots = [(slot, starts[slot], publisher) for slot, publisher in plan.targets(
+            {'pose': self.pose, 'tf': self.tf, 'cov': self.cov, 'twist': self.twist,
+             'stats': self.stats, 'markers': self.markers})]
 
     def _optional(self, key: str, msg_type, topic: str):
         """Publish ``topic`` (the plan's slot ``key``) while subscribed."""
@@ -129,8 +130,13 @@ class NodeOutputs:
 
     def publish_written(self) -> None:
         """Publish what the compiled cycle wrote into the plan's slots."""
-        for publisher, data in self.plan.written_to(self._targets):
-            publisher.publish(data)
+        # Once per message: a plain loop (a list of the written ones cost ~0.5 us more).
+        lengths = self.plan.slots[:, WRITTEN].tolist()
+        buffer = self.plan.buffer
+        for slot, start, publisher in self._slots:
+            length = lengths[slot]
+            if length:
+                publisher.publish(buffer[start:start + length].tobytes())
 
     def publish_cycle(self, stamp_ns: int, cycle: Cycle, velocities: Sequence[float]) -> None:
         """Publish a cycle of the general way: its pose and estimates if solved, its stats."""
