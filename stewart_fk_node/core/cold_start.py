@@ -23,7 +23,7 @@ is one compiled call (:func:`.cold.after_warm`).
 
 from __future__ import annotations
 
-from typing import List, Optional, Sequence, Tuple
+from typing import List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -37,6 +37,14 @@ from .results import FKResult, Status, STATUS_CODES
 _AFTER_WARM = kernel.entry_point(cold.after_warm)
 
 
+class ColdArrays(NamedTuple):
+    """What :func:`cold.after_warm` takes beside the kernel arrays (see ``cold_arrays``)."""
+
+    net: np.ndarray
+    start: np.ndarray
+    warm_start: bool
+
+
 class ColdStarts:
     """
     The cold starts of :class:`~.solvers.FKSolver`.
@@ -45,6 +53,22 @@ class ColdStarts:
     (packed weights, :data:`cold.NO_NETWORK`, or None: called from Python),
     ``initial_guess``, ``warm_start``, ``reset()`` and the settings.
     """
+
+    @property
+    def cold_arrays(self) -> Optional[ColdArrays]:
+        """
+        Return what a compiled caller needs to go on to a cold start itself, or None.
+
+        With a compiled network, or none, a compiled caller that runs :func:`kernel.warm_cycle`
+        on :attr:`kernel_arrays` may call :func:`cold.after_warm` next with these (the
+        thresholds and the budget are in the settings) and hand its result to
+        :meth:`cold_result`; None when the guess is called from Python (onnxruntime): then
+        every result but a converged one goes to :meth:`resume`. As of the call: a new
+        ``initial_guess`` makes new arrays.
+        """
+        if self._network is None:
+            return None
+        return ColdArrays(self._network, self._start_array, self.warm_start)
 
     def _keep(self) -> Tuple[float, ...]:
         """Carry a cold solution into the next cycle (warm start); return the pose."""

@@ -40,7 +40,7 @@ Stopping tests, all on F(P) = f(P) - L_M of eq. (4) in metres:
 from __future__ import annotations
 
 import math
-from typing import Callable, NamedTuple, Optional, Sequence, Tuple
+from typing import Callable, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -57,14 +57,6 @@ from .settings import check_positive, SolverSettings
 _INF = float('inf')
 
 InitialGuess = Callable[[Tuple[float, ...]], Optional[Sequence[float]]]
-
-
-class ColdArrays(NamedTuple):
-    """What :func:`cold.after_warm` takes beside the kernel arrays (see ``cold_arrays``)."""
-
-    net: np.ndarray
-    start: np.ndarray
-    warm_start: bool
 
 
 class FKSolver(SolverSettings, ColdStarts):
@@ -198,22 +190,6 @@ class FKSolver(SolverSettings, ColdStarts):
         solver's whole life, and settings change them in place.
         """
         return self._engine.arrays
-
-    @property
-    def cold_arrays(self) -> ColdArrays:
-        """
-        Return what a compiled caller needs to go on to a cold start itself, or None.
-
-        With a compiled network, or none, a compiled caller that runs :func:`kernel.warm_cycle`
-        on :attr:`kernel_arrays` may call :func:`cold.after_warm` next with these (the
-        thresholds and the budget are in the settings) and hand its result to
-        :meth:`cold_result`; None when the guess is called from Python (onnxruntime): then
-        every result but a converged one goes to :meth:`resume`. As of the call: a new
-        ``initial_guess`` makes new arrays.
-        """
-        if self._network is None:
-            return None
-        return ColdArrays(self._network, self._start_array, self.warm_start)
 
     def reset(self) -> None:
         """Forget P_pre and C: the next solve is a cold start."""

@@ -40,8 +40,8 @@ from . import outputs
 from .outputs import (COV, MARKERS, OutputPlan, POSE, RATES_BAD, SIZE, START, STATS, TF, TWIST,
                       WANT, WRITTEN)
 from ..core import cold, estimates, kernel
+from ..core.cold_start import ColdArrays
 from ..core.kernel import KernelArrays
-from ..core.solvers import ColdArrays
 from ..pipeline import Cycle, FKPipeline
 from ..stamps import STAMP_AUTO, STAMP_HEADER, STAMP_RECEIPT
 from ..wire import cdr

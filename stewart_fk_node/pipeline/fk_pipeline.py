@@ -34,9 +34,9 @@ from .legs import LegMatcher
 from .outcome import Cycle
 from .statistics import Statistics
 from ..core import cold, FKResult, FKSolver, Status
+from ..core.cold_start import ColdArrays
 from ..core.kernel import BAD_INPUT, CONVERGED, KernelArrays, KernelResult
 from ..core.results import NOT_NUMBERS
-from ..core.solvers import ColdArrays
 from ..core.tuning import AutoThreshold
 from ..initial_guess import load_initial_guess
 from ..params import BY_NAME, geometry_from_params, joint_names_of, merged, PARAMS
@@ -176,19 +176,14 @@ class FKPipeline:
                            by_node: bool = False, bad_velocities: bool = False,
                            cold_out: Optional[tuple] = None) -> Optional[Cycle]:
         """
-        Count a warm cycle a compiled caller ran on :attr:`kernel_arrays`; finish a failed one.
+        Count a cycle a compiled caller ran on :attr:`kernel_arrays`, counted as in process.
 
-        The steady state (converged) is counted without result objects: None, and the caller
-        has pushed the pose onto the track and written its outputs. So for a cold start the
-        caller ran itself (``cold_out``, :attr:`cold_arrays`) that converged; one that did
-        not is the cycle's failure. Any other result is taken up by :meth:`FKSolver.resume`
-        (a cold start, a retry, a failure). Both are counted as :meth:`process` counts.
-
-        :param result: the kernel's result tuple (:class:`KernelResult` fields).
+        :param result: the warm cycle's tuple (:class:`KernelResult` fields): converged, it
+            is counted without result objects (the caller pushed the pose on the track).
+        :param cold_out: the cold start's (:func:`cold.after_warm`) the caller ran on
+            :attr:`cold_arrays`, else None or code :data:`cold.NOT_RUN`: the solver resumes.
         :param bad_velocities: the message's velocities could not serve (counted).
-        :param cold_out: :func:`cold.after_warm`'s result, code :data:`cold.NOT_RUN` (or
-            None) when the caller ran no cold start.
-        :return: None when the caller's outputs stand, else the :class:`Cycle` to publish.
+        :return: None when the caller's outputs stand (converged), else the Cycle.
         """
         self.stats.note_stamp(stamp_ns, by_node)
         if bad_velocities:
