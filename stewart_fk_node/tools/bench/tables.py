@@ -188,19 +188,21 @@ def node_steps_section(geometry: Geometry, seconds: float, rounds: int) -> str:
 
     The node's per-message path without DDS (serialized JointState in, outputs written): the
     compiled cycle, and the general way when it does not apply. Each cycle's time is
-    counted as warm or cold by the pipeline's cold-start counts.
+    counted as warm or cold by the pipeline's cold-start counts. The compiled network's row
+    is also run with the cold start sent back to the solver in Python (interleaved).
     """
     from ...params import defaults
     from ...pipeline import FKPipeline
     from ...wire import cdr
-    from ...cycle.fast_path import KIND_MISS, SerializedCycle
+    from ...cycle.fast_path import COLD_HERE, KIND_MISS, SerializedCycle
     from ...cycle.outputs import OutputPlan
     disp = _motion(geometry, 'steps', seconds)
     writer = cdr.JointStateWriter([f'leg_{i + 1}' for i in range(geometry.n_legs)])
     messages = [writer.write(*divmod(10**9 + k * 2_000_000, 10**9), row)
                 for k, row in enumerate(disp.tolist())]
-    guesses = {'workspace centre': None,
-               'network (compiled)': load_initial_guess('', geometry)[0],
+    compiled = load_initial_guess('', geometry)[0]
+    guesses = {'workspace centre': None, 'network (compiled)': compiled,
+               'network (compiled), cold start back in Python': compiled,
                'network (onnxruntime)': load_initial_guess('', geometry, compiled=False)[0]}
     times = {(name, kind): [] for name in guesses for kind in ('warm', 'cold')}
     clock = time.perf_counter_ns
@@ -210,6 +212,8 @@ def node_steps_section(geometry: Geometry, seconds: float, rounds: int) -> str:
             reader = cdr.JointStateReader()
             plan = OutputPlan.of('base', 'platform', pipeline.estimates.variances_m2)
             serialized = SerializedCycle(pipeline, reader, plan)
+            if 'back in Python' in name:
+                serialized.arrays.cold_flags[COLD_HERE] = 0
             stats = pipeline.stats
             for raw in messages:
                 before = sum(stats.cold_starts.values())
