@@ -32,6 +32,7 @@ import numpy as np
 from .estimates import PoseEstimates, Twist
 from .legs import LegMatcher
 from .outcome import Cycle
+from .settings import PipelineSettings
 from .statistics import Statistics
 from ..core import cold, FKResult, FKSolver, Status
 from ..core.cold_start import ColdArrays
@@ -39,10 +40,10 @@ from ..core.kernel import BAD_INPUT, CONVERGED, KernelArrays, KernelResult
 from ..core.results import NOT_NUMBERS
 from ..core.tuning import AutoThreshold
 from ..initial_guess import load_initial_guess
-from ..params import BY_NAME, geometry_from_params, joint_names_of, merged, PARAMS
+from ..params import geometry_from_params, joint_names_of, merged, PARAMS
 
 
-class FKPipeline:
+class FKPipeline(PipelineSettings):
     """
     Match legs by name, convert lengths, solve, and count.
 
@@ -223,41 +224,3 @@ class FKPipeline:
         if len(velocities) and rates is None:
             self.stats.bad_velocities += 1
         return self.estimates.twist(cycle.result.pose, rates, pinv)
-
-    @property
-    def threshold_m(self) -> float:
-        """epsilon_max in force, m (the tuner's while :attr:`auto_threshold`)."""
-        return self.solver.threshold_m
-
-    @threshold_m.setter
-    def threshold_m(self, value: float) -> None:
-        self.solver.threshold_m = value
-        if self._tuner is not None:  # a new starting point for the tuner
-            self._tuner = AutoThreshold(self.solver, self._step_costs, value)
-
-    @property
-    def auto_threshold(self) -> bool:
-        """Whether the threshold is being tuned online."""
-        return self._tuner is not None
-
-    @auto_threshold.setter
-    def auto_threshold(self, value: bool) -> None:
-        if value and self._tuner is None:
-            self._tuner = AutoThreshold(self.solver, self._step_costs)
-            self._step_costs = self._tuner.step_costs
-        elif not value:
-            self._tuner = None
-
-    def configure(self, name: str, value: Any) -> None:
-        """
-        Apply a run-time parameter by the table: its ``sets`` names the attribute.
-
-        Parameters the pipeline does not own (diagnostics.*, rclpy's) are left alone.
-
-        :raises ValueError: naming the attribute, for a value the solver refuses.
-        """
-        spec = BY_NAME.get(name)
-        if spec is None or not spec.sets:
-            return
-        owner, attribute = spec.sets.split('.')
-        setattr(self if owner == 'pipeline' else self.solver, attribute, value)
