@@ -26,7 +26,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-from typing import Any, Dict, List, Mapping, Optional, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from .core.geometry import (Geometry, PAPER_BASE_PAIR_ANGLE_RAD, PAPER_BASE_RADIUS_M,
                             PAPER_HOME_LENGTH_M, PAPER_PLATFORM_PAIR_ANGLE_RAD,
@@ -193,6 +193,14 @@ def default_joint_names(n_legs: int) -> list:
     return [f'leg_{i + 1}' for i in range(n_legs)]
 
 
+def cpus_problem(name: str, cpus: Sequence[int]) -> Optional[str]:
+    """Return why ``cpus`` are not CPU numbers to bind to (negative, repeated), or None."""
+    wanted = [int(cpu) for cpu in cpus]
+    if min(wanted, default=0) < 0 or len(set(wanted)) != len(wanted):
+        return f'{name}: CPUs must be distinct numbers >= 0, got {wanted}'
+    return None
+
+
 def check_value(name: str, value: Any) -> Optional[str]:
     """
     Return why ``value`` is not acceptable for the table's ``name``, or None.
@@ -210,8 +218,8 @@ def check_value(name: str, value: Any) -> Optional[str]:
         return f'{name} must hold finite values'
     if name == 'input.length_stddev' and (not value or min(value) < 0.0):
         return f'{name} must hold one or n values >= 0 m'
-    if name == 'cpu_affinity' and (min(value, default=0) < 0 or len(set(value)) < len(value)):
-        return f'{name}: CPUs must be distinct numbers >= 0, got {list(value)}'
+    if name == 'cpu_affinity':
+        return cpus_problem(name, value)
     if spec.choices and value not in spec.choices:
         return f'{name} must be one of {spec.choices}, got {value!r}'
     return None

@@ -266,13 +266,15 @@ def test_a_cold_start_goes_back_to_the_solver_when_the_guess_runs_in_python():
 def test_the_cycle_arrays_name_the_compiled_calls_parameters():
     import inspect
     from stewart_fk_node.core.kernel import KernelArrays
-    from stewart_fk_node.cycle.fast_path import CycleArrays, joint_state_cycle
+    from stewart_fk_node.cycle.fast_path import CycleAnswer, CycleArrays, joint_state_cycle
     parameters = list(inspect.signature(joint_state_cycle.py_func).parameters)
     assert parameters[:5] == ['raw', 'stamping', 'receipt_ns', 'names_at', 'names']
     assert tuple(parameters[5:]) == CycleArrays._fields
     kernel = CycleArrays._fields.index('legs')
     assert CycleArrays._fields[kernel:kernel + len(KernelArrays._fields)] == KernelArrays._fields
     assert CycleArrays._fields[-3:] == ('net', 'start_pose', 'cold_flags')
+    answer = joint_state_cycle.nopython_signatures[0].return_type
+    assert len(CycleAnswer._fields) == len(answer.types)
 
 
 def test_names_changed_while_an_optional_output_was_subscribed(graph):

@@ -133,12 +133,10 @@ def test_an_unstamped_driver_gets_poses_stamped_on_arrival_and_diagnostics_ok(gr
 
 
 @pytest.mark.slow
-def test_header_mode_keeps_the_zero_stamps_and_counts_them_repeated(graph):
-    start_node(graph, **{'input.stamp': 'header', 'diagnostics.period': 0.25})
-    poses = graph.poses()
+@pytest.mark.node_params(**{'input.stamp': 'header', 'diagnostics.period': 0.25})
+def test_header_mode_keeps_the_zero_stamps_and_counts_them_repeated(graph, running_node):
+    _, pub, poses = running_node
     diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
-    pub = graph.publisher()
-    graph.wait_for_subscriber(pub)
     _drive(graph, pub, 200)
     graph.spin_for(0.6)
     assert len(poses) >= 190

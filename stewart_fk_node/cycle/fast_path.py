@@ -413,9 +413,10 @@ class SerializedCycle:
         """
         Solve one message if it has the armed layout.
 
-        A converged warm cycle is counted in the pipeline's statistics and its outputs are
-        in the plan's slots (:data:`RUN_WRITTEN`); a warm cycle that did not converge or was
-        not possible goes on as in :meth:`FKSolver.solve` (:data:`KIND_SOLVED`).
+        A converged cycle, warm or cold, is counted in the pipeline's statistics and its
+        outputs are in the plan's slots (:data:`RUN_WRITTEN`); one that did not converge,
+        or whose cold start the solver takes up in Python, is the pipeline's
+        :class:`Cycle` (:data:`KIND_SOLVED`).
 
         :param receipt_ns: the node's clock at its arrival (ns), for a stamp on arrival under
             /clock; -1: the compiled cycle reads the system's clock, the ROS clock then.

@@ -297,7 +297,7 @@ class OutputPlan:
             parts.append(template + bytes(room - len(template)))
             size += room
         self.buffer = np.frombuffer(b''.join(parts) + bytes(8), dtype=np.uint8).copy()
-        self._starts = self.slots[:, START].tolist()
+        self.starts = self.slots[:, START].tolist()  # each slot's first byte in buffer
         encoded = [key.encode() for key in stats_keys]
         self.keys = np.frombuffer(b''.join(encoded), dtype=np.uint8)
         self.key_offsets = np.cumsum([0] + [len(key) for key in encoded]).astype(np.int64)
@@ -353,7 +353,7 @@ class OutputPlan:
         connections): one pass, no per-slot lookups.
         """
         lengths = self.slots[:, WRITTEN].tolist()
-        starts = self._starts
+        starts = self.starts
         buffer = self.buffer
         return [(target, buffer[starts[slot]:starts[slot] + lengths[slot]].tobytes())
                 for slot, target in targets if lengths[slot]]

@@ -67,7 +67,6 @@ class FKPipeline(PipelineSettings):
         self.legs = LegMatcher(joint_names_of(values, self.geometry.n_legs),
                                values['input.ignore_unknown_joints'])
         self.length_mode = values['input.length_mode']
-        self.initial_guess = initial_guess
         self.guess_note = ''
         self.solver = FKSolver(self.geometry, initial_guess=initial_guess,
                                input_lengths=self.length_mode == 'length')
@@ -95,6 +94,11 @@ class FKPipeline(PipelineSettings):
         pipeline = cls(values, initial_guess=guess)
         pipeline.guess_note = note
         return pipeline
+
+    @property
+    def initial_guess(self):
+        """Return the cold starts' guess (the solver's), None for the workspace centre."""
+        return self.solver.initial_guess
 
     @property
     def joint_names(self) -> list:

@@ -37,7 +37,7 @@ from visualization_msgs.msg import MarkerArray
 
 from .markers import PlatformMarkers
 from ..core.transforms import rpy_to_quaternion
-from ..cycle.outputs import markers_due, OutputPlan, START, WRITTEN
+from ..cycle.outputs import markers_due, OutputPlan, WRITTEN
 from ..diagnostics import stats_array
 from ..interface import (DIAGNOSTICS, MARKERS, PLATFORM_POSE, PLATFORM_POSE_COV,
                          PLATFORM_TWIST, SOLVER_STATS, TF)
@@ -87,8 +87,7 @@ class NodeOutputs:
         self.markers = self._optional('markers', MarkerArray, MARKERS.name)
         self.tf = self._tf_publisher() if tf_publish else None
         plan.want('tf', self.tf is not None)
-        starts = plan.slots[:, START].tolist()
-        self._slots = [(slot, starts[slot], publisher) for slot, publisher in plan.targets(
+        self._slots = [(slot, plan.starts[slot], publisher) for slot, publisher in plan.targets(
             {'pose': self.pose, 'tf': self.tf, 'cov': self.cov, 'twist': self.twist,
              'stats': self.stats, 'markers': self.markers})]
 

@@ -34,6 +34,8 @@ import os
 import threading
 from typing import List, Sequence
 
+from ..params import cpus_problem
+
 
 def available_cpus() -> List[int]:
     """Return the CPUs this process may run on (empty where the OS cannot tell)."""
@@ -68,8 +70,9 @@ def check_cpus(cpus: Sequence[int], name: str = 'cpu_affinity') -> List[int]:
     wanted = [int(cpu) for cpu in cpus]
     if not wanted:
         raise ValueError(f'{name}: expected at least one CPU')
-    if min(wanted) < 0 or len(set(wanted)) != len(wanted):
-        raise ValueError(f'{name}: CPUs must be distinct numbers >= 0, got {wanted}')
+    problem = cpus_problem(name, wanted)
+    if problem:
+        raise ValueError(problem)
     if not hasattr(os, 'sched_setaffinity') or not os.path.isdir('/proc/self/task'):
         raise ValueError(f'{name}: binding threads to CPUs needs Linux')
     allowed = available_cpus()
