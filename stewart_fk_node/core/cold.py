@@ -51,10 +51,11 @@ def pack(in_offset, in_scale, w1, b1, w2, b2, out_scale, out_offset) -> np.ndarr
     Return a network's weights as :func:`network_guess` takes them: one float64 array.
 
     y = (sigmoid((x - in_offset) in_scale w1 + b1) w2 + b2) / out_scale + out_offset, with
-    w1 of shape (n, h) and w2 (h, 6).
+    w1 of shape (n, h) and w2 (h, 6). w1 is stored by hidden unit (its transpose), so each
+    unit's weights are contiguous.
     """
     n, h = np.shape(w1)
-    parts = [np.array([n, h], dtype=float), in_offset, in_scale, np.ravel(w1), b1,
+    parts = [np.array([n, h], dtype=float), in_offset, in_scale, np.transpose(w1), b1,
              np.ravel(w2), b2, out_scale, out_offset]
     return np.ascontiguousarray(np.concatenate([np.ravel(p) for p in parts]), dtype=float)
 
@@ -78,15 +79,28 @@ def network_guess(net, x, out, scratch):
     c = t + 6
     for i in range(n):
         scratch[i] = (x[i] - net[a + i]) * net[s + i]
-    for k in range(6):
-        out[k] = net[b2 + k]
+    # Six scalar sums, not out[k]: stores to out would chain every unit to the one before.
+    y0, y1, y2 = net[b2], net[b2 + 1], net[b2 + 2]
+    y3, y4, y5 = net[b2 + 3], net[b2 + 4], net[b2 + 5]
     for j in range(h):
         v = net[b1 + j]
+        row = w1 + j * n
         for i in range(n):
-            v += scratch[i] * net[w1 + i * h + j]
+            v += scratch[i] * net[row + i]
         g = 1.0 / (1.0 + math.exp(-v))
-        for k in range(6):
-            out[k] += g * net[w2 + j * 6 + k]
+        r = w2 + j * 6
+        y0 += g * net[r]
+        y1 += g * net[r + 1]
+        y2 += g * net[r + 2]
+        y3 += g * net[r + 3]
+        y4 += g * net[r + 4]
+        y5 += g * net[r + 5]
+    out[0] = y0
+    out[1] = y1
+    out[2] = y2
+    out[3] = y3
+    out[4] = y4
+    out[5] = y5
     finite = True
     for k in range(6):
         out[k] = out[k] / net[t + k] + net[c + k]
