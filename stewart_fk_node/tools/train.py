@@ -75,7 +75,7 @@ def to_onnx(network: Network, metadata: Dict[str, Any]):
     return model
 
 
-def train_model(geometry: Geometry, samples: int = 100, hidden: int = 25, seed: int = 0):
+def train_model(geometry: Geometry, samples: int = 2000, hidden: int = 25, seed: int = 0):
     """Train for ``geometry``: (network, metadata dict)."""
     inputs, poses = training_data(geometry, samples, seed)
     network, info = train(inputs, poses, hidden=hidden, seed=seed)

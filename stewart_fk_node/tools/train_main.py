@@ -33,7 +33,7 @@ def _parser() -> argparse.ArgumentParser:
                         help='the .onnx file to write (default %(default)s)')
     parser.add_argument('--params-file', help='node parameters YAML giving the geometry '
                         '(default: the paper preset)')
-    parser.add_argument('--samples', type=int, default=100,
+    parser.add_argument('--samples', type=int, default=2000,
                         help='training poses drawn in the workspace (default %(default)s)')
     parser.add_argument('--hidden', type=int, default=25,
                         help='hidden sigmoid units (default %(default)s)')
