@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 import pytest
-from stewart_fk_node.wire.clock import monotonic_ns, realtime_ns
+from stewart_fk_node.core.clock import monotonic_ns, realtime_ns
 from stewart_fk_node.wire.text import fixed_text, general_text
 
 

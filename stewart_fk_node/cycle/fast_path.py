@@ -40,12 +40,12 @@ from . import outputs
 from .outputs import (COV, MARKERS, OutputPlan, POSE, RATES_BAD, SIZE, START, STATS, TF, TWIST,
                       WANT, WRITTEN)
 from ..core import cold, estimates, kernel
+from ..core.clock import monotonic_ns, realtime_ns
 from ..core.cold_start import ColdArrays
 from ..core.kernel import KernelArrays
 from ..pipeline import Cycle, FKPipeline
 from ..stamps import STAMP_AUTO, STAMP_HEADER, STAMP_RECEIPT
 from ..wire import cdr
-from ..wire.clock import monotonic_ns, realtime_ns
 
 # joint_state_cycle's first value when the bytes are not the armed layout: nothing was read
 # or changed. Otherwise the first value is a kernel code.

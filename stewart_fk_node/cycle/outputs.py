@@ -36,9 +36,9 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 from numba import njit, types
 import numpy as np
 
-from ..core import estimates, kernel
+from ..core import clock, estimates, kernel
 from ..diagnostics import LEVEL_OK, STATS_KEYS
-from ..wire import cdr, clock, text
+from ..wire import cdr, text
 
 POSE, TF, COV, TWIST, STATS, MARKERS = range(6)
 SLOT_NAMES = ('pose', 'tf', 'cov', 'twist', 'stats', 'markers')
