@@ -101,6 +101,16 @@ def test_invalid_input_is_a_status(bad, reason):
     assert again.success and again.cold_start
 
 
+@pytest.mark.parametrize('warm', [True, False], ids=['after_a_solve', 'first'])
+def test_a_value_too_large_to_solve_is_invalid_input_warm_or_cold(warm):
+    solver = FKSolver(paper_preset())
+    if warm:
+        assert solver.solve(np.full(6, 0.1)).success
+    result = solver.solve(np.full(6, 1e300))  # its squares overflow
+    assert result.status is Status.INVALID_INPUT and result.input_error == 'unreachable'
+    assert 'too large' in result.message
+
+
 def test_max_iterations_status():
     geometry = paper_preset()
     pose = geometry.workspace_max * 0.9

@@ -251,6 +251,7 @@ class FKSolver(SolverSettings, ColdStarts):
             solved = self._cold_compiled(result, values)
             if solved is not None:
                 return solved
+            code = kernel.BAD_INPUT  # refused by the compiled checks: say why below
         if code == kernel.NOT_WARM or code == kernel.BAD_INPUT:
             error, message = self._engine.set_measured(values)
             if not error:
