@@ -14,6 +14,7 @@
 
 """The numerical core: numpy, numba (the compiled per-cycle kernel) and no ROS."""
 
+from .batch import BatchResult  # noqa: F401
 from .engine import StepRule  # noqa: F401
 from .geometry import (Geometry, paper_preset, POSE_NAMES, POSE_UNITS,  # noqa: F401
                        symmetric_geometry)

@@ -44,7 +44,8 @@ from typing import Callable, Optional, Sequence, Tuple
 
 import numpy as np
 
-from . import cold, kernel
+from . import batch, cold, kernel
+from .batch import BatchResult
 from .cold_start import ColdStarts
 from .engine import Engine, RULE_CODES, Spent
 from .geometry import Geometry
@@ -233,6 +234,16 @@ class FKSolver(SolverSettings, ColdStarts):
         if out[0] == kernel.CONVERGED:  # the steady state
             return warm_result(tuple(engine.pose.tolist()), out)
         return self._after_warm(KernelResult._make(out), values)
+
+    def solve_batch(self, values: Sequence[Sequence[float]]) -> BatchResult:
+        """
+        Solve each row of ``values`` (m, n) as one cycle, as :meth:`solve` would in turn.
+
+        The state carries from row to row (with ``warm_start``); with a compiled network, or
+        none, all rows are one compiled call and each row's ``solve_time_s`` is the solve's
+        own cost. See :mod:`.batch`.
+        """
+        return batch.solve_batch(self, values)
 
     def resume(self, result: KernelResult) -> FKResult:
         """
