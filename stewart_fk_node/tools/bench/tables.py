@@ -149,7 +149,13 @@ def accuracy_section(geometry: Geometry, count: int, seed: int) -> str:
 
 
 def table3_section(geometry: Geometry, count: int, seed: int, rounds: int) -> str:
-    """Table 3 analog: GNRMD from the home pose vs the deviation-driven cold starts."""
+    """
+    Table 3 analog: GNRMD from the home pose vs the deviation-driven cold starts.
+
+    Each start is timed two ways on the same poses: one FKSolver.solve call per pose (what a
+    Python caller pays), and inside one FKSolver.solve_batch call (the method's own cost, as
+    the paper times it), the batches of every start interleaved in a new order each round.
+    """
     rng = np.random.default_rng(seed)
     inputs = inverse_kinematics(geometry, geometry.random_poses(count, rng))
     guess, note = load_initial_guess('', geometry)
@@ -162,24 +168,49 @@ def table3_section(geometry: Geometry, count: int, seed: int, rounds: int) -> st
 
     home = 'GNRMD from home P = 0'
     centre = 'deviation-driven from the workspace centre'
+    network = 'deviation-driven from the network guess (compiled)'
     makers = {home: cold(Method.GNRMD, np.zeros(6)), centre: cold(Method.DEVIATION_DRIVEN)}
     if guess is not None:
-        makers['deviation-driven from the network guess (compiled)'] = cold(
-            Method.DEVIATION_DRIVEN, network=guess)
+        makers[network] = cold(Method.DEVIATION_DRIVEN, network=guess)
         makers['deviation-driven from the network guess (onnxruntime)'] = cold(
             Method.DEVIATION_DRIVEN, network=reference)
-    paper = {home: '3.652 / 3.387 ms (1.00x)',
-             'deviation-driven from the network guess (compiled)': '2.028 / 2.715 ms (0.80x)'}
+    paper = {home: '3.652 / 3.387 ms (1.00x)', network: '2.028 / 2.715 ms (0.80x)'}
     stats = compare_stream(geometry, inputs, makers, rounds)
-    rows = [[name, f"{s['iterations']:.3f}", f"{s['median_us']:.1f}", f"{s['p99_us']:.1f}",
-             f"{s['median_us'] / stats[home]['median_us']:.2f}x",
-             f"{s['median_us'] / stats[centre]['median_us']:.2f}x", s['failures'],
-             paper.get(name, '')] for name, s in stats.items()]
+    batched = _batch_times(makers, inputs, rounds)
+    rows = []
+    for name, s in stats.items():
+        row = [name, f"{s['iterations']:.3f}", f"{s['median_us']:.1f}", f"{s['p99_us']:.1f}",
+               f"{s['median_us'] / stats[centre]['median_us']:.2f}x"]
+        if name in batched:
+            b = batched[name]
+            row += [f"{b['median_us']:.2f}", f"{b['p99_us']:.2f}",
+                    f"{b['median_us'] / batched[centre]['median_us']:.2f}x"]
+        else:
+            row += ['', '', '(a guess from Python)']
+        rows.append(row + [s['failures'], paper.get(name, '')])
     return table(f'Table 3 analog: {count} random poses x {rounds} rounds, cold starts, '
-                 f'tolerance {TOLERANCE_M:g} m, every solve through FKSolver.solve'
-                 + (f' ({note})' if note else ''),
-                 ['method', 'mean iterations', 'median us', 'p99 us', 'median / home',
-                  'median / centre', 'failures', 'paper (iterations / time)'], rows)
+                 f'tolerance {TOLERANCE_M:g} m; per pose through FKSolver.solve, and inside '
+                 'one FKSolver.solve_batch call' + (f' ({note})' if note else ''),
+                 ['method', 'mean iterations', 'solve() median us', 'solve() p99 us',
+                  'solve() / centre', 'batch median us', 'batch p99 us', 'batch / centre',
+                  'failures', 'paper (iterations / time)'], rows)
+
+
+def _batch_times(makers: Dict[str, Callable[[], FKSolver]], inputs: np.ndarray,
+                 rounds: int) -> Dict[str, Dict[str, float]]:
+    """Per-pose solve times inside FKSolver.solve_batch, for the starts it compiles."""
+    names = [name for name in makers if makers[name]().cold_arrays is not None]
+    times: Dict[str, list] = {name: [] for name in names}
+    shuffle = random.Random(1).shuffle
+    for _ in range(rounds):
+        shuffle(names)
+        for name in names:
+            solver = makers[name]()
+            solver.solve_batch(inputs[:5])  # warm-up (compiled code, caches)
+            result = solver.solve_batch(inputs)
+            times[name].extend((result.solve_time_s * 1e6).tolist())
+    return {name: {'median_us': float(np.median(t)), 'p99_us': float(np.percentile(t, 99))}
+            for name, t in times.items()}
 
 
 def node_steps_section(geometry: Geometry, seconds: float, rounds: int) -> str:
