@@ -31,7 +31,7 @@ from __future__ import annotations
 
 from collections import namedtuple
 import sys
-from typing import NamedTuple, Optional, Sequence
+from typing import NamedTuple, Optional, Sequence, Tuple
 
 from numba import njit, types
 import numpy as np
@@ -366,8 +366,8 @@ class SerializedCycle:
 
     def __init__(self, pipeline: FKPipeline, reader: cdr.JointStateReader,
                  plan: OutputPlan, stamping: int = STAMP_HEADER) -> None:
-        self._pipeline = pipeline
-        self._stamping = stamping
+        self.pipeline = pipeline
+        self.stamping = stamping
         self.by_node = int(stamping == STAMP_RECEIPT)
         self._reader = reader
         self.plan = plan
@@ -394,7 +394,7 @@ class SerializedCycle:
 
     def arm(self) -> None:
         """Arm for the reader's last names if the pipeline matched them, else disarm."""
-        pipeline = self._pipeline
+        pipeline = self.pipeline
         names = self._legs.matched_names
         layout = self._reader.names_layout
         if (names is None or layout is None or layout.names != names
@@ -408,6 +408,12 @@ class SerializedCycle:
             self._names_bytes = layout.raw
             self._names = names_pattern(layout.raw, layout.offset)
             self._names_at = layout.offset
+
+    def armed_layout(self) -> Optional[Tuple[int, np.ndarray]]:
+        """Return (where the names start, their pattern) while armed and current, else None."""
+        if self._names_at < 0 or self._legs.order_version != self._armed_version:
+            return None
+        return self._names_at, self._names
 
     def run(self, raw: bytes, receipt_ns: int = -1) -> CycleRun:
         """
@@ -427,7 +433,7 @@ class SerializedCycle:
             raw = bytes(raw)
         # CycleAnswer's fields, unpacked: the steady state reads them once each.
         (result, stamp_ns, solve_ns, rates, by_node, velocity_count, velocity_at,
-         cold_out) = self._cycle(raw, self._stamping, receipt_ns, self._names_at, self._names,
+         cold_out) = self._cycle(raw, self.stamping, receipt_ns, self._names_at, self._names,
                                  *self._arrays)
         if result[0] == MISS:
             return RUN_MISS

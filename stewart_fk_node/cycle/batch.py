@@ -1,0 +1,223 @@
+# Copyright 2026 stewart_fk_node developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Many serialized JointStates through :func:`.fast_path.joint_state_cycle` in one call.
+
+For a caller that has the messages at hand (the replay reads a bag): each message is the
+node's compiled cycle, unchanged, and the loop around it is compiled too, so the code and
+the arrays stay in the caches from one message to the next and no Python runs between
+them. The loop stops where Python must take over, exactly where :meth:`SerializedCycle.run`
+hands over: before a message that is not the armed layout, and after one that was not a
+converged warm cycle (a cold start, a failure, bad input), whose counts need the solver's
+state as that message left it. Not with the threshold tuner (it sets the threshold in
+Python after every cycle).
+"""
+
+from __future__ import annotations
+
+from typing import Any, List, NamedTuple, Sequence, Tuple
+
+from numba import njit, types
+import numpy as np
+
+from .fast_path import (_BYTES, CycleRun, joint_state_cycle, KIND_SOLVED, MISS, RUN_MISS,
+                        RUN_WRITTEN, SerializedCycle)
+from .outputs import RATES_BAD, START, WRITTEN
+from ..core import cold, kernel
+
+# Columns of the loop's integer answers per message, then of its float answers.
+(_CODE, _GNRMD, _SIMPLIFIED, _FACTORIZATIONS, _STAMP, _SOLVE_NS, _RATES, _BY_NODE,
+ _VELOCITY_COUNT, _VELOCITY_AT, _COLD_CODE, _COLD_GNRMD, _COLD_SIMPLIFIED,
+ _COLD_FACTORIZATIONS, _COLD_SOURCE, _COLD_BUDGET, _INTS) = range(17)
+_WORST, _TOTAL, _CONDITION, _COLD_WORST, _COLD_TOTAL, _COLD_CONDITION, _FLOATS = range(7)
+
+_CYCLE_ARGS = joint_state_cycle.nopython_signatures[0].args
+
+
+@njit(cache=True, nogil=True, inline='always')
+def _keep(row, values, result, after, stamp_ns, solve_ns, rates, by_node, velocity_count,
+          velocity_at):
+    """Write one message's answer into its rows of ``ints`` and ``floats``."""
+    row[_CODE] = result[0]
+    row[_GNRMD] = result[4]
+    row[_SIMPLIFIED] = result[5]
+    row[_FACTORIZATIONS] = result[6]
+    row[_STAMP] = stamp_ns
+    row[_SOLVE_NS] = solve_ns
+    row[_RATES] = rates
+    row[_BY_NODE] = by_node
+    row[_VELOCITY_COUNT] = velocity_count
+    row[_VELOCITY_AT] = velocity_at
+    row[_COLD_CODE] = after[0]
+    row[_COLD_GNRMD] = after[4]
+    row[_COLD_SIMPLIFIED] = after[5]
+    row[_COLD_FACTORIZATIONS] = after[6]
+    row[_COLD_SOURCE] = after[7]
+    row[_COLD_BUDGET] = after[8]
+    values[_WORST] = result[1]
+    values[_TOTAL] = result[2]
+    values[_CONDITION] = result[3]
+    values[_COLD_WORST] = after[1]
+    values[_COLD_TOTAL] = after[2]
+    values[_COLD_CONDITION] = after[3]
+
+
+@njit(types.int64(_BYTES, types.int64[:, ::1], types.int64[::1], *_CYCLE_ARGS[1:2],
+                  *_CYCLE_ARGS[3:], types.uint8[::1], types.int64[:, ::1], types.int64[:, ::1],
+                  types.int64[:, ::1], types.float64[:, ::1]), cache=True, nogil=True)
+def joint_state_batch(data, bounds, receipts, stamping, names_at, names, buffer, slots,
+                      control, per_leg, numbers, keys, key_offsets, marker_offsets, est,
+                      track, stamps, legs, vectors, settings, values, order, cols, jac, work,
+                      net, start_pose, cold_flags, out, placed, sizes, ints, floats):
+    """
+    Run :func:`.fast_path.joint_state_cycle` on message k = ``data[bounds[k, 0]:bounds[k, 1]]``.
+
+    ``receipts[k]`` is its receipt time (ns, or -1). Message k's answer goes into ``ints[k]``
+    and ``floats[k]``; the bytes of each slot it wrote are copied into ``out`` at
+    ``placed[k, slot]``, ``sizes[k, slot]`` of them (0: not written). Stops before a
+    message that is not the armed layout and after one that is not a converged warm cycle.
+
+    :return: how many messages were run.
+    """
+    end = 0
+    for k in range(bounds.shape[0]):
+        result, stamp_ns, solve_ns, rates, by_node, velocity_count, velocity_at, after = \
+            joint_state_cycle(data[bounds[k, 0]:bounds[k, 1]], stamping, receipts[k], names_at,
+                              names, buffer, slots, control, per_leg, numbers, keys,
+                              key_offsets, marker_offsets, est, track, stamps, legs, vectors,
+                              settings, values, order, cols, jac, work, net, start_pose,
+                              cold_flags)
+        if result[0] == MISS:
+            return k
+        _keep(ints[k], floats[k], result, after, stamp_ns, solve_ns, rates, by_node,
+              velocity_count, velocity_at)
+        for slot in range(slots.shape[0]):
+            size = slots[slot, WRITTEN]
+            sizes[k, slot] = size
+            placed[k, slot] = end
+            first = slots[slot, START]
+            out[end:end + size] = buffer[first:first + size]
+            end += size
+        if result[0] != kernel.CONVERGED:
+            return k + 1
+    return bounds.shape[0]
+
+
+class BatchRun(NamedTuple):
+    """
+    What :meth:`CycleBatch.run` did with the messages it was given, from the first.
+
+    :ivar count: how many were run on the compiled path; messages ``count`` on were not.
+    :ivar last: the :class:`~.fast_path.CycleRun` of message ``count - 1`` (the earlier
+        ones are all :data:`~.fast_path.RUN_WRITTEN`); :data:`~.fast_path.RUN_MISS` with
+        ``count`` 0.
+    :ivar missed: message ``count`` is not the armed layout: it takes the general way.
+    """
+
+    count: int
+    last: CycleRun
+    missed: bool
+
+
+class CycleBatch:
+    """
+    The messages of a :class:`~.fast_path.SerializedCycle` many at a time (see the module).
+
+    :param cycle: the serialized cycle whose arming, arrays and pipeline it uses.
+    :param size: the most messages in one compiled call.
+    """
+
+    def __init__(self, cycle: SerializedCycle, size: int = 64) -> None:
+        if size < 1:
+            raise ValueError(f'size: must be >= 1, got {size!r}')
+        self._cycle = cycle
+        self._pipeline = cycle.pipeline
+        self.size = size
+        slots = cycle.plan.slots.shape[0]
+        self._out = np.zeros(size * cycle.plan.buffer.size, dtype=np.uint8)
+        self._placed = np.zeros((size, slots), dtype=np.int64)
+        self._sizes = np.zeros((size, slots), dtype=np.int64)
+        self._ints = np.zeros((size, _INTS), dtype=np.int64)
+        self._floats = np.zeros((size, _FLOATS))
+        self._view = memoryview(self._out)
+        self._placed_rows: List[List[int]] = []
+        self._size_rows: List[List[int]] = []
+
+    def run(self, raws: Sequence[bytes], receipts: Sequence[int]) -> BatchRun:
+        """
+        Run messages ``raws`` (at most :attr:`size`) with their receipt times (ns, or -1).
+
+        Each message run is counted in the pipeline as :meth:`SerializedCycle.run` counts
+        it; read the bytes of message k's outputs with :meth:`written_to`.
+        """
+        armed = self._cycle.armed_layout()
+        if armed is None or not raws:
+            return BatchRun(0, RUN_MISS, bool(raws))
+        names_at, names = armed
+        m = len(raws)
+        lengths = np.fromiter(map(len, raws), dtype=np.int64, count=m)
+        ends = np.cumsum(lengths)
+        bounds = np.empty((m, 2), dtype=np.int64)
+        bounds[:, 1] = ends
+        bounds[:, 0] = ends - lengths
+        count = joint_state_batch(
+            b''.join(raws), bounds, np.asarray(receipts, dtype=np.int64),
+            self._cycle.stamping, names_at, names, *self._cycle.arrays, self._out,
+            self._placed, self._sizes, self._ints, self._floats)
+        if count == 0:
+            return BatchRun(0, RUN_MISS, True)
+        self._placed_rows = self._placed[:count].tolist()
+        self._size_rows = self._sizes[:count].tolist()
+        take = self._pipeline.take_kernel_result
+        ints = self._ints[:count].tolist()
+        floats = self._floats[:count].tolist()
+        for k in range(count - 1):  # converged warm cycles: counted, outputs written
+            i, f = ints[k], floats[k]
+            take((kernel.CONVERGED, f[_WORST], f[_TOTAL], f[_CONDITION], i[_GNRMD],
+                  i[_SIMPLIFIED], i[_FACTORIZATIONS]), i[_STAMP], i[_SOLVE_NS] * 1e-9,
+                 i[_BY_NODE], i[_RATES] == RATES_BAD)
+        last = self._last(raws[count - 1], ints[-1], floats[-1])
+        return BatchRun(count, last, count < m and ints[-1][_CODE] == kernel.CONVERGED)
+
+    def _last(self, raw: bytes, i: List[int], f: List[float]) -> CycleRun:
+        """Count the last message run and say what it was, as SerializedCycle.run does."""
+        self._cycle.by_node = i[_BY_NODE]
+        result = (i[_CODE], f[_WORST], f[_TOTAL], f[_CONDITION], i[_GNRMD], i[_SIMPLIFIED],
+                  i[_FACTORIZATIONS])
+        cold_out = (i[_COLD_CODE], f[_COLD_WORST], f[_COLD_TOTAL], f[_COLD_CONDITION],
+                    i[_COLD_GNRMD], i[_COLD_SIMPLIFIED], i[_COLD_FACTORIZATIONS],
+                    i[_COLD_SOURCE], i[_COLD_BUDGET])
+        if cold_out[0] == cold.NOT_RUN:
+            cold_out = None
+        cycle = self._pipeline.take_kernel_result(result, i[_STAMP], i[_SOLVE_NS] * 1e-9,
+                                                  i[_BY_NODE], i[_RATES] == RATES_BAD,
+                                                  cold_out)
+        if cycle is None:
+            return RUN_WRITTEN
+        count, at = i[_VELOCITY_COUNT], i[_VELOCITY_AT]
+        velocities = np.frombuffer(raw, '<f8', count, at).tolist() if count else []
+        return CycleRun(KIND_SOLVED, cycle, i[_STAMP], velocities)
+
+    def written_to(self, k: int, targets: List[Tuple[int, Any]]) -> List[Tuple[Any, memoryview]]:
+        """
+        Return (target, bytes) of each of ``targets``' slots message k wrote, in order.
+
+        The bytes are a view valid until the next :meth:`run` (a bag writer copies them).
+        """
+        placed = self._placed_rows[k]
+        sizes = self._size_rows[k]
+        view = self._view
+        return [(target, view[placed[slot]:placed[slot] + sizes[slot]])
+                for slot, target in targets if sizes[slot]]
