@@ -24,6 +24,7 @@ the output bag. The output is written under a temporary name and renamed only wh
 from __future__ import annotations
 
 import csv
+import itertools
 import os
 import shutil
 import sys
@@ -31,7 +32,8 @@ import time
 from typing import Dict, Optional, Tuple
 
 from ..core.transforms import rpy_to_quaternion
-from ..cycle.fast_path import KIND_SOLVED, KIND_WRITTEN, SerializedCycle
+from ..cycle.batch import CycleBatch
+from ..cycle.fast_path import KIND_WRITTEN, SerializedCycle
 from ..cycle.outputs import OutputPlan
 from ..diagnostics import stats_array, stats_status_name
 from ..interface import TF
@@ -147,13 +149,13 @@ class _Output:
         for name in self._connections:
             plan.want(name, True)
         self._plan = plan
-        self._targets = plan.targets(self._connections)
+        self.targets = plan.targets(self._connections)
         return SerializedCycle(pipeline, reader, plan, stamps.code)
 
-    def write_slots(self, timestamp: int) -> None:
-        """Write what the compiled cycle wrote (a solved warm cycle: pose, /tf, stats)."""
+    def write_bytes(self, timestamp: int, written: list) -> None:
+        """Write what the compiled cycle wrote for one message: (connection, bytes) pairs."""
         write = self._writer.write
-        for connection, data in self._plan.written_to(self._targets):
+        for connection, data in written:
             write(connection, timestamp, data)
         self.poses += 1
 
@@ -209,41 +211,90 @@ def _solve_all(reader, connections: list, pipeline: FKPipeline, output: _Output,
     """
     Solve every message of ``connections``, writing each; return how many were read.
 
-    Each message's raw CDR goes to the node's compiled cycle first, which writes the pose,
-    /tf and stats bytes that go into the bag as they are; what it does not take goes the
-    general way, as in the node. Where ``input.stamp`` stamps an input on arrival, the bag's
-    receive time stands for it. Without ``compiled`` (and for the CSV) every message takes
-    the general way.
+    The messages' raw CDR goes to the node's compiled cycle, many messages per call
+    (:class:`CycleBatch`), which writes the pose, /tf and stats bytes that go into the bag as
+    they are; what it does not take goes the general way, as in the node. Where
+    ``input.stamp`` stamps an input on arrival, the bag's receive time stands for it.
+    Without ``compiled`` (and for the CSV) every message takes the general way; with the
+    threshold tuner, one message per call.
     """
     from rosbags.typesys import get_typestore, Stores
-    typestore = get_typestore(Stores.ROS2_JAZZY)
-    joint_states = cdr.JointStateReader()
-    serialized = output.serialized_cycle(pipeline, joint_states, stamps) if compiled else None
+    general = _General(get_typestore(Stores.ROS2_JAZZY), cdr.JointStateReader(), pipeline,
+                       output, stamps)
+    serialized = output.serialized_cycle(pipeline, general.joint_states, stamps) \
+        if compiled else None
+    general.serialized = serialized
+    messages = reader.messages(connections=connections)
+    if serialized is None:
+        count = 0
+        for connection, timestamp, raw in messages:
+            count += 1
+            general.solve(connection, timestamp, raw)
+            if bar.enabled and not count & 255:  # it redraws at most every 0.2 s anyway
+                bar.update(count)
+        return count
+    batch = CycleBatch(serialized, 1 if pipeline.auto_threshold else 64)
     header_only = stamps.mode == 'header'
-    messages = 0
-    for connection, timestamp, raw in reader.messages(connections=connections):
-        messages += 1
-        if bar.enabled and not messages & 255:  # it redraws at most every 0.2 s anyway
-            bar.update(messages)
-        if serialized is not None:
-            run = serialized.run(raw, -1 if header_only else timestamp)
-            if run.kind is KIND_WRITTEN:
-                output.write_slots(timestamp)
-                continue
-            if run.kind is KIND_SOLVED:  # read, and solved past a failed warm cycle
-                sec, nanosec = divmod(run.stamp_ns, 1_000_000_000)
-                output.write(timestamp, sec, nanosec, run.cycle, pipeline.solver.threshold_m)
-                continue
-        sec, nanosec, names, positions = _decode(joint_states, typestore, raw,
+    count = 0
+    while True:
+        chunk = list(itertools.islice(messages, batch.size))
+        if not chunk:
+            return count
+        _solve_chunk(chunk, batch, general, output, header_only)
+        count += len(chunk)
+        if bar.enabled:
+            bar.update(count)
+
+
+def _solve_chunk(chunk: list, batch: CycleBatch, general: '_General', output: _Output,
+                 header_only: bool) -> None:
+    """Solve the (connection, timestamp, raw) messages of ``chunk`` in order."""
+    raws = [raw for _, _, raw in chunk]
+    receipts = [-1] * len(chunk) if header_only else [t for _, t, _ in chunk]
+    first = 0
+    while first < len(chunk):
+        run = batch.run(raws[first:], receipts[first:])
+        for k in range(run.count - 1):  # all written
+            output.write_bytes(chunk[first + k][1], batch.written_to(k, output.targets))
+        if run.count:
+            timestamp = chunk[first + run.count - 1][1]
+            last = run.last
+            if last.kind is KIND_WRITTEN:
+                output.write_bytes(timestamp, batch.written_to(run.count - 1, output.targets))
+            else:  # read, and solved past a failed warm cycle
+                sec, nanosec = divmod(last.stamp_ns, 1_000_000_000)
+                output.write(timestamp, sec, nanosec, last.cycle,
+                             general.pipeline.solver.threshold_m)
+        first += run.count
+        if run.missed:
+            general.solve(*chunk[first])
+            first += 1
+
+
+class _General:
+    """The general way for one message: decode, the pipeline, re-arm the compiled cycle."""
+
+    def __init__(self, typestore, joint_states: cdr.JointStateReader, pipeline: FKPipeline,
+                 output: _Output, stamps: InputStamps) -> None:
+        self.typestore = typestore
+        self.joint_states = joint_states
+        self.pipeline = pipeline
+        self.output = output
+        self.stamps = stamps
+        self.serialized: Optional[SerializedCycle] = None
+
+    def solve(self, connection, timestamp: int, raw: bytes) -> None:
+        """Solve one message the general way and write its outputs."""
+        sec, nanosec, names, positions = _decode(self.joint_states, self.typestore, raw,
                                                  connection.msgtype)
-        by_node = stamps.by_node(raw)
+        by_node = self.stamps.by_node(raw)
         if by_node:
             sec, nanosec = divmod(timestamp, 1_000_000_000)
+        pipeline = self.pipeline
         cycle = pipeline.process(names, positions, sec * 1_000_000_000 + nanosec, by_node)
-        if serialized is not None:
-            serialized.arm()
-        output.write(timestamp, sec, nanosec, cycle, pipeline.solver.threshold_m)
-    return messages
+        if self.serialized is not None:
+            self.serialized.arm()
+        self.output.write(timestamp, sec, nanosec, cycle, pipeline.solver.threshold_m)
 
 
 def _replay_into(partial: str, in_bag: str, pipeline: FKPipeline, values: Dict,
