@@ -130,3 +130,10 @@ def test_outputs_are_views_until_the_next_run_and_the_size_is_checked():
     views = batch.written_to(0, [(pose, 'pose')])
     assert len(views) == 1 and isinstance(views[0][1], memoryview)
     assert np.frombuffer(views[0][1], np.uint8).size == len(got[-1][1]['pose'])
+    targets = [(SLOT_NAMES.index(name), name) for name in WRITTEN_SLOTS]
+    calls = []
+    batch.write(2, [11, 12], targets, lambda *call: calls.append(call))
+    expected = [(name, stamp, bytes(data)) for k, stamp in ((0, 11), (1, 12))
+                for name, data in batch.written_to(k, targets)]
+    assert [(name, stamp, bytes(data)) for name, stamp, data in calls] == expected
+    assert {'pose', 'stats'} <= {name for name, _, _ in calls}

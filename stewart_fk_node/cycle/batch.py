@@ -27,7 +27,7 @@ Python after every cycle).
 
 from __future__ import annotations
 
-from typing import Any, List, NamedTuple, Sequence, Tuple
+from typing import Any, Callable, List, NamedTuple, Sequence, Tuple
 
 from numba import njit, types
 import numpy as np
@@ -180,16 +180,18 @@ class CycleBatch:
             return BatchRun(0, RUN_MISS, True)
         self._placed_rows = self._placed[:count].tolist()
         self._size_rows = self._sizes[:count].tolist()
-        take = self._pipeline.take_kernel_result
-        ints = self._ints[:count].tolist()
-        floats = self._floats[:count].tolist()
-        for k in range(count - 1):  # converged warm cycles: counted, outputs written
-            i, f = ints[k], floats[k]
-            take((kernel.CONVERGED, f[_WORST], f[_TOTAL], f[_CONDITION], i[_GNRMD],
-                  i[_SIMPLIFIED], i[_FACTORIZATIONS]), i[_STAMP], i[_SOLVE_NS] * 1e-9,
-                 i[_BY_NODE], i[_RATES] == RATES_BAD)
-        last = self._last(raws[count - 1], ints[-1], floats[-1])
-        return BatchRun(count, last, count < m and ints[-1][_CODE] == kernel.CONVERGED)
+        if count > 1:  # all but the last: converged warm cycles, counted in one call
+            ints = self._ints[:count - 1].T
+            floats = self._floats[:count - 1].T
+            self._pipeline.take_converged(
+                ints[_STAMP].tolist(), ints[_BY_NODE].tolist(),
+                int(np.count_nonzero(ints[_RATES] == RATES_BAD)), ints[_GNRMD].tolist(),
+                ints[_SIMPLIFIED].tolist(), ints[_FACTORIZATIONS].tolist(),
+                floats[_WORST].tolist(), floats[_CONDITION].tolist(),
+                (ints[_SOLVE_NS] * 1e-9).tolist())
+        last = self._ints[count - 1].tolist()
+        run = self._last(raws[count - 1], last, self._floats[count - 1].tolist())
+        return BatchRun(count, run, count < m and last[_CODE] == kernel.CONVERGED)
 
     def _last(self, raw: bytes, i: List[int], f: List[float]) -> CycleRun:
         """Count the last message run and say what it was, as SerializedCycle.run does."""
@@ -214,10 +216,28 @@ class CycleBatch:
         """
         Return (target, bytes) of each of ``targets``' slots message k wrote, in order.
 
-        The bytes are a view valid until the next :meth:`run` (a bag writer copies them).
+        The bytes are a view valid until the next :meth:`run`.
         """
         placed = self._placed_rows[k]
         sizes = self._size_rows[k]
         view = self._view
         return [(target, view[placed[slot]:placed[slot] + sizes[slot]])
                 for slot, target in targets if sizes[slot]]
+
+    def write(self, count: int, timestamps: Sequence[int], targets: List[Tuple[int, Any]],
+              write: Callable[[Any, int, memoryview], None]) -> None:
+        """
+        Hand each slot the last run's first ``count`` messages wrote to ``write``.
+
+        As ``write(target, timestamps[k], bytes)``, in order (``targets`` as for
+        :meth:`written_to`; ``write``: a bag writer's).
+        """
+        view = self._view
+        for k in range(count):
+            placed = self._placed_rows[k]
+            sizes = self._size_rows[k]
+            timestamp = timestamps[k]
+            for slot, target in targets:
+                size = sizes[slot]
+                if size:
+                    write(target, timestamp, view[placed[slot]:placed[slot] + size])

@@ -211,6 +211,27 @@ class FKPipeline(PipelineSettings):
                                  solve_time_s)
         return None
 
+    def take_converged(self, stamps_ns: Sequence[int], by_node: Sequence[int],
+                       bad_velocities: int, gnrmd_iterations: Sequence[int],
+                       simplified_iterations: Sequence[int], factorizations: Sequence[int],
+                       residuals_max_m: Sequence[float], conditions: Sequence[float],
+                       solve_times_s: Sequence[float]) -> None:
+        """
+        Count converged warm cycles a compiled caller ran in a row.
+
+        Each as :meth:`take_kernel_result` counts one (columns: one entry per cycle, in order).
+
+        :param bad_velocities: how many of them had velocities that could not serve.
+        """
+        if self._tuner is not None:
+            for steps, simplified, count in zip(gnrmd_iterations, simplified_iterations,
+                                                factorizations):
+                self._tuner.record(steps + simplified, count)
+        self.stats.bad_velocities += bad_velocities
+        self.stats.record_solved_many(stamps_ns, by_node, gnrmd_iterations,
+                                      simplified_iterations, residuals_max_m, conditions,
+                                      solve_times_s)
+
     def twist(self, cycle: Cycle, velocities: Sequence[float],
               pinv: Optional[np.ndarray] = None) -> Optional[Twist]:
         """

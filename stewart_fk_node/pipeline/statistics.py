@@ -136,6 +136,31 @@ class Statistics:
         if condition > self.max_condition:  # NaN (no factorization) compares False
             self.max_condition = condition
 
+    def record_solved_many(self, stamps_ns: Sequence[int], by_node: Sequence[int],
+                           gnrmd_iterations: Sequence[int],
+                           simplified_iterations: Sequence[int],
+                           residuals_max_m: Sequence[float], conditions: Sequence[float],
+                           solve_times_s: Sequence[float]) -> None:
+        """
+        Count inputs solved by converged warm cycles, in order (a compiled caller's many).
+
+        As one :meth:`note_stamp` and one :meth:`record_solved` each.
+        """
+        for stamp_ns, node in zip(stamps_ns, by_node):
+            self.note_stamp(stamp_ns, node)
+        count = len(solve_times_s)
+        self.inputs += count
+        self.solves += count
+        self.total_solves += count
+        self.times_s.extend(solve_times_s)
+        self.gnrmd_iterations.extend(gnrmd_iterations)
+        self.simplified_iterations.extend(simplified_iterations)
+        if count:
+            self.max_residual_m = max(self.max_residual_m, max(residuals_max_m))
+        for condition in conditions:
+            if condition > self.max_condition:  # NaN (no factorization) compares False
+                self.max_condition = condition
+
     def snapshot(self) -> Dict[str, Any]:
         """
         Return this period's figures and start a new period.

@@ -152,12 +152,10 @@ class _Output:
         self.targets = plan.targets(self._connections)
         return SerializedCycle(pipeline, reader, plan, stamps.code)
 
-    def write_bytes(self, timestamp: int, written: list) -> None:
-        """Write what the compiled cycle wrote for one message: (connection, bytes) pairs."""
-        write = self._writer.write
-        for connection, data in written:
-            write(connection, timestamp, data)
-        self.poses += 1
+    def write_batch(self, batch: CycleBatch, count: int, timestamps: list) -> None:
+        """Write what the compiled cycle wrote for the batch's first ``count`` messages."""
+        batch.write(count, timestamps, self.targets, self._writer.write)
+        self.poses += count
 
     def write(self, timestamp: int, sec: int, nanosec: int, cycle: Cycle,
               threshold_m: float) -> None:
@@ -250,21 +248,18 @@ def _solve_chunk(chunk: list, batch: CycleBatch, general: '_General', output: _O
                  header_only: bool) -> None:
     """Solve the (connection, timestamp, raw) messages of ``chunk`` in order."""
     raws = [raw for _, _, raw in chunk]
-    receipts = [-1] * len(chunk) if header_only else [t for _, t, _ in chunk]
+    timestamps = [timestamp for _, timestamp, _ in chunk]
+    receipts = [-1] * len(chunk) if header_only else timestamps
     first = 0
     while first < len(chunk):
         run = batch.run(raws[first:], receipts[first:])
-        for k in range(run.count - 1):  # all written
-            output.write_bytes(chunk[first + k][1], batch.written_to(k, output.targets))
-        if run.count:
-            timestamp = chunk[first + run.count - 1][1]
-            last = run.last
-            if last.kind is KIND_WRITTEN:
-                output.write_bytes(timestamp, batch.written_to(run.count - 1, output.targets))
-            else:  # read, and solved past a failed warm cycle
-                sec, nanosec = divmod(last.stamp_ns, 1_000_000_000)
-                output.write(timestamp, sec, nanosec, last.cycle,
-                             general.pipeline.solver.threshold_m)
+        last = run.last
+        written = run.count if last.kind is KIND_WRITTEN else max(run.count - 1, 0)
+        output.write_batch(batch, written, timestamps[first:first + written])
+        if run.count and last.kind is not KIND_WRITTEN:  # solved past a failed warm cycle
+            sec, nanosec = divmod(last.stamp_ns, 1_000_000_000)
+            output.write(timestamps[first + run.count - 1], sec, nanosec, last.cycle,
+                         general.pipeline.solver.threshold_m)
         first += run.count
         if run.missed:
             general.solve(*chunk[first])
