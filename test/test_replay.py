@@ -15,6 +15,7 @@
 """stewart_fk_replay: offline solving of bags, and every kind of bad bag."""
 
 import os
+import re
 import sqlite3
 
 from bad_configs import for_door, REPLAY, write
@@ -35,7 +36,9 @@ def test_replay_writes_one_pose_per_input_with_its_stamp(tmp_path, storage, caps
     out_bag = tmp_path / 'out'
     stamps, disp, poses = write_bag(in_bag, seconds=1.0, storage=storage)
     assert main([str(in_bag), str(out_bag), '--storage', storage, '--no-progress']) == 0
-    assert '500 messages, 500 poses' in capsys.readouterr().out
+    summary = capsys.readouterr().out
+    assert '500 messages, 500 poses' in summary
+    assert re.search(r'in \d+\.\d\d s \(\d+ messages/s; start-up \d+\.\d\d s\)', summary)
     out = read_topic(out_bag, '/platform_pose')
     assert len(out) == len(stamps)
     values = defaults()

@@ -205,7 +205,7 @@ def _decode(joint_states: cdr.JointStateReader, typestore, raw: bytes, msgtype: 
 
 
 def _solve_all(reader, connections: list, pipeline: FKPipeline, output: _Output,
-               bar: _Progress, stamps: InputStamps, compiled: bool = True) -> int:
+               bar: _Progress, stamps: InputStamps, typestore, compiled: bool = True) -> int:
     """
     Solve every message of ``connections``, writing each; return how many were read.
 
@@ -216,9 +216,7 @@ def _solve_all(reader, connections: list, pipeline: FKPipeline, output: _Output,
     Without ``compiled`` (and for the CSV) every message takes the general way; with the
     threshold tuner, one message per call.
     """
-    from rosbags.typesys import get_typestore, Stores
-    general = _General(get_typestore(Stores.ROS2_JAZZY), cdr.JointStateReader(), pipeline,
-                       output, stamps)
+    general = _General(typestore, cdr.JointStateReader(), pipeline, output, stamps)
     serialized = output.serialized_cycle(pipeline, general.joint_states, stamps) \
         if compiled else None
     general.serialized = serialized
@@ -292,11 +290,17 @@ class _General:
         self.output.write(timestamp, sec, nanosec, cycle, pipeline.solver.threshold_m)
 
 
+def _typestore():
+    """Load the bag library and return its Jazzy type store (start-up: ~0.3 s at first)."""
+    from rosbags.rosbag2 import Reader, Writer  # noqa: F401 (loaded here, not per bag)
+    from rosbags.typesys import get_typestore, Stores
+    return get_typestore(Stores.ROS2_JAZZY)
+
+
 def _replay_into(partial: str, in_bag: str, pipeline: FKPipeline, values: Dict,
-                 options: Dict) -> Tuple[int, int]:
+                 options: Dict, typestore) -> Tuple[int, int]:
     """Write the whole output to ``partial``; return (messages, poses) or a ReplayError."""
     from rosbags.rosbag2 import Reader, ReaderError, StoragePlugin, Writer, WriterError
-    from rosbags.typesys import get_typestore, Stores
     try:
         reader = Reader(in_bag)
         reader.open()
@@ -316,10 +320,10 @@ def _replay_into(partial: str, in_bag: str, pipeline: FKPipeline, values: Dict,
         csv_handle = open(options['csv'] + '.partial', 'w', newline='',
                           encoding='utf-8') if options['csv'] else None
         try:
-            output = _Output(writer, get_typestore(Stores.ROS2_JAZZY), values,
+            output = _Output(writer, typestore, values,
                              options['pose_topic'], options['stats_topic'], csv_handle)
             messages = _solve_all(reader, connections, pipeline, output, bar,
-                                  InputStamps(values['input.stamp'], 0.0),
+                                  InputStamps(values['input.stamp'], 0.0), typestore,
                                   options.get('compiled', True))
         finally:
             writer.close()
@@ -351,11 +355,14 @@ def replay(in_bag: str, out_bag: str, values: Dict, input_topic: str = 'joint_st
     ``compiled`` False takes the general way for every message (the reference the compiled
     cycle is held to).
 
-    :return: the summary figures.
+    :return: the summary figures: ``seconds`` from opening the bags to closing them,
+        ``startup_seconds`` before (the pipeline, the bag library's first load).
     :raises ReplayError: for a missing or unreadable bag, a missing topic, another message
         type, or an output that exists; no partial output is left behind.
     """
+    began = time.perf_counter()
     pipeline = _pipeline(values)
+    typestore = _typestore()
     for path in (out_bag, csv_path):
         if path and os.path.exists(path):
             raise ReplayError(f'output {path!r} exists: choose a new path')
@@ -369,7 +376,7 @@ def replay(in_bag: str, out_bag: str, values: Dict, input_topic: str = 'joint_st
     partial = os.path.join(scratch, name)
     start = time.perf_counter()
     try:
-        messages, solved = _replay_into(partial, in_bag, pipeline, values, options)
+        messages, solved = _replay_into(partial, in_bag, pipeline, values, options, typestore)
         _name_as_rosbag2(partial, name)
         os.rename(partial, out_bag)
         if csv_path:
@@ -382,7 +389,7 @@ def replay(in_bag: str, out_bag: str, values: Dict, input_topic: str = 'joint_st
     snapshot = pipeline.stats.snapshot()
     return {'messages': messages, 'poses': solved, 'failures': snapshot['failures'],
             'rejected': snapshot['rejected'], 'seconds': seconds,
-            'rate': messages / seconds if seconds > 0 else 0.0}
+            'startup_seconds': start - began, 'rate': messages / seconds if seconds > 0 else 0.0}
 
 
 def _name_as_rosbag2(bag: str, name: str) -> None:
@@ -404,4 +411,4 @@ def format_summary(summary: Dict) -> str:
     rejected = {k: v for k, v in summary['rejected'].items() if v}
     return (f"{summary['messages']} messages, {summary['poses']} poses, failures "
             f'{failures or 0}, rejected {rejected or 0}, in {summary["seconds"]:.2f} s '
-            f"({summary['rate']:.0f} messages/s)")
+            f"({summary['rate']:.0f} messages/s; start-up {summary['startup_seconds']:.2f} s)")
