@@ -44,7 +44,7 @@ def test_snapshot_figures_equal_numpys_and_reset():
     gnrmd_iterations = rng.integers(0, 4, size=500)
     simplified_iterations = rng.integers(0, 3, size=500)
     for t, g, s in zip(times_s, gnrmd_iterations, simplified_iterations):
-        stats.record_solved(int(g), int(s), 1e-9, 10.0, float(t))
+        stats.record_solved(int(g), int(s), 1, 1e-9, 10.0, float(t))
     snap = stats.snapshot()
     assert snap['inputs'] == snap['solves'] == 500
     np.testing.assert_allclose(snap['time_mean_us'], 1e6 * times_s.mean(), rtol=1e-12)

@@ -62,6 +62,37 @@ def test_values_run_in_parallel_give_the_same_work(bag, tmp_path):
     assert rows['1'][0][2] > 0 and rows['1'][1][2] == 0  # one iteration cannot converge
 
 
+@pytest.mark.parametrize('name, value', [('solver.threshold', 1e-3),
+                                         ('solver.auto_threshold', True),
+                                         ('solver.max_iterations', 2)])
+def test_a_row_counts_the_work_the_general_way_does(bag, name, value):
+    # The row comes from the node's compiled cycle; its counts are those of the general way.
+    import numpy as np
+    from stewart_fk_node.core import paper_preset
+    from stewart_fk_node.initial_guess import load_initial_guess
+    from stewart_fk_node.params import defaults
+    from stewart_fk_node.pipeline import FKPipeline
+    from stewart_fk_node.tools.sweep import read_inputs, solve_with
+    from stewart_fk_node.wire import cdr
+    values = {**defaults(), name: value}
+    inputs = read_inputs(str(bag), 'joint_states')
+    row = solve_with(values, inputs, value)
+    guess = load_initial_guess('', paper_preset())[0]  # as the replay loads it
+    reader, pipeline = cdr.JointStateReader(), FKPipeline(values, initial_guess=guess)
+    cycles = []
+    for _, raw, _ in inputs:
+        sec, nanosec, names, positions, _ = reader.read(raw)
+        cycles.append(pipeline.process(names, positions, sec * 1_000_000_000 + nanosec))
+    iterations = [c.result.iterations for c in cycles]
+    assert row.inputs == len(inputs) == 500
+    assert row.failures == sum(not c.success for c in cycles)
+    assert row.iterations_mean == pytest.approx(np.mean(iterations), abs=1e-12)
+    assert row.iterations_max == max(iterations)
+    assert row.factorizations_mean == pytest.approx(
+        np.mean([c.result.factorizations for c in cycles]), abs=1e-12)
+    assert 0 < row.solve_time_median_us <= row.solve_time_p99_us
+
+
 @pytest.mark.parametrize('text', ['solver.tolerance=1.0', 'frame_id=a', 'solver.threshold=5e-5',
                                   'solver.threshold=1', 'solver.max_iterations=0',
                                   'solver.auto_threshold=1'])

@@ -207,8 +207,8 @@ class FKPipeline(PipelineSettings):
             return None if solved.success else cycle
         if self._tuner is not None:
             self._tuner.record(gnrmd_iterations + simplified_iterations, factorizations)
-        self.stats.record_solved(gnrmd_iterations, simplified_iterations, worst, condition,
-                                 solve_time_s)
+        self.stats.record_solved(gnrmd_iterations, simplified_iterations, factorizations, worst,
+                                 condition, solve_time_s)
         return None
 
     def take_converged(self, stamps_ns: Sequence[int], by_node: Sequence[int],
@@ -229,8 +229,8 @@ class FKPipeline(PipelineSettings):
                 self._tuner.record(steps + simplified, count)
         self.stats.bad_velocities += bad_velocities
         self.stats.record_solved_many(stamps_ns, by_node, gnrmd_iterations,
-                                      simplified_iterations, residuals_max_m, conditions,
-                                      solve_times_s)
+                                      simplified_iterations, factorizations, residuals_max_m,
+                                      conditions, solve_times_s)
 
     def twist(self, cycle: Cycle, velocities: Sequence[float],
               pinv: Optional[np.ndarray] = None) -> Optional[Twist]:

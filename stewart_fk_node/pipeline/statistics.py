@@ -63,6 +63,7 @@ class Statistics:
         self.rejected = dict.fromkeys(REJECT_REASONS, 0)
         self.gnrmd_iterations = []
         self.simplified_iterations = []
+        self.factorizations = []  # per solve, like the iterations (the sweep's table)
         self.times_s = []
         self.cold_starts = {'network': 0, 'centre': 0}
         self.jumps = {'input': 0, 'branch': 0}  # warm cycles solved cold instead (FKResult.jump)
@@ -112,18 +113,21 @@ class Statistics:
             self.jumps[result.jump] += 1
         if result.status is Status.CONVERGED:
             self.record_solved(result.gnrmd_iterations, result.simplified_iterations,
-                               result.residual_max_m, result.condition, cycle.solve_time_s)
+                               result.factorizations, result.residual_max_m,
+                               result.condition, cycle.solve_time_s)
             return
         self.inputs += 1
         self.times_s.append(cycle.solve_time_s)
         self.gnrmd_iterations.append(result.gnrmd_iterations)
         self.simplified_iterations.append(result.simplified_iterations)
+        self.factorizations.append(result.factorizations)
         self.failures[result.status.value] += 1
         self.total_failures += 1
         self.last_message = cycle.message
 
     def record_solved(self, gnrmd_iterations: int, simplified_iterations: int,
-                      residual_max_m: float, condition: float, solve_time_s: float) -> None:
+                      factorizations: int, residual_max_m: float, condition: float,
+                      solve_time_s: float) -> None:
         """Count one input solved (also called without a Cycle, by the serialized path)."""
         self.inputs += 1
         self.solves += 1
@@ -131,6 +135,7 @@ class Statistics:
         self.times_s.append(solve_time_s)
         self.gnrmd_iterations.append(gnrmd_iterations)
         self.simplified_iterations.append(simplified_iterations)
+        self.factorizations.append(factorizations)
         if residual_max_m > self.max_residual_m:
             self.max_residual_m = residual_max_m
         if condition > self.max_condition:  # NaN (no factorization) compares False
@@ -138,7 +143,7 @@ class Statistics:
 
     def record_solved_many(self, stamps_ns: Sequence[int], by_node: Sequence[int],
                            gnrmd_iterations: Sequence[int],
-                           simplified_iterations: Sequence[int],
+                           simplified_iterations: Sequence[int], factorizations: Sequence[int],
                            residuals_max_m: Sequence[float], conditions: Sequence[float],
                            solve_times_s: Sequence[float]) -> None:
         """
@@ -155,6 +160,7 @@ class Statistics:
         self.times_s.extend(solve_times_s)
         self.gnrmd_iterations.extend(gnrmd_iterations)
         self.simplified_iterations.extend(simplified_iterations)
+        self.factorizations.extend(factorizations)
         if count:
             self.max_residual_m = max(self.max_residual_m, max(residuals_max_m))
         for condition in conditions:

@@ -175,6 +175,30 @@ class _Output:
             self._csv.writerow(_csv_row(sec, nanosec, cycle, threshold_m))
 
 
+class _NoBag:
+    """An output that writes nothing: the compiled cycle with no output wanted."""
+
+    targets: list = []
+
+    def __init__(self) -> None:
+        self.poses = 0
+
+    def serialized_cycle(self, pipeline: FKPipeline, reader: cdr.JointStateReader,
+                         stamps: InputStamps) -> SerializedCycle:
+        """Return the node's compiled cycle, writing no output but the pose it always does."""
+        plan = OutputPlan.of('', '', pipeline.estimates.variances_m2)
+        return SerializedCycle(pipeline, reader, plan, stamps.code)
+
+    def write_batch(self, batch: CycleBatch, count: int, timestamps: list) -> None:
+        """Count the batch's written messages."""
+        self.poses += count
+
+    def write(self, timestamp: int, sec: int, nanosec: int, cycle: Cycle,
+              threshold_m: float) -> None:
+        """Count a solved cycle."""
+        self.poses += cycle.success
+
+
 # One row per input (--csv): its stamp, the pose (empty when none), and the solve.
 CSV_COLUMNS = ('stamp_s', 'x_m', 'y_m', 'z_m', 'roll_rad', 'pitch_rad', 'yaw_rad', 'status',
                'iterations', 'factorizations', 'solve_time_us', 'residual_max_m',
@@ -204,10 +228,10 @@ def _decode(joint_states: cdr.JointStateReader, typestore, raw: bytes, msgtype: 
     return decoded[:4]
 
 
-def _solve_all(reader, connections: list, pipeline: FKPipeline, output: _Output,
-               bar: _Progress, stamps: InputStamps, typestore, compiled: bool = True) -> int:
+def _solve_all(messages, pipeline: FKPipeline, output: _Output, bar: _Progress,
+               stamps: InputStamps, typestore, compiled: bool = True) -> int:
     """
-    Solve every message of ``connections``, writing each; return how many were read.
+    Solve each (connection, timestamp, raw) of ``messages``, writing each; return how many.
 
     The messages' raw CDR goes to the node's compiled cycle, many messages per call
     (:class:`CycleBatch`), which writes the pose, /tf and stats bytes that go into the bag as
@@ -220,7 +244,6 @@ def _solve_all(reader, connections: list, pipeline: FKPipeline, output: _Output,
     serialized = output.serialized_cycle(pipeline, general.joint_states, stamps) \
         if compiled else None
     general.serialized = serialized
-    messages = reader.messages(connections=connections)
     if serialized is None:
         count = 0
         for connection, timestamp, raw in messages:
@@ -240,6 +263,15 @@ def _solve_all(reader, connections: list, pipeline: FKPipeline, output: _Output,
         count += len(chunk)
         if bar.enabled:
             bar.update(count)
+
+
+def solve_messages(pipeline: FKPipeline, messages, stamps: InputStamps, typestore) -> int:
+    """
+    Solve each (connection, timestamp, raw) of ``messages`` as the replay does, writing nothing.
+
+    The pipeline's statistics hold the result (the sweep's table); return how many.
+    """
+    return _solve_all(messages, pipeline, _NoBag(), _Progress(0, False), stamps, typestore)
 
 
 def _solve_chunk(chunk: list, batch: CycleBatch, general: '_General', output: _Output,
@@ -322,8 +354,8 @@ def _replay_into(partial: str, in_bag: str, pipeline: FKPipeline, values: Dict,
         try:
             output = _Output(writer, typestore, values,
                              options['pose_topic'], options['stats_topic'], csv_handle)
-            messages = _solve_all(reader, connections, pipeline, output, bar,
-                                  InputStamps(values['input.stamp'], 0.0), typestore,
+            messages = _solve_all(reader.messages(connections=connections), pipeline, output,
+                                  bar, InputStamps(values['input.stamp'], 0.0), typestore,
                                   options.get('compiled', True))
         finally:
             writer.close()

@@ -17,8 +17,10 @@
 
 Any settable solver parameter; the values are read as ``ros2 param set`` reads them (YAML) and
 refused with the words ``ros2 param set`` would print. Each value's run is the node's
-pipeline over every JointState of the bag; the table gives the work and the time per input,
-and the recommended value is the fastest median with no failure (ties: the smaller p99).
+pipeline over every JointState of the bag, as the replay runs it (the node's compiled cycle,
+so each solve time is the one the node would report); the table gives the work and the time
+per input, and the recommended value is the fastest median with no failure (ties: the
+smaller p99).
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from __future__ import annotations
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
 import os
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -118,33 +120,32 @@ def read_inputs(bag: str, topic: str) -> List[Tuple[int, bytes, str]]:
         raise ReplayError(f'cannot read bag {bag!r}: {exc}') from None
 
 
+class _Connection(NamedTuple):
+    """What the replay's general way reads of a message's connection."""
+
+    msgtype: str
+
+
 def solve_with(values: Dict[str, Any], inputs: Sequence[Tuple[int, bytes, str]],
                value: Any) -> SweepRow:
-    """Solve every input with the node's pipeline for ``values``; return the value's row."""
-    from rosbags.typesys import get_typestore, Stores
-    from .replay import _decode, _pipeline
+    """
+    Solve every input with the node's pipeline for ``values``; return the value's row.
+
+    As the replay solves them (the node's compiled cycle, the general way for the rest), so
+    each solve time is the one the node reports: the solve's own, not a Python call's.
+    """
+    from .replay import _pipeline, _typestore, solve_messages
     from ..stamps import InputStamps
-    from ..wire import cdr
     pipeline = _pipeline(values)
-    stamps = InputStamps(values['input.stamp'], 0.0)
-    typestore = get_typestore(Stores.ROS2_JAZZY)
-    reader = cdr.JointStateReader()
-    iterations, factorizations, times, failures = [], [], [], 0
-    for timestamp, raw, msgtype in inputs:
-        sec, nanosec, names, positions = _decode(reader, typestore, raw, msgtype)
-        by_node = stamps.by_node(raw)
-        stamp = timestamp if by_node else sec * 1_000_000_000 + nanosec
-        cycle = pipeline.process(names, positions, stamp, by_node)
-        if not cycle.success:
-            failures += 1
-        if cycle.result is not None:
-            iterations.append(cycle.result.iterations)
-            factorizations.append(cycle.result.factorizations)
-            times.append(cycle.solve_time_s * 1e6)
-    times_us = np.array(times) if times else np.zeros(1)
+    messages = ((_Connection(msgtype), timestamp, raw) for timestamp, raw, msgtype in inputs)
+    solve_messages(pipeline, messages, InputStamps(values['input.stamp'], 0.0), _typestore())
+    stats = pipeline.stats
+    iterations = [g + s for g, s in zip(stats.gnrmd_iterations, stats.simplified_iterations)]
+    times_us = np.array(stats.times_s) * 1e6 if stats.times_s else np.zeros(1)
+    failures = sum(stats.failures.values()) + sum(stats.rejected.values())
     return SweepRow(value, len(inputs), float(np.mean(iterations)) if iterations else 0.0,
                     int(max(iterations, default=0)),
-                    float(np.mean(factorizations)) if factorizations else 0.0,
+                    float(np.mean(stats.factorizations)) if stats.factorizations else 0.0,
                     float(np.median(times_us)), float(np.percentile(times_us, 99)), failures)
 
 
