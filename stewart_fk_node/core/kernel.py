@@ -191,6 +191,39 @@ def jacobian(legs, pose, jac):
         jac[i, 5] = uz
 
 
+@njit(f'boolean({_A2}, int64)', cache=True, nogil=True, inline='always')
+def _eliminate(work, width):
+    """
+    Gauss-Jordan elimination with partial pivoting on the 6 rows of [A | B] in ``work``.
+
+    Leaves [I | A^-1 B] in ``work``; False for a zero pivot (also NaN).
+    """
+    for k in range(6):
+        pivot = k
+        best = abs(work[k, k])
+        for r in range(k + 1, 6):
+            if abs(work[r, k]) > best:
+                best = abs(work[r, k])
+                pivot = r
+        if not best > 0.0:  # also NaN
+            return False
+        if pivot != k:
+            for c in range(width):
+                tmp = work[k, c]
+                work[k, c] = work[pivot, c]
+                work[pivot, c] = tmp
+        inv_pivot = 1.0 / work[k, k]
+        for c in range(width):
+            work[k, c] *= inv_pivot
+        for r in range(6):
+            if r != k:
+                factor = work[r, k]
+                if factor != 0.0:
+                    for c in range(width):
+                        work[r, c] -= factor * work[k, c]
+    return True
+
+
 @njit(f'float64({_A2}, {_A1}, {_A2}, {_A2}, {_A2})', cache=True, nogil=True)
 def pseudoinverse(legs, pose, jac, cols, work):
     """
@@ -221,29 +254,9 @@ def pseudoinverse(legs, pose, jac, cols, work):
                 work[r, c] = acc
             for i in range(n):
                 work[r, 6 + i] = jac[i, r]
-    for k in range(6):
-        pivot = k
-        best = abs(work[k, k])
-        for r in range(k + 1, 6):
-            if abs(work[r, k]) > best:
-                best = abs(work[r, k])
-                pivot = r
-        if not best > 0.0:  # also NaN
-            return _INF
-        if pivot != k:
-            for c in range(6 + n):
-                tmp = work[k, c]
-                work[k, c] = work[pivot, c]
-                work[pivot, c] = tmp
-        inv_pivot = 1.0 / work[k, k]
-        for c in range(6 + n):
-            work[k, c] *= inv_pivot
-        for r in range(6):
-            if r != k:
-                factor = work[r, k]
-                if factor != 0.0:
-                    for c in range(6 + n):
-                        work[r, c] -= factor * work[k, c]
+    # Six legs: the row length as a constant, so the compiler unrolls the row operations.
+    if not (_eliminate(work, 12) if n == 6 else _eliminate(work, 6 + n)):
+        return _INF
     norm_jac = 0.0
     for c in range(6):
         acc = 0.0
