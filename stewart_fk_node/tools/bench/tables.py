@@ -528,20 +528,24 @@ def replay_section(seconds: float, rounds: int = 3) -> str:
                 summary = replay(in_bag, f'{tmp}/out_{k}_{compiled}', defaults(),
                                  storage='mcap', progress=False, compiled=compiled)
                 per_message[label].append(summary['seconds'] / summary['messages'] * 1e6)
-        floor = float(np.median(per_message['copy floor (read + 3 raw writes)']))
+        floors = per_message['copy floor (read + 3 raw writes)']
+        floor = float(np.median(floors))
         for label, values in per_message.items():
             median = float(np.median(values))
-            rows.append([label, f'{median:.1f}', f'{1e6 / median:.0f}', f'{median / floor:.2f}x'])
+            # Each round's run against that round's floor: the machine's drift cancels.
+            ratio = float(np.median(np.array(values) / np.array(floors)))
+            rows.append([label, f'{median:.1f}', f'{1e6 / median:.0f}', f'{ratio:.2f}x'])
         for storage in ('sqlite3',):
             sqlite_bag = f'{tmp}/in_{storage}'
             write_joint_state_bag(sqlite_bag, 'eq23', seconds, storage=storage)
             summary = replay(sqlite_bag, f'{tmp}/out_{storage}', defaults(), storage=storage,
                              progress=False)
             median = summary['seconds'] / summary['messages'] * 1e6
-            rows.append([f'replay, {storage} in and out', f'{median:.1f}',
+            rows.append([f'replay, {storage} in and out (one run)', f'{median:.1f}',
                          f"{summary['rate']:.0f}", f'{median / floor:.2f}x'])
     return table(f'Offline replay of eq. (23) at 500 Hz, {seconds:g} s ({rounds} rounds, '
-                 'medians; start-up excluded)',
+                 'medians; start-up excluded; x copy floor: the median of each round\'s '
+                 'ratio to its floor)',
                  ['run', 'us per message', 'messages/s', 'x copy floor'], rows)
 
 
