@@ -137,3 +137,18 @@ def test_outputs_are_views_until_the_next_run_and_the_size_is_checked():
                 for name, data in batch.written_to(k, targets)]
     assert [(name, stamp, bytes(data)) for name, stamp, data in calls] == expected
     assert {'pose', 'stats'} <= {name for name, _, _ in calls}
+
+
+def test_the_batch_takes_the_cycles_arrays_in_the_cycles_order():
+    import inspect
+    from stewart_fk_node.cycle.batch import joint_state_batch
+    from stewart_fk_node.cycle.fast_path import CycleArrays, joint_state_cycle
+    batch = list(inspect.signature(joint_state_batch.py_func).parameters)
+    cycle = list(inspect.signature(joint_state_cycle.py_func).parameters)
+    assert batch[:3] == ['data', 'bounds', 'receipts']
+    assert batch[3:6] == ['stamping', 'names_at', 'names'] == [cycle[1]] + cycle[3:5]
+    assert tuple(batch[6:6 + len(CycleArrays._fields)]) == CycleArrays._fields
+    assert batch[6 + len(CycleArrays._fields):] == ['out', 'placed', 'sizes', 'ints', 'floats']
+    signature = joint_state_batch.nopython_signatures[0].args
+    assert signature[3:3 + len(cycle) - 2] == (joint_state_cycle.nopython_signatures[0].args[1:2]
+                                               + joint_state_cycle.nopython_signatures[0].args[3:])

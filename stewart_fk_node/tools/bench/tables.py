@@ -544,7 +544,7 @@ def replay_section(seconds: float, rounds: int = 3) -> str:
             rows.append([f'replay, {storage} in and out (one run)', f'{median:.1f}',
                          f"{summary['rate']:.0f}", f'{median / floor:.2f}x'])
     return table(f'Offline replay of eq. (23) at 500 Hz, {seconds:g} s ({rounds} rounds, '
-                 'medians; start-up excluded; x copy floor: the median of each round\'s '
+                 "medians; start-up excluded; x copy floor: the median of each round's "
                  'ratio to its floor)',
                  ['run', 'us per message', 'messages/s', 'x copy floor'], rows)
 
