@@ -32,7 +32,8 @@ import numpy as np
 from . import kernel
 from .geometry import Geometry, WORKSPACE_SLACK
 from .kernel import KernelArrays, KernelResult
-from .results import NOT_NUMBERS, Status, STATUS_CODES, WRONG_COUNT
+from .results import (NON_FINITE, NOT_NUMBERS, Status, STATUS_CODES, UNREACHABLE,
+                      WRONG_COUNT)
 
 
 class StepRule(str, enum.Enum):
@@ -155,6 +156,25 @@ class Engine:
         if not problem[0]:
             np.subtract(self.values[self.order], self.offset, out=self.measured)
         return problem
+
+    def set_checked(self, values: Sequence[float], too_large: bool = False) -> Tuple[str, str]:
+        """
+        Set L_M as :meth:`set_measured` does; refuse what no pose solves.
+
+        :param too_large: the compiled checks refused values that passed these (their squares
+            overflow).
+        :return: ('', '') or (error, message).
+        """
+        problem = self.set_measured(values)
+        if problem[0]:
+            return problem
+        if not np.all(np.isfinite(self.measured)):
+            return NON_FINITE, 'displacements: NaN or infinite value'
+        if np.min(self.measured + self.home) <= 0.0:
+            return UNREACHABLE, 'displacements: a leg length L0 + L <= 0 m'
+        if too_large:
+            return UNREACHABLE, 'displacements: a value too large to solve'
+        return '', ''
 
     def evaluate(self) -> Tuple[float, float]:
         """F at ``pose`` into ``f``; return max |F_i| and ||F||^2."""

@@ -23,6 +23,7 @@ with an input the solver refused (:data:`INPUT_ERRORS`).
 from __future__ import annotations
 
 import enum
+import math
 from typing import NamedTuple, Tuple
 
 from . import kernel
@@ -108,6 +109,14 @@ def warm_result(pose: Tuple[float, ...], result: Tuple) -> FKResult:
     return _new(FKResult, (pose, Status.CONVERGED, gnrmd_iterations + simplified_iterations,
                            gnrmd_iterations, simplified_iterations, worst, factorizations,
                            False, 'previous', condition, '', '', ''))
+
+
+def invalid_result(start_pose: Tuple[float, ...], error: str, message: str) -> FKResult:
+    """Return the FKResult of inputs no pose solves (``error``: one of INPUT_ERRORS)."""
+    return FKResult(pose=start_pose, status=Status.INVALID_INPUT, iterations=0,
+                    gnrmd_iterations=0, simplified_iterations=0, residual_max_m=math.inf,
+                    factorizations=0, cold_start=True, guess='', condition=math.nan,
+                    message=message, input_error=error)
 
 
 # Kernel code -> (status, message template, jump). A jump code is not a final status: the

@@ -52,10 +52,9 @@ from .geometry import Geometry
 from .kernel import KernelArrays, KernelResult
 from .methods import (BRANCH_GUARD_RATIO, JUMP_THRESHOLD_M, MAX_ITERATIONS, Method, RENEW_RATIO,
                       RULES, THRESHOLD_M, TOLERANCE_M)
-from .results import FKResult, NON_FINITE, Status, UNREACHABLE, warm_result
+from .results import FKResult, invalid_result, warm_result
 from .settings import check_positive, SolverSettings
 
-_INF = float('inf')
 
 InitialGuess = Callable[[Tuple[float, ...]], Optional[Sequence[float]]]
 
@@ -203,10 +202,7 @@ class FKSolver(SolverSettings, ColdStarts):
 
     def _invalid(self, error: str, message: str) -> FKResult:
         self.reset()
-        return FKResult(pose=self._start, status=Status.INVALID_INPUT, iterations=0,
-                        gnrmd_iterations=0, simplified_iterations=0, residual_max_m=_INF,
-                        factorizations=0, cold_start=True, guess='', condition=math.nan,
-                        message=message, input_error=error)
+        return invalid_result(self._start, error, message)
 
     def solve(self, values: Sequence[float]) -> FKResult:
         """
@@ -264,26 +260,13 @@ class FKSolver(SolverSettings, ColdStarts):
                 return solved
             code = kernel.BAD_INPUT  # refused by the compiled checks: say why below
         if code == kernel.NOT_WARM or code == kernel.BAD_INPUT:
-            error, message = self._engine.set_measured(values)
-            if not error:
-                error, message = self._check()
-            if not error and code == kernel.BAD_INPUT:
-                error, message = UNREACHABLE, 'displacements: a value too large to solve'
+            error, message = self._engine.set_checked(values, code == kernel.BAD_INPUT)
             if error:
                 return self._invalid(error, message)
             return self._cold(None, Spent())
         out = self._engine.outcome(self.max_iterations, result)
         return self._cold(out, Spent(out.gnrmd_iterations, out.simplified_iterations,
                                      out.factorizations))
-
-    def _check(self) -> Tuple[str, str]:
-        """Return what is wrong with the engine's displacements: ('', '') or (error, message)."""
-        measured = self._engine.measured
-        if not np.all(np.isfinite(measured)):
-            return NON_FINITE, 'displacements: NaN or infinite value'
-        if np.min(measured + self._engine.home) <= 0.0:
-            return UNREACHABLE, 'displacements: a leg length L0 + L <= 0 m'
-        return '', ''
 
 
 def solve_once(geometry: Geometry, displacements: Sequence[float],
