@@ -323,7 +323,7 @@ class _General:
 
 
 def _typestore():
-    """Load the bag library and return its Jazzy type store (start-up: ~0.3 s at first)."""
+    """Load the bag library and return its Jazzy type store (its first call imports them all)."""
     from rosbags.rosbag2 import Reader, Writer  # noqa: F401 (loaded here, not per bag)
     from rosbags.typesys import get_typestore, Stores
     return get_typestore(Stores.ROS2_JAZZY)
