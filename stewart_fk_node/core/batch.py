@@ -32,8 +32,7 @@ import numpy as np
 
 from . import cold, kernel
 from .clock import monotonic_ns
-from .kernel import (BUDGET, CONDITION, HAVE_COLS, HAVE_POSE, HAVE_STEP, MODEL, POSE, STATE,
-                     THRESHOLD, TOLERANCE)
+from .kernel import BUDGET, POSE, THRESHOLD, TOLERANCE
 from .results import Status, STATUS_CODES
 
 # Columns of the compiled loop's integer output.
@@ -77,17 +76,6 @@ class BatchResult(NamedTuple):
 
 
 @njit(cache=True, nogil=True)
-def _forget(vectors):
-    """FKSolver.reset on the state rows: the next row is a cold start."""
-    state = vectors[STATE]
-    state[HAVE_POSE] = 0.0
-    vectors[MODEL, :] = 0.0
-    state[HAVE_COLS] = 0.0
-    state[CONDITION] = math.nan
-    state[HAVE_STEP] = 0.0
-
-
-@njit(cache=True, nogil=True)
 def _rows(legs, vectors, settings, rows, order, cols, jac, work, net, start, warm_start,
           poses, counts, worst, times_ns):
     """Solve each row of ``rows`` in turn; write its pose, counts, residual and time (ns)."""
@@ -110,7 +98,7 @@ def _rows(legs, vectors, settings, rows, order, cols, jac, work, net, start, war
                                   jac, work, threshold, tolerance, max_iterations, code,
                                   warm[4], warm[5], warm[6], warm_start)
             counts[r, _COLD] = 1
-            if out[0] >= 0 or out[0] == kernel.BAD_INPUT:  # else: no budget was left
+            if out[0] >= 0:  # else: no budget was left for a cold start
                 code = out[0]
                 residual = out[1]
             counts[r, _GNRMD] = out[4]
@@ -119,7 +107,7 @@ def _rows(legs, vectors, settings, rows, order, cols, jac, work, net, start, war
             if out[7] >= 0:
                 counts[r, _SOURCE] = out[7]
         if code == kernel.BAD_INPUT:
-            _forget(vectors)
+            kernel.forget(vectors)
             poses[r, :] = start
             residual = math.inf
             counts[r, _COLD] = 1

@@ -30,10 +30,9 @@ from numba import njit
 import numpy as np
 
 from .kernel import _deviation as deviation  # eq. (21) and the input checks, one pass
-from .kernel import (BAD_INPUT, CONDITION, CONVERGED, F, HAVE_COLS, HAVE_POSE, HAVE_STEP, HIGH,
-                     in_bounds, iterate, LOW, MEASURED, MODEL, NOT_WARM, OFFSET,
-                     OUTSIDE_WORKSPACE, POSE, RENEW_RATIO, residual, RULE, SCRATCH, STATE,
-                     VECTOR_ROWS)
+from .kernel import (BAD_INPUT, CONVERGED, F, forget, HAVE_COLS, HAVE_POSE, HIGH, in_bounds,
+                     iterate, LOW, MEASURED, MODEL, NOT_WARM, OFFSET, OUTSIDE_WORKSPACE, POSE,
+                     RENEW_RATIO, residual, RULE, SCRATCH, STATE, VECTOR_ROWS)
 
 # cold_cycle's source of the last start: none tried (the budget was spent), or which.
 SOURCE_NONE, SOURCE_NETWORK, SOURCE_CENTRE = -1, 0, 1
@@ -136,11 +135,7 @@ def cold_cycle(legs, vectors, settings, net, start, cols, jac, work, threshold, 
     measured = vectors[MEASURED, :n]
     state = vectors[STATE]
     scratch = vectors[SCRATCH:VECTOR_ROWS]
-    state[HAVE_POSE] = 0.0  # FKSolver.reset
-    vectors[MODEL, :n] = 0.0
-    state[HAVE_COLS] = 0.0
-    state[CONDITION] = math.nan
-    state[HAVE_STEP] = 0.0
+    forget(vectors)
     code, worst, total, condition = -1, math.inf, math.inf, math.nan
     source, budget = SOURCE_NONE, 0
     guess = scratch[4, :6]  # free in a cold start (the warm cycle's P_pre)

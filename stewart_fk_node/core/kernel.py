@@ -288,6 +288,17 @@ def step(pose, cols, f, scale, out):
             out[k] -= cols[j, k] * fj
 
 
+@njit(f'void({_A2})', cache=True, nogil=True, inline='always')
+def forget(vectors):
+    """FKSolver.reset on the state rows: no P_pre, no C; the next cycle is a cold start."""
+    state = vectors[STATE]
+    state[HAVE_POSE] = 0.0
+    vectors[MODEL, :] = 0.0
+    state[HAVE_COLS] = 0.0
+    state[CONDITION] = math.nan
+    state[HAVE_STEP] = 0.0
+
+
 @njit(f'boolean({_A1}, {_A1}, {_A1})', cache=True, nogil=True)
 def in_bounds(pose, low, high):
     """Whether every coordinate lies in [low, high] (NaN is outside)."""

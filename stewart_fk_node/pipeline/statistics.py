@@ -63,7 +63,7 @@ class Statistics:
         self.rejected = dict.fromkeys(REJECT_REASONS, 0)
         self.gnrmd_iterations = []
         self.simplified_iterations = []
-        self.factorizations = []  # per solve, like the iterations (the sweep's table)
+        self.factorizations = 0  # the period's, in all (the sweep's mean)
         self.times_s = []
         self.cold_starts = {'network': 0, 'centre': 0}
         self.jumps = {'input': 0, 'branch': 0}  # warm cycles solved cold instead (FKResult.jump)
@@ -120,7 +120,7 @@ class Statistics:
         self.times_s.append(cycle.solve_time_s)
         self.gnrmd_iterations.append(result.gnrmd_iterations)
         self.simplified_iterations.append(result.simplified_iterations)
-        self.factorizations.append(result.factorizations)
+        self.factorizations += result.factorizations
         self.failures[result.status.value] += 1
         self.total_failures += 1
         self.last_message = cycle.message
@@ -135,7 +135,7 @@ class Statistics:
         self.times_s.append(solve_time_s)
         self.gnrmd_iterations.append(gnrmd_iterations)
         self.simplified_iterations.append(simplified_iterations)
-        self.factorizations.append(factorizations)
+        self.factorizations += factorizations
         if residual_max_m > self.max_residual_m:
             self.max_residual_m = residual_max_m
         if condition > self.max_condition:  # NaN (no factorization) compares False
@@ -160,7 +160,7 @@ class Statistics:
         self.times_s.extend(solve_times_s)
         self.gnrmd_iterations.extend(gnrmd_iterations)
         self.simplified_iterations.extend(simplified_iterations)
-        self.factorizations.extend(factorizations)
+        self.factorizations += sum(factorizations)
         if count:
             self.max_residual_m = max(self.max_residual_m, max(residuals_max_m))
         for condition in conditions:

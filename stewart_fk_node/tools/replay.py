@@ -240,10 +240,9 @@ def _solve_all(messages, pipeline: FKPipeline, output: _Output, bar: _Progress,
     Without ``compiled`` (and for the CSV) every message takes the general way; with the
     threshold tuner, one message per call.
     """
-    general = _General(typestore, cdr.JointStateReader(), pipeline, output, stamps)
-    serialized = output.serialized_cycle(pipeline, general.joint_states, stamps) \
-        if compiled else None
-    general.serialized = serialized
+    joint_states = cdr.JointStateReader()
+    serialized = output.serialized_cycle(pipeline, joint_states, stamps) if compiled else None
+    general = _General(typestore, joint_states, pipeline, output, stamps, serialized)
     if serialized is None:
         count = 0
         for connection, timestamp, raw in messages:
@@ -300,13 +299,14 @@ class _General:
     """The general way for one message: decode, the pipeline, re-arm the compiled cycle."""
 
     def __init__(self, typestore, joint_states: cdr.JointStateReader, pipeline: FKPipeline,
-                 output: _Output, stamps: InputStamps) -> None:
+                 output: _Output, stamps: InputStamps,
+                 serialized: Optional[SerializedCycle]) -> None:
         self.typestore = typestore
         self.joint_states = joint_states
         self.pipeline = pipeline
         self.output = output
         self.stamps = stamps
-        self.serialized: Optional[SerializedCycle] = None
+        self.serialized = serialized
 
     def solve(self, connection, timestamp: int, raw: bytes) -> None:
         """Solve one message the general way and write its outputs."""

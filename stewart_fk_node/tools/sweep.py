@@ -145,7 +145,7 @@ def solve_with(values: Dict[str, Any], inputs: Sequence[Tuple[int, bytes, str]],
     failures = sum(stats.failures.values()) + sum(stats.rejected.values())
     return SweepRow(value, len(inputs), float(np.mean(iterations)) if iterations else 0.0,
                     int(max(iterations, default=0)),
-                    float(np.mean(stats.factorizations)) if stats.factorizations else 0.0,
+                    stats.factorizations / len(iterations) if iterations else 0.0,
                     float(np.median(times_us)), float(np.percentile(times_us, 99)), failures)
 
 
