@@ -27,6 +27,7 @@ from stewart_fk_node.core.trajectories import sample
 from stewart_fk_node.cycle.fast_path import (KIND_SOLVED, names_pattern, RUN_MISS, RUN_WRITTEN,
                                              SerializedCycle)
 from stewart_fk_node.cycle.outputs import MARKERS_PERIOD_NS, OutputPlan
+from stewart_fk_node.initial_guess import load_initial_guess
 from stewart_fk_node.pipeline import FKPipeline
 from stewart_fk_node.wire import cdr
 from visualization_msgs.msg import MarkerArray
@@ -322,3 +323,56 @@ def test_padding_bytes_between_names_do_not_leave_the_compiled_call(cycle):
     assert serialized.run(bytes(raw)) is RUN_WRITTEN
     raw[names_at + 8] ^= 1  # a name's byte: not the armed names
     assert serialized.run(bytes(raw)) is RUN_MISS
+
+
+def _jumping_messages():
+    """Return serialized JointStates with input jumps, branch-guard retries and a failure."""
+    geometry = paper_preset()
+    steps, _ = sample('steps', geometry, np.arange(1500) / 500.0)  # a jump every 0.5 s
+    smooth, _ = sample('eq23', geometry, np.arange(200) / 500.0)  # moving: the guard's
+    rows = list(steps) + list(smooth) + [smooth[-1] + 1.0] + list(steps[:50])  # unreachable
+    return [serialize_message(joint_state(NAMES, row, sec=1, nanosec=2_000_000 * k))
+            for k, row in enumerate(rows)]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize('network', [False, True], ids=['centre', 'network'])
+@pytest.mark.parametrize('params', [{}, {'solver.auto_threshold': True},
+                                    {'solver.branch_guard_ratio': 1e-3}],
+                         ids=['defaults', 'tuner', 'branch_guard'])
+def test_cold_starts_inside_the_compiled_call_are_counted_as_the_general_way(network, params):
+    geometry = paper_preset()
+    guess = load_initial_guess('', geometry)[0] if network else None
+    fast, general = (FKPipeline(params, initial_guess=guess) for _ in range(2))
+    for pipeline in (fast, general):
+        if pipeline._tuner is not None:  # the same costs: the same thresholds follow
+            pipeline._tuner.step_costs = (1e-6, 3e-6)
+    reader = cdr.JointStateReader()
+    serialized = SerializedCycle(fast, reader, OutputPlan.of(
+        'base', 'platform', fast.estimates.variances_m2))
+    general_reader = cdr.JointStateReader()
+    written = 0
+    for raw in _jumping_messages():
+        run = serialized.run(raw)
+        if run.kind == 'miss':
+            _general(fast, reader, raw)
+            serialized.arm()
+        written += run is RUN_WRITTEN
+        cycle = _general(general, general_reader, raw)
+        if run is RUN_WRITTEN:  # the same pose as the general way's
+            pose = pose_vector(deserialize_message(serialized.plan.written()['pose'],
+                                                   PoseStamped))
+            np.testing.assert_allclose(pose, cycle.result.pose, rtol=0, atol=1e-12)
+        assert fast.solver.threshold_m == general.solver.threshold_m
+    snapshots = [pipeline.stats.snapshot() for pipeline in (fast, general)]
+    for snapshot in snapshots:
+        for key in ('time_mean_us', 'time_p99_us', 'time_max_us'):
+            del snapshot[key]
+    assert snapshots[0] == snapshots[1]
+    cold_starts = snapshots[0]['cold_starts']
+    assert cold_starts['network' if network else 'centre'] >= 6
+    assert snapshots[0]['failures']['max_iterations'] + snapshots[0]['failures'][
+        'no_descent'] + snapshots[0]['failures']['outside_workspace'] >= 1
+    jumps = snapshots[0]['jumps']
+    assert jumps['branch' if 'solver.branch_guard_ratio' in params else 'input'] >= 5
+    assert written > 0.9 * len(_jumping_messages())

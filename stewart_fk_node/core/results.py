@@ -140,3 +140,9 @@ STATUS_CODES = {
                          'the pose jumped further than the input change explains (branch '
                          'guard) and no iterations were left to solve it again', 'branch'),
 }
+
+
+def jump_of(code: int) -> str:
+    """Return FKResult.jump for a warm cycle's kernel code: 'input', 'branch' or ''."""
+    entry = STATUS_CODES.get(code)
+    return entry[2] if entry is not None else ''

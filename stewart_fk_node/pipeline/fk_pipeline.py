@@ -37,7 +37,7 @@ from .statistics import Statistics
 from ..core import cold, FKResult, FKSolver, Status
 from ..core.cold_start import ColdArrays
 from ..core.kernel import BAD_INPUT, CONVERGED, KernelArrays, KernelResult
-from ..core.results import NOT_NUMBERS
+from ..core.results import jump_of, NOT_NUMBERS
 from ..core.tuning import AutoThreshold
 from ..initial_guess import load_initial_guess
 from ..params import geometry_from_params, joint_names_of, merged, PARAMS
@@ -157,13 +157,8 @@ class FKPipeline(PipelineSettings):
         result = self.solver.solve(positions)
         return self.finish(result, time.perf_counter() - start, stamp_ns)
 
-    def finish(self, result: FKResult, elapsed_s: float, stamp_ns: Optional[int],
-               tracked: bool = False) -> Cycle:
-        """
-        Count a solver result (the tuner, rejects, statistics); return the Cycle.
-
-        :param tracked: a compiled caller has pushed its pose on the track already.
-        """
+    def finish(self, result: FKResult, elapsed_s: float, stamp_ns: Optional[int]) -> Cycle:
+        """Count a solver result (the tuner, rejects, statistics); return the Cycle."""
         if self._tuner is not None:
             self._tuner.record(result.iterations, result.factorizations)
         if result.status is Status.INVALID_INPUT:
@@ -173,7 +168,7 @@ class FKPipeline(PipelineSettings):
         self.stats.record(cycle)
         if result.status is not Status.CONVERGED:
             self.estimates.drop()
-        elif not tracked:
+        else:
             self.estimates.push(result.pose, stamp_ns)
         return cycle
 
@@ -196,20 +191,37 @@ class FKPipeline(PipelineSettings):
         # KernelResult's fields
         code, worst, _, condition, gnrmd_iterations, simplified_iterations, factorizations = result
         if code != CONVERGED:
+            if cold_out is not None and cold_out[0] == CONVERGED:
+                self._take_cold(code, cold_out, solve_time_s)
+                return None
             start = time.perf_counter()
             warm = KernelResult._make(result)
             if cold_out is None or cold_out[0] in (cold.NOT_RUN, BAD_INPUT):
                 solved = self.solver.resume(warm)
                 return self.finish(solved, solve_time_s + time.perf_counter() - start, stamp_ns)
             solved = self.solver.cold_result(warm, cold_out)
-            cycle = self.finish(solved, solve_time_s + time.perf_counter() - start, stamp_ns,
-                                tracked=solved.success)
-            return None if solved.success else cycle
+            return self.finish(solved, solve_time_s + time.perf_counter() - start, stamp_ns)
         if self._tuner is not None:
             self._tuner.record(gnrmd_iterations + simplified_iterations, factorizations)
         self.stats.record_solved(gnrmd_iterations, simplified_iterations, factorizations, worst,
                                  condition, solve_time_s)
         return None
+
+    def _take_cold(self, warm_code: int, cold_out: tuple, solve_time_s: float) -> None:
+        """
+        Count a converged cold start a compiled caller ran, as :meth:`finish` counts its result.
+
+        No result objects: a cold start is where the node's latency matters most (a jump, the
+        branch guard, the first input), and building them cost more than the solve.
+        """
+        # cold.after_warm's fields
+        _, worst, _, condition, gnrmd_iterations, simplified_iterations, factorizations, \
+            source, _ = cold_out
+        if self._tuner is not None:
+            self._tuner.record(gnrmd_iterations + simplified_iterations, factorizations)
+        self.stats.record_cold_start(cold.SOURCES[source], jump_of(warm_code))
+        self.stats.record_solved(gnrmd_iterations, simplified_iterations, factorizations, worst,
+                                 condition, solve_time_s)
 
     def take_converged(self, stamps_ns: Sequence[int], by_node: Sequence[int],
                        bad_velocities: int, gnrmd_iterations: Sequence[int],

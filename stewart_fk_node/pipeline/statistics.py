@@ -107,10 +107,7 @@ class Statistics:
             self.total_rejected += 1
             self.last_message = cycle.message
             return
-        if result.cold_start and result.guess in self.cold_starts:
-            self.cold_starts[result.guess] += 1
-        if result.jump:
-            self.jumps[result.jump] += 1
+        self.record_cold_start(result.guess if result.cold_start else '', result.jump)
         if result.status is Status.CONVERGED:
             self.record_solved(result.gnrmd_iterations, result.simplified_iterations,
                                result.factorizations, result.residual_max_m,
@@ -124,6 +121,18 @@ class Statistics:
         self.failures[result.status.value] += 1
         self.total_failures += 1
         self.last_message = cycle.message
+
+    def record_cold_start(self, guess: str, jump: str) -> None:
+        """
+        Count a cycle's cold start by its guess and its cause, as FKResult names them.
+
+        :param guess: 'network' or 'centre' (any other is not counted).
+        :param jump: 'input' or 'branch'; '': none.
+        """
+        if guess in self.cold_starts:
+            self.cold_starts[guess] += 1
+        if jump:
+            self.jumps[jump] += 1
 
     def record_solved(self, gnrmd_iterations: int, simplified_iterations: int,
                       factorizations: int, residual_max_m: float, condition: float,
