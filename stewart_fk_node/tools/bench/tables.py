@@ -219,8 +219,10 @@ def node_steps_section(geometry: Geometry, seconds: float, rounds: int) -> str:
 
     The node's per-message path without DDS (serialized JointState in, outputs written): the
     compiled cycle, and the general way when it does not apply. Each cycle's time is
-    counted as warm or cold by the pipeline's cold-start counts. The compiled network's row
-    is also run with the cold start sent back to the solver in Python (interleaved).
+    counted as warm or cold by the pipeline's cold-start counts; the first message, which
+    goes the general way to arm the compiled cycle, is left out (a start-up cost, not a
+    jump's). The compiled network's row is also run with the cold start sent back to the
+    solver in Python (interleaved).
     """
     from ...params import defaults
     from ...pipeline import FKPipeline
@@ -246,7 +248,7 @@ def node_steps_section(geometry: Geometry, seconds: float, rounds: int) -> str:
             if 'back in Python' in name:
                 serialized.arrays.cold_flags[COLD_HERE] = 0
             stats = pipeline.stats
-            for raw in messages:
+            for k, raw in enumerate(messages):
                 before = sum(stats.cold_starts.values())
                 start = clock()
                 if serialized.run(raw).kind is KIND_MISS:
@@ -254,8 +256,9 @@ def node_steps_section(geometry: Geometry, seconds: float, rounds: int) -> str:
                     pipeline.process(names, positions, sec * 1_000_000_000 + nanosec)
                     serialized.arm()
                 elapsed = clock() - start
-                kind = 'cold' if sum(stats.cold_starts.values()) > before else 'warm'
-                times[(name, kind)].append(elapsed)
+                if k:
+                    kind = 'cold' if sum(stats.cold_starts.values()) > before else 'warm'
+                    times[(name, kind)].append(elapsed)
     rows = []
     for (name, kind), values in times.items():
         if values:
@@ -263,7 +266,8 @@ def node_steps_section(geometry: Geometry, seconds: float, rounds: int) -> str:
             rows.append([name, kind, len(values), f'{np.median(t):.1f}',
                          f'{np.percentile(t, 99):.1f}'])
     return table(f"The node's cycle under step commands: {seconds:g} s of 'steps' at "
-                 f'{RATE_HZ:g} Hz x {rounds} rounds (serialized input, outputs written)',
+                 f'{RATE_HZ:g} Hz x {rounds} rounds (serialized input, outputs written; the '
+                 'first message, which arms the compiled cycle, left out)',
                  ['initial guess', 'cycle', 'cycles', 'median us', 'p99 us'], rows)
 
 
