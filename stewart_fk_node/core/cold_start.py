@@ -30,7 +30,7 @@ import numpy as np
 from . import cold, kernel
 from .engine import Outcome, Spent
 from .kernel import KernelResult
-from .results import FKResult, Status, STATUS_CODES
+from .results import FKResult, jump_of, Status, STATUS_CODES
 
 
 # The engine's own arrays and checked inputs only (see kernel.entry_point).
@@ -149,14 +149,13 @@ class ColdStarts:
         engine = self._engine
         (code, worst, total, condition, gnrmd_iterations, simplified_iterations, factorizations,
          source, budget) = cold_out
-        failure = None if warm.code == kernel.NOT_WARM else \
-            engine.outcome(self.max_iterations, warm)
-        jump = failure.jump if failure is not None else ''
+        jump = jump_of(warm.code)
         spent = Spent(gnrmd_iterations, simplified_iterations, factorizations)
         pose = tuple(engine.pose.tolist())
         name = cold.SOURCES[source] if source >= 0 else 'previous'
         if code < 0:  # the warm cycle spent the budget before a cold start could begin
-            return self._cold_result(pose, failure, spent, name, jump)
+            return self._cold_result(pose, engine.outcome(self.max_iterations, warm), spent,
+                                     name, jump)
         last = engine.outcome(budget, KernelResult(code, worst, total, condition, 0, 0, 0))
         return self._cold_result(pose, last, spent, name, jump)
 
