@@ -22,9 +22,9 @@ Pure formatting (no ROS import): the node encodes these into ``/diagnostics`` an
 from __future__ import annotations
 
 import math
-from typing import Any, Dict, List, Optional, Tuple
+from typing import Any, Callable, Dict, List, NamedTuple, Optional, Tuple
 
-from .core import Status
+from .core import FKResult, Status
 from .pipeline import Cycle, FAILURE_STATUSES, REJECT_REASONS
 from .wire.cdr import diagnostic_array
 from .wire.text import fixed_text, general_text
@@ -87,6 +87,106 @@ def _level(snapshot: Dict[str, Any], failures: int, rejected: int,
     return level, message
 
 
+class _Period(NamedTuple):
+    """What the /diagnostics values of one period are made from."""
+
+    snapshot: Dict[str, Any]
+    period_s: float
+    failures: int
+    rejected: int
+    threshold_m: float
+    tolerance_m: float
+    auto_threshold: bool
+    stamp_source: str
+
+
+class _Key(NamedTuple):
+    """
+    One /diagnostics key: its name, its meaning (the README's table) and its values.
+
+    :ivar values: the (key, value) pairs of a period; one, or one per failure status or
+        reject reason for a name such as ``failures.<status>``.
+    """
+
+    name: str
+    meaning: str
+    values: Callable[[_Period], List[Tuple[str, Any]]]
+
+
+def _key(name: str, meaning: str, value: Callable[[_Period], Any]) -> _Key:
+    return _Key(name, meaning, lambda period: [(name, value(period))])
+
+
+def _count(name: str, meaning: str, field: str) -> _Key:
+    """Return the key of the snapshot's own count ``field``."""
+    return _key(name, meaning, lambda period: period.snapshot[field])
+
+
+def _each(group: str, meaning: str, names: Tuple[str, ...], placeholder: str) -> _Key:
+    """Return one key per entry of the snapshot's ``group`` count, as ``group.<entry>``."""
+    return _Key(f'{group}.<{placeholder}>',
+                f'{meaning}: ' + ', '.join(f'`{name}`' for name in names),
+                lambda period: [(f'{group}.{k}', v) for k, v in period.snapshot[group].items()])
+
+
+# The keys of a /diagnostics status, in this order.
+DIAGNOSTIC_KEYS = (
+    _key('input_rate_hz', 'inputs per second over the period',
+         lambda p: f'{p.snapshot["inputs"] / p.period_s:.1f}'),
+    _count('inputs', 'inputs received in the period', 'inputs'),
+    _count('inputs_lost', 'inputs DDS reports lost on the way (message-lost events)', 'lost'),
+    _count('solves', 'poses published', 'solves'),
+    _key('failures', 'solves that failed', lambda p: p.failures),
+    _each('failures', 'failures by status', FAILURE_STATUSES, 'status'),
+    _key('rejected', 'inputs rejected before solving', lambda p: p.rejected),
+    _each('rejected', 'rejects by reason', REJECT_REASONS, 'reason'),
+    _key('gnrmd_iterations_mean', 'full-Jacobian steps per input, mean',
+         lambda p: f'{p.snapshot["gnrmd_iterations_mean"]:.3f}'),
+    _count('gnrmd_iterations_max', 'full-Jacobian steps per input, max',
+           'gnrmd_iterations_max'),
+    _key('simplified_iterations_mean', 'simplified Newton steps per input, mean',
+         lambda p: f'{p.snapshot["simplified_iterations_mean"]:.3f}'),
+    _count('simplified_iterations_max', 'simplified Newton steps per input, max',
+           'simplified_iterations_max'),
+    _key('condition_max', 'largest cond(J) seen; above `diagnostics.condition_warn`: WARN',
+         lambda p: f'{p.snapshot["max_condition"]:.4g}'),
+    _count('bad_velocities',
+           'velocity fields of the wrong count or not finite (twist from poses)',
+           'bad_velocities'),
+    _count('stamps_backwards', 'inputs stamped before the previous one (solved as usual)',
+           'stamps_backwards'),
+    _count('stamps_repeated', 'inputs stamped as the previous one (solved as usual)',
+           'stamps_repeated'),
+    _key('network_guesses', "cold starts from the network's guess",
+         lambda p: p.snapshot['cold_starts']['network']),
+    _key('centre_cold_starts', 'cold starts from the workspace centre',
+         lambda p: p.snapshot['cold_starts']['centre']),
+    _key('input_jumps',
+         'warm cycles solved cold: the input moved more than `solver.jump_threshold`',
+         lambda p: p.snapshot['jumps']['input']),
+    _key('branch_jumps', 'warm cycles solved cold by the branch guard (WARN)',
+         lambda p: p.snapshot['jumps']['branch']),
+    _key('solve_time_mean_us', 'time in the solver per input, mean, us',
+         lambda p: f'{p.snapshot["time_mean_us"]:.1f}'),
+    _key('solve_time_p99_us', 'time in the solver per input, 99th percentile, us',
+         lambda p: f'{p.snapshot["time_p99_us"]:.1f}'),
+    _key('solve_time_max_us', 'time in the solver per input, max, us',
+         lambda p: f'{p.snapshot["time_max_us"]:.1f}'),
+    _key('max_residual_m', 'largest max abs F_i of a published pose, m',
+         lambda p: f'{p.snapshot["max_residual_m"]:.3g}'),
+    _key('threshold_m', 'epsilon_max in force, m', lambda p: f'{p.threshold_m:g}'),
+    _key('tolerance_m', 'epsilon_min, m', lambda p: f'{p.tolerance_m:g}'),
+    _key('auto_threshold', 'whether the threshold is tuned online',
+         lambda p: p.auto_threshold),
+    _key('stamp_source', 'the stamp of the outputs (`input.stamp`): `header`, `receipt`, or '
+         "`auto: header` / `auto: receipt` (auto's choice for the last input)",
+         lambda p: p.stamp_source),
+)
+# (key, meaning) of each: ``<status>`` and ``<reason>`` stand for one key per failure status
+# and per reject reason.
+DIAGNOSTIC_FIELDS = tuple((key.name, key.meaning) for key in DIAGNOSTIC_KEYS)
+
+
 def diagnostic_fields(snapshot: Dict[str, Any], period_s: float,
                       since_input_s: Optional[float], stale_timeout_s: float,
                       threshold_m: float, tolerance_m: float,
@@ -96,7 +196,8 @@ def diagnostic_fields(snapshot: Dict[str, Any], period_s: float,
     """
     Return the level, message and key/values of one period's status, as diagnostic_updater's.
 
-    The level is one of the LEVEL_ byte constants; the values are (key, text) pairs.
+    The level is one of the LEVEL_ byte constants; the values are (key, text) pairs in
+    :data:`DIAGNOSTIC_KEYS` order.
 
     Level: STALE without input for ``stale_timeout_s``; ERROR when inputs came and none was
     solved; WARN when any failed, was rejected or was lost, the branch guard fired, stamps went
@@ -105,92 +206,50 @@ def diagnostic_fields(snapshot: Dict[str, Any], period_s: float,
     """
     failures = sum(snapshot['failures'].values())
     rejected = sum(snapshot['rejected'].values())
-    inputs = snapshot['inputs']
     level, message = _level(snapshot, failures, rejected, since_input_s, stale_timeout_s,
                             condition_warn)
-    values = [
-        ('input_rate_hz', f'{inputs / period_s:.1f}'),
-        ('inputs', inputs),
-        ('inputs_lost', snapshot['lost']),
-        ('solves', snapshot['solves']),
-        ('failures', failures),
-        *((f'failures.{k}', v) for k, v in snapshot['failures'].items()),
-        ('rejected', rejected),
-        *((f'rejected.{k}', v) for k, v in snapshot['rejected'].items()),
-        ('gnrmd_iterations_mean', f'{snapshot["gnrmd_iterations_mean"]:.3f}'),
-        ('gnrmd_iterations_max', snapshot['gnrmd_iterations_max']),
-        ('simplified_iterations_mean', f'{snapshot["simplified_iterations_mean"]:.3f}'),
-        ('simplified_iterations_max', snapshot['simplified_iterations_max']),
-        ('condition_max', f'{snapshot["max_condition"]:.4g}'),
-        ('bad_velocities', snapshot['bad_velocities']),
-        ('stamps_backwards', snapshot['stamps_backwards']),
-        ('stamps_repeated', snapshot['stamps_repeated']),
-        ('network_guesses', snapshot['cold_starts']['network']),
-        ('centre_cold_starts', snapshot['cold_starts']['centre']),
-        ('input_jumps', snapshot['jumps']['input']),
-        ('branch_jumps', snapshot['jumps']['branch']),
-        ('solve_time_mean_us', f'{snapshot["time_mean_us"]:.1f}'),
-        ('solve_time_p99_us', f'{snapshot["time_p99_us"]:.1f}'),
-        ('solve_time_max_us', f'{snapshot["time_max_us"]:.1f}'),
-        ('max_residual_m', f'{snapshot["max_residual_m"]:.3g}'),
-        ('threshold_m', f'{threshold_m:g}'),
-        ('tolerance_m', f'{tolerance_m:g}'),
-        ('auto_threshold', str(auto_threshold)),
-        ('stamp_source', stamp_source),
-    ]
-    return level, message, [(key, str(value)) for key, value in values]
+    period = _Period(snapshot, period_s, failures, rejected, threshold_m, tolerance_m,
+                     auto_threshold, stamp_source)
+    return level, message, [(name, str(value)) for key in DIAGNOSTIC_KEYS
+                            for name, value in key.values(period)]
+
+
+class _Stat(NamedTuple):
+    """One ~/solver_stats key: its name, meaning (the README's table) and value's text."""
+
+    name: str
+    meaning: str
+    text: Callable[[FKResult, float, float], str]  # (result, solve time s, threshold m)
 
 
 # The per-cycle solver stats (~/solver_stats, and the replay's output bag): the values of one
-# diagnostic_msgs/DiagnosticStatus, in this order, with their meaning (the README's table).
-STATS_FIELDS = (
-    ('iterations', 'steps taken: full-Jacobian + simplified Newton (eq. 20 caps them)'),
-    ('gnrmd_iterations', 'full-Jacobian (GNRMD) steps'),
-    ('simplified_iterations', 'simplified Newton steps with the fixed C (eq. 16)'),
-    ('factorizations', 'Jacobian pseudoinverses computed'),
-    ('solve_time_us', 'time in the solver, us'),
-    ('residual_max_m', 'max abs F_i at the pose, m'),
-    ('cold_start', '`True` when solved from a guess, not the previous pose'),
-    ('guess', 'the first iterate: `previous`, `network` or `centre`'),
-    ('threshold_m', "epsilon_max in force (the tuner's with `solver.auto_threshold`), m"),
-    ('condition', 'cond(J) = norm(J) norm(J+) (1-norms) where C was last factorized'),
-    ('jump', '`input` or `branch` when a warm cycle was solved cold instead, else empty'),
+# diagnostic_msgs/DiagnosticStatus, in this order. The numbers are formatted as the compiled
+# cycle formats them (:mod:`stewart_fk_node.wire.text`).
+STATS = (
+    _Stat('iterations', 'steps taken: full-Jacobian + simplified Newton (eq. 20 caps them)',
+          lambda r, t, th: str(r.iterations)),
+    _Stat('gnrmd_iterations', 'full-Jacobian (GNRMD) steps',
+          lambda r, t, th: str(r.gnrmd_iterations)),
+    _Stat('simplified_iterations', 'simplified Newton steps with the fixed C (eq. 16)',
+          lambda r, t, th: str(r.simplified_iterations)),
+    _Stat('factorizations', 'Jacobian pseudoinverses computed',
+          lambda r, t, th: str(r.factorizations)),
+    _Stat('solve_time_us', 'time in the solver, us', lambda r, t, th: fixed_text(t * 1e6, 1)),
+    _Stat('residual_max_m', 'max abs F_i at the pose, m',
+          lambda r, t, th: general_text(r.residual_max_m, 3)),
+    _Stat('cold_start', '`True` when solved from a guess, not the previous pose',
+          lambda r, t, th: str(r.cold_start)),
+    _Stat('guess', 'the first iterate: `previous`, `network` or `centre`',
+          lambda r, t, th: r.guess),
+    _Stat('threshold_m', "epsilon_max in force (the tuner's with `solver.auto_threshold`), m",
+          lambda r, t, th: general_text(th, 6)),
+    _Stat('condition', 'cond(J) = norm(J) norm(J+) (1-norms) where C was last factorized',
+          lambda r, t, th: general_text(r.condition, 4)),
+    _Stat('jump', '`input` or `branch` when a warm cycle was solved cold instead, else empty',
+          lambda r, t, th: r.jump),
 )
-STATS_KEYS = tuple(key for key, _ in STATS_FIELDS)
-
-# The keys of a /diagnostics status, in this order, with their meaning; ``<status>`` and
-# ``<reason>`` stand for one key per failure status and per reject reason.
-DIAGNOSTIC_FIELDS = (
-    ('input_rate_hz', 'inputs per second over the period'),
-    ('inputs', 'inputs received in the period'),
-    ('inputs_lost', 'inputs DDS reports lost on the way (message-lost events)'),
-    ('solves', 'poses published'),
-    ('failures', 'solves that failed'),
-    ('failures.<status>', 'failures by status: ' + ', '.join(f'`{s}`' for s in FAILURE_STATUSES)),
-    ('rejected', 'inputs rejected before solving'),
-    ('rejected.<reason>', 'rejects by reason: ' + ', '.join(f'`{r}`' for r in REJECT_REASONS)),
-    ('gnrmd_iterations_mean', 'full-Jacobian steps per input, mean'),
-    ('gnrmd_iterations_max', 'full-Jacobian steps per input, max'),
-    ('simplified_iterations_mean', 'simplified Newton steps per input, mean'),
-    ('simplified_iterations_max', 'simplified Newton steps per input, max'),
-    ('condition_max', 'largest cond(J) seen; above `diagnostics.condition_warn`: WARN'),
-    ('bad_velocities', 'velocity fields of the wrong count or not finite (twist from poses)'),
-    ('stamps_backwards', 'inputs stamped before the previous one (solved as usual)'),
-    ('stamps_repeated', 'inputs stamped as the previous one (solved as usual)'),
-    ('network_guesses', "cold starts from the network's guess"),
-    ('centre_cold_starts', 'cold starts from the workspace centre'),
-    ('input_jumps', 'warm cycles solved cold: the input moved more than `solver.jump_threshold`'),
-    ('branch_jumps', 'warm cycles solved cold by the branch guard (WARN)'),
-    ('solve_time_mean_us', 'time in the solver per input, mean, us'),
-    ('solve_time_p99_us', 'time in the solver per input, 99th percentile, us'),
-    ('solve_time_max_us', 'time in the solver per input, max, us'),
-    ('max_residual_m', 'largest max abs F_i of a published pose, m'),
-    ('threshold_m', 'epsilon_max in force, m'),
-    ('tolerance_m', 'epsilon_min, m'),
-    ('auto_threshold', 'whether the threshold is tuned online'),
-    ('stamp_source', 'the stamp of the outputs (`input.stamp`): `header`, `receipt`, or '
-                     "`auto: header` / `auto: receipt` (auto's choice for the last input)"),
-)
+STATS_FIELDS = tuple((stat.name, stat.meaning) for stat in STATS)
+STATS_KEYS = tuple(stat.name for stat in STATS)
 
 
 def _key_table(fields) -> str:
@@ -226,17 +285,12 @@ def stats_fields(cycle: Cycle, threshold_m: float) -> Tuple[bool, str, Tuple[str
     """
     Return (ok, message, values as strings in STATS_KEYS order) for one cycle.
 
-    A rejected input has empty values and the reason in the message. The numbers are
-    formatted as the compiled cycle formats them (:mod:`stewart_fk_node.wire.text`).
+    A rejected input has empty values and the reason in the message (see :data:`STATS`).
     """
     result = cycle.result
     if result is None:
         return False, f'rejected ({cycle.reject}): {cycle.message}', ('',) * len(STATS_KEYS)
     ok = result.status is Status.CONVERGED
     message = result.status.value if ok else f'{result.status.value}: {result.message}'
-    return ok, message, (
-        str(result.iterations), str(result.gnrmd_iterations),
-        str(result.simplified_iterations), str(result.factorizations),
-        fixed_text(cycle.solve_time_s * 1e6, 1), general_text(result.residual_max_m, 3),
-        str(result.cold_start), result.guess, general_text(threshold_m, 6),
-        general_text(result.condition, 4), result.jump)
+    return ok, message, tuple(stat.text(result, cycle.solve_time_s, threshold_m)
+                              for stat in STATS)
