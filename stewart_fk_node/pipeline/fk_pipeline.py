@@ -182,6 +182,7 @@ class FKPipeline(PipelineSettings):
             is counted without result objects (the caller pushed the pose on the track).
         :param cold_out: the cold start's (:func:`cold.after_warm`) the caller ran on
             :attr:`cold_arrays`, else None or code :data:`cold.NOT_RUN`: the solver resumes.
+            Converged, it is counted as a converged warm cycle is, with its source and cause.
         :param bad_velocities: the message's velocities could not serve (counted).
         :return: None when the caller's outputs stand (converged), else the Cycle.
         """
@@ -191,37 +192,29 @@ class FKPipeline(PipelineSettings):
         # KernelResult's fields
         code, worst, _, condition, gnrmd_iterations, simplified_iterations, factorizations = result
         if code != CONVERGED:
-            if cold_out is not None and cold_out[0] == CONVERGED:
-                self._take_cold(code, cold_out, solve_time_s)
-                return None
-            start = time.perf_counter()
-            warm = KernelResult._make(result)
-            if cold_out is None or cold_out[0] in (cold.NOT_RUN, BAD_INPUT):
-                solved = self.solver.resume(warm)
-                return self.finish(solved, solve_time_s + time.perf_counter() - start, stamp_ns)
-            solved = self.solver.cold_result(warm, cold_out)
-            return self.finish(solved, solve_time_s + time.perf_counter() - start, stamp_ns)
+            if cold_out is None or cold_out[0] != CONVERGED:
+                return self._resume(result, stamp_ns, solve_time_s, cold_out)
+            # Solved cold inside the call: counted here too, without result objects (the
+            # cycles where latency matters most; building them cost more than the solve).
+            _, worst, _, condition, gnrmd_iterations, simplified_iterations, factorizations, \
+                source, _ = cold_out  # cold.after_warm's fields
+            self.stats.record_cold_start(cold.SOURCES[source], jump_of(code))
         if self._tuner is not None:
             self._tuner.record(gnrmd_iterations + simplified_iterations, factorizations)
         self.stats.record_solved(gnrmd_iterations, simplified_iterations, factorizations, worst,
                                  condition, solve_time_s)
         return None
 
-    def _take_cold(self, warm_code: int, cold_out: tuple, solve_time_s: float) -> None:
-        """
-        Count a converged cold start a compiled caller ran, as :meth:`finish` counts its result.
-
-        No result objects: a cold start is where the node's latency matters most (a jump, the
-        branch guard, the first input), and building them cost more than the solve.
-        """
-        # cold.after_warm's fields
-        _, worst, _, condition, gnrmd_iterations, simplified_iterations, factorizations, \
-            source, _ = cold_out
-        if self._tuner is not None:
-            self._tuner.record(gnrmd_iterations + simplified_iterations, factorizations)
-        self.stats.record_cold_start(cold.SOURCES[source], jump_of(warm_code))
-        self.stats.record_solved(gnrmd_iterations, simplified_iterations, factorizations, worst,
-                                 condition, solve_time_s)
+    def _resume(self, result: tuple, stamp_ns: int, solve_time_s: float,
+                cold_out: Optional[tuple]) -> Cycle:
+        """Finish a compiled caller's cycle that did not converge: the solver takes it up."""
+        start = time.perf_counter()
+        warm = KernelResult._make(result)
+        if cold_out is None or cold_out[0] in (cold.NOT_RUN, BAD_INPUT):
+            solved = self.solver.resume(warm)
+        else:
+            solved = self.solver.cold_result(warm, cold_out)
+        return self.finish(solved, solve_time_s + time.perf_counter() - start, stamp_ns)
 
     def take_converged(self, stamps_ns: Sequence[int], by_node: Sequence[int],
                        bad_velocities: int, gnrmd_iterations: Sequence[int],
