@@ -25,11 +25,11 @@ import argparse
 import sys
 from typing import Sequence
 
+from .cold_floor import cold_floor_section
 from .report import machine_line, Output, write_section
 from .tables import (accuracy_section, auto_threshold_section, branch_section, fuzz_section,
                      network_section, node_steps_section, replay_section, table3_section,
-                     table4_section,
-                     table5_section)
+                     table4_section, table5_section, TOLERANCE_M)
 from ...core import paper_preset
 
 
@@ -103,6 +103,7 @@ def _tables(args: argparse.Namespace, parser: argparse.ArgumentParser, out: Outp
     geometry = paper_preset()
     out(accuracy_section(geometry, count, args.seed))
     out(table3_section(geometry, count, args.seed, rounds))
+    out(cold_floor_section(geometry, 5 * count, args.seed + 3, rounds, TOLERANCE_M))
     out(node_steps_section(geometry, 4.0 if args.quick else 20.0, rounds))
     out(network_section(geometry, 10_000 if args.quick else 100_000, args.seed))
     out(table4_section(geometry, seconds, rounds))
