@@ -15,7 +15,8 @@
 """The benchmark's markdown file: one section per mode, each replaced by its latest run."""
 
 import pytest
-from stewart_fk_node.tools.bench.main import _without_markdown
+from stewart_fk_node.tools.bench.main import _without_markdown, MODES
+from stewart_fk_node.tools.bench.options import make_parser
 from stewart_fk_node.tools.bench.report import SECTIONS, table, write_section
 
 
@@ -67,3 +68,21 @@ def test_a_table_pads_its_columns():
     assert text.splitlines() == ['T', '', '| a         | long header |',
                                  '|-----------|-------------|', '| 1         | 2           |',
                                  '| wide cell | 3           |']
+
+
+@pytest.mark.parametrize('argv, key', [([], 'tables'), (['--quick'], 'tables'),
+                                       (['--node'], 'node'), (['--fuzz', '10'], 'fuzz'),
+                                       (['--soak'], 'soak'), (['--fleet'], 'fleet')])
+def test_each_mode_writes_its_own_section(argv, key):
+    args = make_parser().parse_args(argv)
+    assert [mode.key for mode in MODES if mode.chosen(args)][0] == key
+    assert key in SECTIONS
+
+
+@pytest.mark.parametrize('argv', [['--node', '--fleet'], ['--soak', '--fuzz', '5'],
+                                  ['--fleet', '--node', '--node-rate', '2000']])
+def test_two_modes_at_once_are_refused(argv, capsys):
+    with pytest.raises(SystemExit) as refused:
+        make_parser().parse_args(argv)
+    assert refused.value.code == 2
+    assert 'not allowed with argument' in capsys.readouterr().err

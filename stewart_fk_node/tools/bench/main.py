@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Sequence
+from typing import Callable, NamedTuple, Sequence
 
 from .cold_floor import cold_floor_section
 from .report import machine_line, Output, write_section
@@ -41,7 +41,7 @@ def _fuzz(args: argparse.Namespace, parser: argparse.ArgumentParser, out: Output
     return 1 if problems else 0
 
 
-def _soak(args: argparse.Namespace, out: Output) -> int:
+def _soak(args: argparse.Namespace, parser: argparse.ArgumentParser, out: Output) -> int:
     from .load import soak_sections, stall_section
     out(stall_section())
     for section in soak_sections(0.1 if args.quick else 1.0):
@@ -115,6 +115,36 @@ def _tables(args: argparse.Namespace, parser: argparse.ArgumentParser, out: Outp
     return 0
 
 
+def _fleet(args: argparse.Namespace, parser: argparse.ArgumentParser, out: Output) -> int:
+    from .fleet import fleet_section
+    out(fleet_section(4 if args.quick else 8, 10.0 if args.quick else 120.0, args.rounds or 2))
+    return 0
+
+
+class Mode(NamedTuple):
+    """
+    One of the bench's modes: its option, its --markdown section and what it runs.
+
+    :ivar key: the section of the markdown file (report.SECTIONS).
+    :ivar chosen: whether the options choose it (at most one does: options.py groups them).
+    :ivar run: (args, parser, out) -> exit status; it writes its tables to ``out``.
+    """
+
+    key: str
+    chosen: Callable[[argparse.Namespace], bool]
+    run: Callable[[argparse.Namespace, argparse.ArgumentParser, Output], int]
+
+
+# In options.py's order; the paper's tables when no other mode is chosen.
+MODES = (
+    Mode('node', lambda args: args.node, _node),
+    Mode('fuzz', lambda args: args.fuzz is not None, _fuzz),
+    Mode('soak', lambda args: args.soak, _soak),
+    Mode('fleet', lambda args: args.fleet, _fleet),
+    Mode('tables', lambda args: True, _tables),
+)
+
+
 def run(args: argparse.Namespace, parser: argparse.ArgumentParser, argv: Sequence[str]) -> int:
     """
     Run the benchmark the options of :mod:`.options` choose (the paper's tables default).
@@ -124,19 +154,8 @@ def run(args: argparse.Namespace, parser: argparse.ArgumentParser, argv: Sequenc
     """
     out = Output()
     out(machine_line() + '\n')
-    if args.fuzz is not None:
-        key, code = 'fuzz', _fuzz(args, parser, out)
-    elif args.soak:
-        key, code = 'soak', _soak(args, out)
-    elif args.node:
-        key, code = 'node', _node(args, parser, out)
-    elif args.fleet:
-        from .fleet import fleet_section
-        out(fleet_section(4 if args.quick else 8, 10.0 if args.quick else 120.0,
-                          args.rounds or 2))
-        key, code = 'fleet', 0
-    else:
-        key, code = 'tables', _tables(args, parser, out)
+    mode = next(mode for mode in MODES if mode.chosen(args))
+    key, code = mode.key, mode.run(args, parser, out)
     if args.markdown:
         command = ' '.join(['stewart_fk_bench', *_without_markdown(list(argv))])
         variant = f'{args.node_rate:g} Hz' if args.node else ''

@@ -28,6 +28,8 @@ def make_parser() -> argparse.ArgumentParser:
         prog='stewart_fk_bench',
         description="Reproduce the paper's tables (Section IV) and compare solvers on this "
                     'machine, printing markdown tables.')
+    # One mode per run (the paper's tables without one); each writes its own section.
+    modes = parser.add_mutually_exclusive_group()
     parser.add_argument('--quick', action='store_true',
                         help='short runs (under 30 s) for a smoke check')
     parser.add_argument('--rounds', type=int, default=None,
@@ -35,10 +37,10 @@ def make_parser() -> argparse.ArgumentParser:
     parser.add_argument('--seed', type=int, default=0, help='seed of the random poses')
     parser.add_argument('--no-scipy', action='store_true',
                         help='leave scipy.optimize.root out of Table 5')
-    parser.add_argument('--node', action='store_true',
-                        help='instead: the node under load from another process, beside a '
-                             'bare rclpy relay (driver, system and listener in separate '
-                             'processes)')
+    modes.add_argument('--node', action='store_true',
+                       help='instead: the node under load from another process, beside a '
+                            'bare rclpy relay (driver, system and listener in separate '
+                            'processes)')
     parser.add_argument('--node-rate', type=float, default=500.0,
                         help='--node: JointState rate, Hz (default %(default)s)')
     parser.add_argument('--node-seconds', type=float, default=None,
@@ -56,17 +58,17 @@ def make_parser() -> argparse.ArgumentParser:
                         help='--node: measure the node with the listener subscribed to each of '
                              'these sets of outputs: pose, stats, cov_twist, all (default '
                              '%(default)s)')
-    parser.add_argument('--fuzz', type=int, metavar='N', default=None,
-                        help='instead: N seeded fuzz messages through the pipeline and N/10 '
-                             '(at least 10,000) through the node in this process (its '
-                             'ROS_DOMAIN_ID); exit status 1 on any problem')
-    parser.add_argument('--soak', action='store_true',
-                        help='instead: the node stopped for a moment under load, then the long '
-                             'load runs, node and bare relay at 500 Hz for 10 min and at 2 kHz '
-                             'for 2 min (--quick: a tenth)')
-    parser.add_argument('--fleet', action='store_true',
-                        help='instead: replay a set of bags with 1 and 2 local workers and on '
-                             'a local dask cluster (--quick: fewer, shorter bags)')
+    modes.add_argument('--fuzz', type=int, metavar='N', default=None,
+                       help='instead: N seeded fuzz messages through the pipeline and N/10 '
+                            '(at least 10,000) through the node in this process (its '
+                            'ROS_DOMAIN_ID); exit status 1 on any problem')
+    modes.add_argument('--soak', action='store_true',
+                       help='instead: the node stopped for a moment under load, then the long '
+                            'load runs, node and bare relay at 500 Hz for 10 min and at 2 kHz '
+                            'for 2 min (--quick: a tenth)')
+    modes.add_argument('--fleet', action='store_true',
+                       help='instead: replay a set of bags with 1 and 2 local workers and on '
+                            'a local dask cluster (--quick: fewer, shorter bags)')
     parser.add_argument('--markdown', metavar='FILE', default=None,
                         help="also write this run's tables into FILE (e.g. "
                              'docs/benchmarks.md), replacing the section of this mode only')
