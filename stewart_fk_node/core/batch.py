@@ -31,6 +31,7 @@ from numba import njit
 import numpy as np
 
 from . import cold, kernel
+from .arrays import PoseRows, RowCounts, RowFlags, RowValues
 from .clock import monotonic_ns
 from .kernel import BUDGET, POSE, THRESHOLD, TOLERANCE
 from .results import Status, STATUS_CODES
@@ -58,19 +59,19 @@ class BatchResult(NamedTuple):
     :ivar solve_time_s: (m,) each row's solve time, s.
     """
 
-    pose: np.ndarray
+    pose: PoseRows
     status: Tuple[Status, ...]
-    iterations: np.ndarray
-    gnrmd_iterations: np.ndarray
-    simplified_iterations: np.ndarray
-    factorizations: np.ndarray
-    residual_max_m: np.ndarray
-    cold_start: np.ndarray
+    iterations: RowCounts
+    gnrmd_iterations: RowCounts
+    simplified_iterations: RowCounts
+    factorizations: RowCounts
+    residual_max_m: RowValues
+    cold_start: RowFlags
     guess: Tuple[str, ...]
-    solve_time_s: np.ndarray
+    solve_time_s: RowValues
 
     @property
-    def success(self) -> np.ndarray:
+    def success(self) -> RowFlags:
         """(m,) whether each row converged within the tolerance and the workspace."""
         return np.array([status is Status.CONVERGED for status in self.status], dtype=bool)
 

@@ -30,6 +30,8 @@ from typing import Sequence
 
 import numpy as np
 
+from .arrays import LegValues, Points, Pose, PoseRows
+
 POSE_NAMES = ('roll', 'pitch', 'yaw', 'surge', 'sway', 'heave')
 POSE_UNITS = ('rad', 'rad', 'rad', 'm', 'm', 'm')
 
@@ -79,11 +81,11 @@ class Geometry:
         joints, home lengths <= 0 or bounds with min >= max.
     """
 
-    base_points: np.ndarray
-    platform_points: np.ndarray
-    home_lengths: np.ndarray
-    workspace_min: np.ndarray
-    workspace_max: np.ndarray
+    base_points: Points
+    platform_points: Points
+    home_lengths: LegValues
+    workspace_min: Pose
+    workspace_max: Pose
 
     def __post_init__(self) -> None:
         base = _as_array(self.base_points, (3,), 'base_points')
@@ -129,7 +131,7 @@ class Geometry:
         return int(self.home_lengths.shape[0])
 
     @property
-    def workspace_centre(self) -> np.ndarray:
+    def workspace_centre(self) -> Pose:
         """Centre of the workspace bounds: the cold-start pose without a network."""
         return 0.5 * (self.workspace_min + self.workspace_max)
 
@@ -152,7 +154,7 @@ class Geometry:
             digest.update(np.round(np.asarray(array, dtype=float), 9).tobytes())
         return digest.hexdigest()[:16]
 
-    def random_poses(self, count: int, rng: np.random.Generator) -> np.ndarray:
+    def random_poses(self, count: int, rng: np.random.Generator) -> PoseRows:
         """Poses drawn uniformly from the workspace box, (count, 6)."""
         return rng.uniform(self.workspace_min, self.workspace_max, size=(count, 6))
 

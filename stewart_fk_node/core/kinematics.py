@@ -28,12 +28,14 @@ from __future__ import annotations
 from typing import List, Sequence, Tuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import kernel
+from .arrays import Jacobians, LegValuesOf, PointsOf, Rotations
 from .geometry import Geometry
 
 
-def rotation_matrix(rpy: np.ndarray) -> np.ndarray:
+def rotation_matrix(rpy: ArrayLike) -> Rotations:
     """
     R = Rz(yaw) Ry(pitch) Rx(roll), eq. (2): platform {U} axes in base {L} axes.
 
@@ -58,7 +60,7 @@ def rotation_matrix(rpy: np.ndarray) -> np.ndarray:
     return rot
 
 
-def euler_rate_matrix(rpy: np.ndarray) -> np.ndarray:
+def euler_rate_matrix(rpy: ArrayLike) -> Rotations:
     """
     E(q) with omega = E [roll_dot, pitch_dot, yaw_dot]: the angular velocity in {L} axes.
 
@@ -81,7 +83,7 @@ def euler_rate_matrix(rpy: np.ndarray) -> np.ndarray:
     return e
 
 
-def platform_joints(geometry: Geometry, poses: np.ndarray) -> np.ndarray:
+def platform_joints(geometry: Geometry, poses: ArrayLike) -> PointsOf:
     """Platform joints R A_i + Q in the base frame, (..., n, 3), m."""
     poses = np.asarray(poses, dtype=float)
     if poses.shape[-1:] != (6,):
@@ -90,22 +92,22 @@ def platform_joints(geometry: Geometry, poses: np.ndarray) -> np.ndarray:
     return np.einsum('...jk,ik->...ij', rot, geometry.platform_points) + poses[..., None, 3:]
 
 
-def leg_vectors(geometry: Geometry, poses: np.ndarray) -> np.ndarray:
+def leg_vectors(geometry: Geometry, poses: ArrayLike) -> PointsOf:
     """Leg vectors R A_i + Q - B_i in base-frame axes, (..., n, 3), m."""
     return platform_joints(geometry, poses) - geometry.base_points
 
 
-def leg_lengths(geometry: Geometry, poses: np.ndarray) -> np.ndarray:
+def leg_lengths(geometry: Geometry, poses: ArrayLike) -> LegValuesOf:
     """Absolute leg lengths |R A_i + Q - B_i|, (..., n), m."""
     return np.linalg.norm(leg_vectors(geometry, poses), axis=-1)
 
 
-def inverse_kinematics(geometry: Geometry, poses: np.ndarray) -> np.ndarray:
+def inverse_kinematics(geometry: Geometry, poses: ArrayLike) -> LegValuesOf:
     """Actuator displacements L_i = |R A_i + Q - B_i| - L0_i, eq. (3), (..., n), m."""
     return leg_lengths(geometry, poses) - geometry.home_lengths
 
 
-def jacobian(geometry: Geometry, poses: np.ndarray) -> np.ndarray:
+def jacobian(geometry: Geometry, poses: ArrayLike) -> Jacobians:
     """
     Analytic Jacobian dF/dP of eq. (8), (..., n, 6), m/rad and m/m.
 
@@ -165,7 +167,7 @@ class Residual:
         out[:] = self._out.tolist()
         return result
 
-    def jacobian_rows(self, pose: Sequence[float]) -> np.ndarray:
+    def jacobian_rows(self, pose: Sequence[float]) -> Jacobians:
         """J(P) of eq. (8), (n, 6) (same formula as :func:`jacobian`)."""
         self._pose[:] = pose
         kernel.jacobian(self.legs, self._pose, self._jac)

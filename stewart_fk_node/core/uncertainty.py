@@ -29,11 +29,12 @@ from typing import Optional, Sequence, Tuple
 
 import numpy as np
 
+from .arrays import Covariance, Jacobians, LegValues, Sensitivity, Vector3
 from .geometry import Geometry
 from .kinematics import euler_rate_matrix, jacobian, rotation_matrix
 
 
-def length_variances(stddev_m: Sequence[float], n_legs: int) -> np.ndarray:
+def length_variances(stddev_m: Sequence[float], n_legs: int) -> LegValues:
     """
     Return the per-leg variances (m^2) from one standard deviation or one per leg.
 
@@ -49,12 +50,12 @@ def length_variances(stddev_m: Sequence[float], n_legs: int) -> np.ndarray:
     return sigma ** 2
 
 
-def pose_sensitivity(geometry: Geometry, pose: Sequence[float]) -> Tuple[np.ndarray, float]:
+def pose_sensitivity(geometry: Geometry, pose: Sequence[float]) -> Tuple[Sensitivity, float]:
     """Return J+ (6, n) at ``pose`` and the 2-norm condition number of J (eq. 8)."""
     return sensitivity(jacobian(geometry, np.asarray(pose, dtype=float)))
 
 
-def sensitivity(jac: np.ndarray) -> Tuple[np.ndarray, float]:
+def sensitivity(jac: Jacobians) -> Tuple[Sensitivity, float]:
     """
     Return J+ (6, n) and the 2-norm condition number of ``jac`` (n, 6).
 
@@ -66,7 +67,7 @@ def sensitivity(jac: np.ndarray) -> Tuple[np.ndarray, float]:
     return (vt.T / sigma) @ u.T, float(sigma[0] / sigma[-1])
 
 
-def _ros_order(pose: Sequence[float]) -> np.ndarray:
+def _ros_order(pose: Sequence[float]) -> Covariance:
     """M with (x, y, z, rot_X, rot_Y, rot_Z) = M dP for dP = (d roll, d pitch, d yaw, dx...)."""
     m = np.zeros((6, 6))
     m[:3, 3:] = np.eye(3)
@@ -74,8 +75,8 @@ def _ros_order(pose: Sequence[float]) -> np.ndarray:
     return m
 
 
-def pose_covariance(sensitivity: np.ndarray, pose: Sequence[float],
-                    variances_m2: np.ndarray) -> np.ndarray:
+def pose_covariance(sensitivity: Sensitivity, pose: Sequence[float],
+                    variances_m2: LegValues) -> Covariance:
     """
     Sigma of the pose in the ROS convention, 6x6: M J+ diag(var) J+^T M^T.
 
@@ -87,8 +88,8 @@ def pose_covariance(sensitivity: np.ndarray, pose: Sequence[float],
     return (m * variances_m2) @ m.T
 
 
-def twist_from_rates(sensitivity: np.ndarray, pose: Sequence[float],
-                     rates_m_s: Sequence[float]) -> Tuple[np.ndarray, np.ndarray]:
+def twist_from_rates(sensitivity: Sensitivity, pose: Sequence[float],
+                     rates_m_s: Sequence[float]) -> Tuple[Vector3, Vector3]:
     """Return (linear m/s, angular rad/s), base axes, from the leg rates: P_dot = J+ L_dot."""
     p_dot = sensitivity @ np.asarray(rates_m_s, dtype=float)
     angular = euler_rate_matrix(np.asarray(pose[:3], dtype=float)) @ p_dot[:3]
@@ -96,7 +97,7 @@ def twist_from_rates(sensitivity: np.ndarray, pose: Sequence[float],
 
 
 def twist_from_poses(previous: Sequence[float], current: Sequence[float],
-                     dt_s: float) -> Optional[Tuple[np.ndarray, np.ndarray]]:
+                     dt_s: float) -> Optional[Tuple[Vector3, Vector3]]:
     """
     Return (linear, angular) velocity between two poses ``dt_s`` apart, or None if dt <= 0.
 
