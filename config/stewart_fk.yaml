@@ -66,8 +66,8 @@
     diagnostics.stale_timeout: 1.0
     # WARN when the condition number of the Jacobian exceeds this (a singularity is near) (double, settable at run time, range [1, 1e+12])
     diagnostics.condition_warn: 100.0
-    # hardware_id of the diagnostic status (string, read-only)
-    diagnostics.hardware_id: 'stewart_platform'
+    # hardware_id of the diagnostic status; '' = NAMESPACE/stewart_platform (stewart_platform at the root namespace) (string, read-only)
+    diagnostics.hardware_id: ''
     # CPUs to bind every thread of the node's process to at start, as ros2_control's cpu_affinity; empty = where the OS schedules them (docs/realtime.md) (int[], read-only)
     # cpu_affinity: [1]  (unset: [])
     # SCHED_FIFO priority of every thread of the node's process, as ros2_control's thread_priority; 0 = normal scheduling. Needs an rtprio limit or CAP_SYS_NICE (docs/realtime.md) (int, read-only, range [0, 99])

@@ -50,9 +50,9 @@ def generate_launch_description():
         DeclareLaunchArgument('with_sim', default_value='false',
                               description='also start the simulated driver stewart_fk_sim'),
         DeclareLaunchArgument('trajectory', default_value='all_axes',
-                              description="the sim's motion: all_axes moves every axis within "
-                                          "the params file's workspace; eq23 and "
-                                          "actuators_1_3 are the paper's (its platform); "
+                              description="the sim's motion, within the params file's "
+                                          'workspace: all_axes moves every axis; eq23 and '
+                                          "actuators_1_3 are the paper's, mapped onto it; "
                                           'steps'),
         Node(package='stewart_fk_node', executable='stewart_fk_node', name='stewart_fk_node',
              namespace=namespace, parameters=[params_file, common], output='screen'),

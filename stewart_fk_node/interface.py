@@ -31,7 +31,8 @@ TRAJECTORY_NAMES = ('actuators_1_3', 'all_axes', 'eq23', 'steps')
 # The simulated driver's own parameters: name -> (default, meaning).
 SIM_PARAMS = {
     'rate': (500.0, 'publish rate (Hz)'),
-    'trajectory': ('eq23', f'one of {list(TRAJECTORY_NAMES)}'),
+    'trajectory': ('eq23', f'one of {list(TRAJECTORY_NAMES)}, within the workspace of the '
+                           "node's platform (the paper's motions mapped onto it)"),
     'duration': (0.0, 'stop after this many seconds (0: run until stopped)'),
     'noise_stddev': (0.0, 'Gaussian noise added to each position (m)'),
     'seed': (0, 'seed of the noise'),

@@ -167,8 +167,10 @@ PARAMS: Tuple[ParamSpec, ...] = (
     ParamSpec('diagnostics.condition_warn', 'double', 100.0,
               'WARN when the condition number of the Jacobian exceeds this (a singularity '
               'is near)', read_only=False, limits=(1.0, 1e12)),
-    ParamSpec('diagnostics.hardware_id', 'string', 'stewart_platform',
-              'hardware_id of the diagnostic status'),
+    ParamSpec('diagnostics.hardware_id', 'string', '',
+              "hardware_id of the diagnostic status; '' = NAMESPACE/stewart_platform "
+              '(stewart_platform at the root namespace)',
+              example="'robot1/stewart_platform'"),
     ParamSpec('cpu_affinity', 'int[]', [],
               "CPUs to bind every thread of the node's process to at start, as ros2_control's "
               'cpu_affinity; empty = where the OS schedules them (docs/realtime.md)',
@@ -213,15 +215,15 @@ def check_value(name: str, value: Any) -> Optional[str]:
     if spec is None:
         return None
     if spec.kind == 'double' and not math.isfinite(value):
-        return f'{name} must be finite'
+        return f'{name}: must be finite'
     if spec.kind == 'double[]' and not all(math.isfinite(v) for v in value):
-        return f'{name} must hold finite values'
+        return f'{name}: must hold finite values'
     if name == 'input.length_stddev' and (not value or min(value) < 0.0):
-        return f'{name} must hold one or n values >= 0 m'
+        return f'{name}: must hold one or n values >= 0 m'
     if name == 'cpu_affinity':
         return cpus_problem(name, value)
     if spec.choices and value not in spec.choices:
-        return f'{name} must be one of {spec.choices}, got {value!r}'
+        return f'{name}: must be one of {spec.choices}, got {value!r}'
     return None
 
 
@@ -232,7 +234,7 @@ def check_limits(name: str, value: Any) -> Optional[str]:
         return None
     lo, hi = spec.limits
     if not lo <= value <= hi:
-        return f'{name} must be in [{lo:g}, {hi:g}], got {value!r}'
+        return f'{name}: must be in [{lo:g}, {hi:g}], got {value!r}'
     return None
 
 
@@ -251,6 +253,15 @@ def merged(overrides: Mapping[str, Any]) -> Dict[str, Any]:
             raise ValueError(problem)
         values[name] = value
     return values
+
+
+def hardware_id_of(values: Mapping[str, Any], namespace: str) -> str:
+    """Return ``diagnostics.hardware_id``, or when empty: ``namespace`` / stewart_platform."""
+    given = values['diagnostics.hardware_id']
+    if given:
+        return given
+    namespace = namespace.strip('/')
+    return f'{namespace}/stewart_platform' if namespace else 'stewart_platform'
 
 
 def geometry_from_params(values: Mapping[str, Any]) -> Geometry:

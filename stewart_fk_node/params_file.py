@@ -23,7 +23,9 @@ means the same to the sim, the demo, replay, train and ``--check-params`` as to 
 - scalars are typed as rcl_yaml_param_parser types them (``5e-5`` is a double there, while
   PyYAML reads a string; quoted scalars are strings; ``[]`` leaves a parameter unset);
 - names rclpy owns (``use_sim_time``, ``qos_overrides.*``, ...) pass through; names nobody
-  declares are listed, as rclpy ignores them.
+  declares are listed, as rclpy ignores them;
+- a name given twice in one section (a repeated key, or ``a.b`` beside ``a: {b: ...}``)
+  takes the last value, as rcl does, and is listed with both lines to be warned about.
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 import re
 import sys
-from typing import Any, Callable, Dict, List, Optional, Tuple
+from typing import Any, Callable, Dict, Iterator, List, NamedTuple, Optional, Tuple
 
 from .params import BY_NAME, check_limits, check_value, NODE_NAME
 
@@ -50,6 +52,15 @@ _FLOAT = re.compile(r'\s*[+-]?((\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|inf(inity)?|nan)
 _KIND_OF = {bool: 'bool', int: 'int', float: 'double', str: 'string'}
 
 
+class Duplicate(NamedTuple):
+    """A parameter name given twice in one section: where first, where again (1-based)."""
+
+    section: str
+    name: str
+    first_line: int
+    line: int
+
+
 @dataclass(frozen=True)
 class ParamsFile:
     """
@@ -62,6 +73,8 @@ class ParamsFile:
     :ivar values: the table's parameters the applied sections set, checked against the table.
     :ivar passthrough: rclpy's own parameters they set (``use_sim_time``, ``qos_overrides.*``).
     :ivar unknown: names they set that neither the table nor rclpy has: the node ignores them.
+    :ivar duplicates: names given twice in one section of the file (any section), each as
+        :class:`Duplicate`: the last value stands, as in rcl.
     """
 
     path: str
@@ -71,6 +84,13 @@ class ParamsFile:
     values: Dict[str, Any]
     passthrough: Dict[str, Any]
     unknown: Tuple[str, ...]
+    duplicates: Tuple['Duplicate', ...] = ()
+
+    def duplicate_warnings(self) -> List[str]:
+        """Return one warning per name given twice in a section (none: an empty list)."""
+        return [f'params file {self.path!r}: {d.name} is given twice in section {d.section} '
+                f'(lines {d.first_line} and {d.line}): the value of line {d.line} is used, '
+                'as rcl uses the last' for d in self.duplicates]
 
     def stray_warning(self) -> Optional[str]:
         """Return the warning for a file none of whose sections applies, else None."""
@@ -140,9 +160,11 @@ def read_params_file(path: str, node_name: str = DEFAULT_NODE_NAME) -> ParamsFil
     sections: List[str] = []
     applied: List[str] = []
     flat: Dict[str, Any] = {}
+    duplicates: List[Duplicate] = []
     for key_node, body in document.value:
         key = _scalar_text(path, key_node, 'a node name')
         sections.append(key)
+        duplicates += _duplicates(key, body)
         if not section_applies(key, node_name):
             continue
         applied.append(key)
@@ -161,7 +183,7 @@ def read_params_file(path: str, node_name: str = DEFAULT_NODE_NAME) -> ParamsFil
         else:
             unknown.append(name)
     return ParamsFile(path, node_name, tuple(sections), tuple(applied), values, passthrough,
-                      tuple(unknown))
+                      tuple(unknown), tuple(duplicates))
 
 
 def load_params_file(path: str, node_name: str = DEFAULT_NODE_NAME,
@@ -169,13 +191,16 @@ def load_params_file(path: str, node_name: str = DEFAULT_NODE_NAME,
     """
     Return the table's parameters ``path`` sets for ``node_name``; a section must apply.
 
-    :param warn: called with :meth:`ParamsFile.unknown_warning` when the file sets names
-        the node does not have.
+    :param warn: called with each of :meth:`ParamsFile.duplicate_warnings`, and with
+        :meth:`ParamsFile.unknown_warning` when the file sets names the node does not have.
     :raises ValueError: naming the file (no section applies) or the parameter.
     """
     given = read_params_file(path, node_name).require_section()
-    if warn is not None and given.unknown:
-        warn(given.unknown_warning())
+    if warn is not None:
+        for warning in given.duplicate_warnings():
+            warn(warning)
+        if given.unknown:
+            warn(given.unknown_warning())
     return dict(given.values)
 
 
@@ -205,6 +230,35 @@ def _scalar_text(path: str, node, what: str) -> str:
     if not isinstance(node, yaml.ScalarNode):
         raise ValueError(f'params file {path!r}: {what} must be a plain name')
     return node.value
+
+
+def _duplicates(section: str, body) -> List[Duplicate]:
+    """Return the names given twice under ``section``'s ros__parameters, in file order."""
+    import yaml
+    seen: Dict[str, int] = {}
+    found: List[Duplicate] = []
+    if not isinstance(body, yaml.MappingNode):
+        return found  # _ros_parameters says what is wrong, where the section applies
+    for name_node, params in body.value:
+        if getattr(name_node, 'value', None) != 'ros__parameters' or \
+                not isinstance(params, yaml.MappingNode):
+            continue
+        for name, line in _names_and_lines(params, ''):
+            if name in seen:
+                found.append(Duplicate(section, name, seen[name], line))
+            seen[name] = line
+    return found
+
+
+def _names_and_lines(mapping, prefix: str) -> Iterator[Tuple[str, int]]:
+    """Yield each flattened parameter name of ``mapping`` with its 1-based line."""
+    import yaml
+    for name_node, value in mapping.value:
+        name = prefix + str(getattr(name_node, 'value', ''))
+        if isinstance(value, yaml.MappingNode):
+            yield from _names_and_lines(value, name + '.')
+        else:
+            yield name, name_node.start_mark.line + 1
 
 
 def _ros_parameters(path: str, key: str, body):
@@ -270,7 +324,7 @@ def _checked(path: str, name: str, value: Any) -> Any:
     kind = _KIND_OF[type(value[0])] + '[]' if isinstance(value, list) else \
         _KIND_OF[type(value)]
     if kind != spec.kind:
-        raise ValueError(f'params file {path!r}: {name} must be {spec.kind}, got {value!r} '
+        raise ValueError(f'params file {path!r}: {name}: must be {spec.kind}, got {value!r} '
                          f'({kind}; write 1.0, not 1, for a double)')
     problem = check_value(name, value) or check_limits(name, value)
     if problem:

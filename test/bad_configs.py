@@ -20,7 +20,8 @@ The node at its start (``--params-file``), ``stewart_fk_node --check-params`` an
 names the parameter (``says``); a door's own wording is in ``detail``.
 """
 
-from typing import Dict, NamedTuple, Tuple
+import re
+from typing import Dict, NamedTuple, Optional, Tuple
 
 NODE = 'node'
 CHECK = 'check-params'
@@ -51,11 +52,11 @@ BAD_CONFIGS = (
               'initial_guess.model_path', detail={CHECK: 'initial_guess.model_path: no such'}),
     BadConfig('    solver.max_iterations: 0\n', 'solver.max_iterations',
               detail={NODE: 'solver.max_iterations: Invalid parameter value (0)',
-                      CHECK: 'solver.max_iterations must be in [1, 1000]'}),
+                      CHECK: 'solver.max_iterations: must be in [1, 1000]'}),
     BadConfig("    solver.tolerance: 'tight'\n", 'solver.tolerance',
               detail={NODE: 'solver.tolerance: Trying to set parameter'}),
     BadConfig('    solver.threshold: 1\n', 'solver.threshold',
-              detail={REPLAY: 'solver.threshold must be double, got 1'}),
+              detail={REPLAY: 'solver.threshold: must be double, got 1'}),
     BadConfig('    cpu_affinity: [-1]\n', 'cpu_affinity: CPUs must be distinct numbers >= 0'),
     BadConfig('    realtime_priority: 100\n', 'realtime_priority',
               detail={NODE: 'realtime_priority: Invalid parameter value (100)'}),
@@ -74,6 +75,22 @@ def for_door(door: str) -> list:
     """Return (body, what the refusal must contain) of every row meant for ``door``."""
     return [(row.body, row.detail.get(door, row.says)) for row in BAD_CONFIGS
             if door in row.doors]
+
+
+# The README's promise for every refusal: ``configuration error: <parameter>: <why>`` (a
+# file's own problem after its name).
+REFUSAL = re.compile(r"configuration error: (params file '[^']*': )?(?P<parameter>[\w.]+): \S")
+
+
+def parameter_of(body: str) -> str:
+    """Return the parameter the row of ``body`` is about (what its refusal must name first)."""
+    return next(row.says for row in BAD_CONFIGS if row.body == body).split(':')[0]
+
+
+def refused_parameter(err: str) -> Optional[str]:
+    """Return the parameter a ``configuration error: <parameter>: <why>`` line names, or None."""
+    match = REFUSAL.search(err)
+    return match.group('parameter') if match else None
 
 
 def write(tmp_path, body: str) -> str:

@@ -157,6 +157,26 @@ def test_outside_workspace_status_for_the_mirror_image():
     assert result.status is Status.OUTSIDE_WORKSPACE
     assert result.residual_max_m < 1e-8
     assert 'assembly mode' in result.message
+    assert 'heave -1.' in result.message and '< workspace.min 0 m' in result.message
+
+
+@pytest.mark.parametrize('network', [False, True], ids=['centre', 'network'])
+def test_a_platform_outside_its_bounds_is_named_with_the_axis_and_the_bound(network):
+    from stewart_fk_node.initial_guess import load_initial_guess
+    paper = paper_preset()
+    narrow = Geometry(paper.base_points, paper.platform_points, paper.home_lengths,
+                      workspace_min=paper.workspace_min,
+                      workspace_max=np.r_[paper.workspace_max[:5], 0.2])
+    guess = load_initial_guess('', paper)[0] if network else None
+    solver = FKSolver(narrow, initial_guess=guess)
+    inside, outside = np.array([0.0, 0, 0, 0, 0, 0.195]), np.array([0.0, 0, 0, 0, 0, 0.205])
+    assert solver.solve(inverse_kinematics(narrow, inside)).success
+    warm = solver.solve(inverse_kinematics(narrow, outside))  # warm, then cold in the budget
+    cold = solver.solve(inverse_kinematics(narrow, outside))  # after a failure: cold only
+    for result in (warm, cold):
+        assert result.status is Status.OUTSIDE_WORKSPACE
+        assert 'another assembly mode, or the platform is outside the configured ' \
+            'workspace (heave 0.205 m > workspace.max 0.2 m)' in result.message
 
 
 def test_warm_cycles_reuse_c_and_previous_pose():

@@ -22,7 +22,7 @@ import subprocess
 import sys
 import time
 
-from bad_configs import for_door, NODE
+from bad_configs import for_door, NODE, parameter_of, refused_parameter
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
 import numpy as np
@@ -193,6 +193,7 @@ def test_bad_configuration_stops_the_node_with_a_clear_error(tmp_path, body, mes
         out, err = proc.communicate(timeout=30)
     assert proc.returncode != 0
     assert message in err
+    assert refused_parameter(err) == parameter_of(body), err
     assert 'Traceback' not in err
 
 

@@ -131,3 +131,52 @@ def test_raw_bytes_through_dds_publish_no_pose_rclpy_cannot_decode(graph):
     # Fast DDS itself drops many of them (no encapsulation header, too short): those that
     # arrive and rclpy cannot decode are counted.
     assert node.pipeline.stats.rejected.get('malformed', 0) > 0
+
+
+# A valid 6-leg message (no velocities) whose last 3 bytes are missing: its effort sequence's
+# count is 1 byte long. rclpy refuses it, and its 154- and 155-byte versions; with all 4 bytes
+# of the count (156) it is a message with no efforts.
+CUT = bytes.fromhex(
+    '0001000000d2496b982e0200010000000000000006000000060000006c65675f310040e1060000006c65'
+    '675f32000000060000006c65675f33000000060000006c65675f34000000060000006c65675f3500ece0'
+    '060000006c65675f36000000060000001e8f36455bcbcb3fd3bce3141dc9c53f1e8f36455bcbcb3fd3bc'
+    'e3141dc9c53fd3bce3141dc9c53fd3bce3141dc9c53f0000000000')
+
+
+def _cut_bag(path, raw, whole):
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from stewart_fk_node.tools.bag_io import typestore
+    writer = Writer(str(path), version=9, storage_plugin=StoragePlugin.MCAP)
+    writer.open()
+    connection = writer.add_connection('/joint_states', 'sensor_msgs/msg/JointState',
+                                       typestore=typestore())
+    for k, payload in enumerate([whole] * 5 + [raw, whole]):
+        writer.write(connection, 10**9 * (k + 1), payload)
+    writer.close()
+
+
+@pytest.mark.parametrize('missing', [3, 2, 1], ids=['153', '154', '155'])
+def test_a_message_cut_inside_its_effort_count_is_refused_on_every_path(graph, tmp_path,
+                                                                        missing):
+    from stewart_fk_node.cycle.batch import CycleBatch
+    from stewart_fk_node.tools.replay_main import main as replay_main
+    raw = CUT + b'\0' * (3 - missing)
+    whole = CUT + b'\0' * 3
+    assert len(raw) == 156 - missing and not rclpy_decodes(raw) and rclpy_decodes(whole)
+    node = start_node(graph)
+    published = []
+    node.outputs.pose.publish = published.append
+    stats = node.pipeline.stats
+    for _ in range(3):
+        node._on_joint_state(whole)  # the first goes the general way and arms the compiled one
+    assert len(published) == 3 and node._serialized.armed_layout() is not None
+    # Many messages per compiled call (the replay's): it stops before the cut one.
+    run = CycleBatch(node._serialized, 8).run([whole, raw, whole], [-1] * 3)
+    assert (run.count, run.missed) == (1, True)
+    malformed = stats.rejected.get('malformed', 0)
+    node._on_joint_state(raw)  # the compiled path's turn, armed for this layout
+    assert stats.rejected.get('malformed', 0) == malformed + 1 and len(published) == 3
+    # A bag holding it: refused with one line naming it, nothing written.
+    _cut_bag(tmp_path / 'in', raw, whole)
+    assert replay_main([str(tmp_path / 'in'), str(tmp_path / 'out'), '--no-progress']) == 2
+    assert not (tmp_path / 'out').exists()

@@ -20,7 +20,7 @@ import subprocess
 import sys
 import time
 
-from bad_configs import CHECK, for_door, write
+from bad_configs import CHECK, for_door, parameter_of, refused_parameter, write
 import pytest
 from stewart_fk_node.ros.cli import strip_ros_args
 from stewart_fk_node.ros.node_main import main
@@ -75,11 +75,13 @@ def _check_fails(capsys, path, problem):
     assert captured.err.startswith('stewart_fk_node: configuration error: ')
     assert problem in captured.err, captured.err
     assert len(captured.err.strip().splitlines()) == 1
+    return captured.err
 
 
 @pytest.mark.parametrize('body, problem', for_door(CHECK))
 def test_a_bad_file_is_a_configuration_error_naming_what(tmp_path, capsys, body, problem):
-    _check_fails(capsys, write(tmp_path, body), problem)
+    err = _check_fails(capsys, write(tmp_path, body), problem)
+    assert refused_parameter(err) == parameter_of(body), err
 
 
 def test_a_missing_file_is_a_configuration_error(tmp_path, capsys):

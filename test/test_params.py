@@ -58,6 +58,7 @@ def test_the_solver_defaults_are_the_tables():
 ])
 def test_check_value_says_what_a_descriptor_cannot(name, value, problem):
     assert problem in check_value(name, value)
+    assert check_value(name, value).startswith(f'{name}: ')  # '<parameter>: <why>'
 
 
 @pytest.mark.parametrize('name', ['use_sim_time',
@@ -77,7 +78,7 @@ def test_check_limits_is_the_descriptor_range():
 def test_merged_refuses_unknown_names_and_values_out_of_range():
     with pytest.raises(ValueError, match="unknown parameter 'solver.speed'"):
         merged({'solver.speed': 1.0})
-    with pytest.raises(ValueError, match='solver.tolerance must be in'):
+    with pytest.raises(ValueError, match='solver.tolerance: must be in'):
         merged({'solver.tolerance': 1.0})
     assert merged({'solver.tolerance': 1e-9})['solver.tolerance'] == 1e-9
 

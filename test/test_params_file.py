@@ -119,13 +119,13 @@ def test_a_file_for_another_node_name_is_said_plainly(tmp_path):
 
 @pytest.mark.parametrize('text, problem', [
     ("/**:\n  ros__parameters:\n    solver.tolerance: 'tight'\n",
-     'solver.tolerance must be double'),
+     'solver.tolerance: must be double'),
     ('/**:\n  ros__parameters:\n    solver.threshold: 1\n',
-     'solver.threshold must be double, got 1 (int; write 1.0, not 1, for a double)'),
+     'solver.threshold: must be double, got 1 (int; write 1.0, not 1, for a double)'),
     ('/**:\n  ros__parameters:\n    workspace.min: [1.0, 2]\n',
      'workspace.min: values of one type'),
     ('/**:\n  ros__parameters:\n    solver.max_iterations: 0\n',
-     'solver.max_iterations must be in [1, 1000]'),
+     'solver.max_iterations: must be in [1, 1000]'),
     ('stewart_fk_node:\n  other: 1\n', 'stewart_fk_node has no ros__parameters'),
     ('[1, 2]\n', 'expected a mapping of node names'),
     ('a: [\n', 'not valid YAML'),
@@ -148,3 +148,59 @@ def test_a_bad_node_name_is_refused(tmp_path, name):
     path = _file(tmp_path, "/**:\n  ros__parameters:\n    frame_id: 'a'\n")
     with pytest.raises(ValueError, match='node_name'):
         read_params_file(path, name)
+
+
+DUPLICATED = """/**:
+  ros__parameters:
+    geometry.home_length: 0.72
+    frame_id: 'rig'
+    geometry:
+      home_length: 0.719
+    frame_id: 'other'
+/robot2/stewart_fk_node:
+  ros__parameters:
+    solver.tolerance: 1.0e-9
+    solver:
+      tolerance: 1.0e-10
+"""
+
+
+def test_a_name_given_twice_in_a_section_is_listed_with_both_lines(tmp_path):
+    given = read_params_file(_file(tmp_path, DUPLICATED))
+    assert given.values['frame_id'] == 'other'  # as rcl: the last stands
+    assert given.values['geometry.home_length'] == 0.719
+    assert [tuple(d) for d in given.duplicates] == [
+        ('/**', 'geometry.home_length', 3, 6), ('/**', 'frame_id', 4, 7),
+        ('/robot2/stewart_fk_node', 'solver.tolerance', 10, 12)]  # a section of any node
+    warnings = given.duplicate_warnings()
+    assert len(warnings) == 3
+    assert 'geometry.home_length is given twice in section /** (lines 3 and 6): the value ' \
+        'of line 6 is used' in warnings[0]
+
+
+def test_every_loader_warns_of_each_duplicate(tmp_path, capsys):
+    from stewart_fk_node.ros.node_main import main
+    path = _file(tmp_path, DUPLICATED)
+    said = []
+    load_params_file(path, warn=said.append)
+    assert sum('is given twice' in line for line in said) == 3
+    assert main(['stewart_fk_node', '--check-params', path]) == 0
+    out = capsys.readouterr().out
+    assert sum(line.startswith('warning: ') and 'is given twice' in line
+               for line in out.splitlines()) == 3
+
+
+def test_a_node_with_a_duplicate_in_its_file_warns_naming_both_lines(tmp_path, ros_domain_id):
+    from stewart_fk_node.ros.parameters import report_params_file
+    path = _file(tmp_path, DUPLICATED)
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        node = Node('stewart_fk_node', context=context)
+        logged = []
+        node.get_logger().warning = logged.append  # what the node's log is told
+        report_params_file(node, path)
+        node.destroy_node()
+    finally:
+        rclpy.shutdown(context=context)
+    assert sum('is given twice' in line and 'lines' in line for line in logged) == 3

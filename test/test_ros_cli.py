@@ -37,6 +37,7 @@ from rcl_interfaces.srv import GetParameters, ListParameters, SetParameters
 from rclpy.parameter import Parameter, parameter_value_to_python
 from ros_harness import joint_state, pose_vector
 from stewart_fk_node.core import inverse_kinematics
+from stewart_fk_node.interface import TRAJECTORY_NAMES
 from stewart_fk_node.params import BY_NAME
 from stewart_fk_node.ros.node import StewartFKNode
 from stewart_fk_node.ros.node_main import main as node_main
@@ -123,14 +124,18 @@ def _launch_defaults():
 
 
 @pytest.mark.slow
-def test_a_namespaced_node_and_sim_run_the_platform_of_the_file(graph):
+@pytest.mark.parametrize('trajectory', ['launch', 'default'] + sorted(TRAJECTORY_NAMES))
+def test_a_namespaced_node_and_sim_run_the_platform_of_the_file(graph, trajectory):
     # What `ros2 launch ... params_file:=own_platform_example.yaml namespace:=robot1
-    # with_sim:=true` starts: both under /robot1, the sim with the launch file's trajectory.
-    trajectory = _launch_defaults()['trajectory']
+    # with_sim:=true` starts: both under /robot1, the sim with the launch file's trajectory;
+    # and what the Quick start's two `ros2 run` commands start with that file: the sim's
+    # default, or any trajectory by name.
+    chosen = {'launch': [Parameter('trajectory', value=_launch_defaults()['trajectory'])],
+              'default': []}.get(trajectory, [Parameter('trajectory', value=trajectory)])
     node = _node(graph, '/robot1', EXAMPLE)
     sim = graph.add(SimNode(context=graph.context, namespace='/robot1', parameter_overrides=[
-        Parameter('node_params_file', value=EXAMPLE), Parameter('trajectory', value=trajectory),
-        Parameter('rate', value=100.0)]))
+        Parameter('node_params_file', value=EXAMPLE), Parameter('rate', value=100.0),
+        *chosen]))
     assert node.pipeline.joint_names == sim.joint_names == [
         f'actuator_{i + 1}' for i in range(6)]
     assert node.pipeline.geometry.fingerprint() == sim.geometry.fingerprint()
@@ -149,6 +154,19 @@ def test_namespaced_nodes_are_told_apart_in_the_diagnostics(graph):
         s.name for a in arrays for s in a.status) or len(names) >= 2, timeout=10.0)
     assert names == {'robot1/stewart_fk_node: forward kinematics',
                      'robot2/stewart_fk_node: forward kinematics'}
+    # Aggregators and dashboards key by hardware_id: by default one per namespace.
+    assert {(s.name, s.hardware_id) for a in arrays for s in a.status} == {
+        ('robot1/stewart_fk_node: forward kinematics', 'robot1/stewart_platform'),
+        ('robot2/stewart_fk_node: forward kinematics', 'robot2/stewart_platform')}
+
+
+def test_the_hardware_id_is_the_parameters_when_given_and_stewart_platform_at_the_root(graph):
+    assert _node(graph).hardware_id == 'stewart_platform'
+    node = graph.add(StewartFKNode(context=graph.context, namespace='/lab/robot3',
+                                   parameter_overrides=[
+                                       Parameter('diagnostics.hardware_id', value='rig_7')]))
+    assert node.hardware_id == 'rig_7'
+    assert _node(graph, '/lab/robot4').hardware_id == 'lab/robot4/stewart_platform'
 
 
 def _ros2cli_value(text):

@@ -108,6 +108,32 @@ def test_sim_refuses_a_bad_parameter_naming_it(graph, name, value, message):
         _sim(graph, **{name: value})
 
 
+# The example platform with a yaw range too narrow for the paper's joint-space motion.
+NARROW_YAW = {'workspace.min': [-0.2, -0.2, -0.05, -0.08, -0.08, -0.05],
+              'workspace.max': [0.2, 0.2, 0.05, 0.08, 0.08, 0.12]}
+
+
+def test_a_motion_that_leaves_the_workspace_is_refused_naming_where(graph, tmp_path):
+    example = os.path.join(ROOT, 'config', 'own_platform_example.yaml')
+    with pytest.raises(ValueError, match=r"trajectory: 'actuators_1_3' leaves the workspace "
+                                         r'of this platform \(yaw -?0\.\d+ at t = '):
+        _sim(graph, node_params_file=example, trajectory='actuators_1_3', **NARROW_YAW)
+    for name in ('eq23', 'all_axes', 'steps'):  # defined in pose space: mapped into it
+        assert _sim(graph, node_params_file=example, trajectory=name, **NARROW_YAW)
+    params = tmp_path / 'narrow.yaml'
+    params.write_text(open(example).read().replace(
+        'workspace.min: [-0.2, -0.2, -0.3,', 'workspace.min: [-0.2, -0.2, -0.05,').replace(
+        'workspace.max: [0.2, 0.2, 0.3,', 'workspace.max: [0.2, 0.2, 0.05,'))
+    done = subprocess.run([os.path.join(sys.prefix, 'lib', 'stewart_fk_node', 'stewart_fk_sim'),
+                           '--ros-args', '--params-file', str(params), '-p',
+                           f'node_params_file:={params}', '-p', 'trajectory:=actuators_1_3'],
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2
+    assert done.stderr.startswith('stewart_fk_sim: configuration error: trajectory: '
+                                  "'actuators_1_3' leaves the workspace"), done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1
+
+
 def test_demo_runs_the_main_job_and_summarizes(ros_domain_id):
     done = subprocess.run([sys.executable, '-m', 'stewart_fk_node.tools.demo_main', '--duration',
                            '2', '--rate', '250'], capture_output=True, text=True, timeout=120,

@@ -37,7 +37,8 @@ def bag(tmp_path):
 
 def test_three_thresholds_give_three_rows_and_a_recommended_one(bag, tmp_path, capsys):
     report, png = tmp_path / 'sweep.json', tmp_path / 'sweep.png'
-    assert _replay(bag, '--sweep', 'solver.threshold=1.0e-5,1.0e-4,1.0e-3', '--report', report,
+    # As a user types them: rcl's parameter files read 1e-5 as a double too.
+    assert _replay(bag, '--sweep', 'solver.threshold=1e-5,1e-4,1e-3', '--report', report,
                    '--plot', png) == 0
     data = json.loads(report.read_text())
     assert data['parameter'] == 'solver.threshold'
@@ -93,9 +94,20 @@ def test_a_row_counts_the_work_the_general_way_does(bag, name, value):
     assert 0 < row.solve_time_median_us <= row.solve_time_p99_us
 
 
-@pytest.mark.parametrize('text', ['solver.tolerance=1.0', 'frame_id=a', 'solver.threshold=5e-5',
-                                  'solver.threshold=1', 'solver.max_iterations=0',
-                                  'solver.auto_threshold=1'])
+@pytest.mark.parametrize('text, values', [
+    ('solver.threshold=5e-5', [5e-5]), ('solver.threshold=1.0e-5, 2E-4', [1e-5, 2e-4]),
+    ('solver.threshold=1', [1.0]), ('solver.max_iterations=3,0x10', [3, 16]),
+    ('solver.auto_threshold=true,off', [True, False]),
+])
+def test_values_are_read_by_the_parameters_type_as_a_params_file_reads_them(text, values):
+    name, got = parse_sweep(text)
+    assert name == text.split('=')[0]
+    assert got == values and [type(v) for v in got] == [type(v) for v in values]
+
+
+@pytest.mark.parametrize('text', ['solver.tolerance=1.0', 'frame_id=a', 'solver.threshold=big',
+                                  'solver.threshold=true', 'solver.max_iterations=1.5',
+                                  'solver.max_iterations=0', 'solver.auto_threshold=1'])
 def test_a_refused_value_reads_as_ros2_param_set_refuses_it(graph, text):
     name, value = text.split('=')
     with pytest.raises(ValueError) as caught:

@@ -111,7 +111,8 @@ class ColdStarts:
                     return self._cold_result(pose, last, spent, source, jump)
                 last = last._replace(
                     status=Status.OUTSIDE_WORKSPACE,
-                    message=STATUS_CODES[kernel.OUTSIDE_WORKSPACE][1])
+                    message=STATUS_CODES[kernel.OUTSIDE_WORKSPACE][1].format(
+                        outside=engine.outside()))
         return self._cold_result(tuple(engine.pose.tolist()), last, spent, source, jump)
 
     def _cold_compiled(self, warm: KernelResult, values: Sequence[float]

@@ -32,8 +32,8 @@ import numpy as np
 from . import kernel
 from .geometry import Geometry, WORKSPACE_SLACK
 from .kernel import KernelArrays, KernelResult
-from .results import (NON_FINITE, NOT_NUMBERS, Status, STATUS_CODES, UNREACHABLE,
-                      WRONG_COUNT)
+from .results import (NON_FINITE, NOT_NUMBERS, outside_of, Status, STATUS_CODES,
+                      UNREACHABLE, WRONG_COUNT)
 
 
 class StepRule(str, enum.Enum):
@@ -192,6 +192,11 @@ class Engine:
         """Whether ``pose`` lies within the geometry's workspace bounds."""
         return kernel.in_bounds(self.pose, self.low, self.high)
 
+    def outside(self) -> str:
+        """Name the axis of ``pose`` furthest outside the workspace bounds, and the bound."""
+        return outside_of(self.pose.tolist(), self.geometry.workspace_min.tolist(),
+                          self.geometry.workspace_max.tolist())
+
     def iterate(self, worst: float, total: float, threshold: float, tolerance: float,
                 budget: int, rule: StepRule, renew_ratio: float = 1.0,
                 c_at_handover: bool = True) -> Outcome:
@@ -214,7 +219,9 @@ class Engine:
         """Turn a kernel result into a status and a message."""
         status, message, jump = STATUS_CODES[result.code]
         if message:
+            outside = '' if result.code != kernel.OUTSIDE_WORKSPACE else self.outside()
             message = message.format(budget=budget, worst=result.worst,
-                                     condition=result.condition, lambda_min=kernel.LAMBDA_MIN)
+                                     condition=result.condition, lambda_min=kernel.LAMBDA_MIN,
+                                     outside=outside)
         return Outcome(status, result.worst, result.gnrmd_iterations,
                        result.simplified_iterations, result.factorizations, message, jump)

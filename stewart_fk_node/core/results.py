@@ -24,9 +24,10 @@ from __future__ import annotations
 
 import enum
 import math
-from typing import NamedTuple, Tuple
+from typing import NamedTuple, Sequence, Tuple
 
 from . import kernel
+from .geometry import POSE_NAMES
 
 # What is wrong with the input of an INVALID_INPUT result (FKResult.input_error).
 WRONG_COUNT = 'wrong_count'
@@ -132,14 +133,34 @@ STATUS_CODES = {
                         ''),
     kernel.DIVERGED: (Status.NO_DESCENT, 'the iteration diverged (non-finite residual)', ''),
     kernel.OUTSIDE_WORKSPACE: (Status.OUTSIDE_WORKSPACE,
-                               'converged outside the workspace bounds (another assembly mode)',
-                               ''),
+                               'converged outside the workspace bounds: another assembly mode, '
+                               'or the platform is outside the configured workspace '
+                               '({outside})', ''),
     kernel.BAD_INPUT: (Status.INVALID_INPUT, '', ''),
     kernel.INPUT_JUMP: (Status.MAX_ITERATIONS, 'input jump of {worst:.3g} m', 'input'),
     kernel.BRANCH_JUMP: (Status.MAX_ITERATIONS,
                          'the pose jumped further than the input change explains (branch '
                          'guard) and no iterations were left to solve it again', 'branch'),
 }
+
+
+def outside_of(pose: Sequence[float], low: Sequence[float], high: Sequence[float]) -> str:
+    """
+    Name the axis of ``pose`` furthest outside [``low``, ``high``] and its bound.
+
+    For the outside-workspace message: ``'heave 0.231 m > workspace.max 0.12 m'``. The
+    distance is taken relative to each axis' range, so radians and metres compare.
+    """
+    worst, text = 0.0, 'within the bounds'
+    for k, name in enumerate(POSE_NAMES):
+        unit = 'rad' if k < 3 else 'm'
+        span = max(high[k] - low[k], 1e-12)
+        for over, sign, bound, which in ((pose[k] - high[k], '>', high[k], 'max'),
+                                         (low[k] - pose[k], '<', low[k], 'min')):
+            if over / span > worst:
+                worst = over / span
+                text = f'{name} {pose[k]:.4g} {unit} {sign} workspace.{which} {bound:.4g} {unit}'
+    return text
 
 
 def jump_of(code: int) -> str:

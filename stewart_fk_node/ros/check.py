@@ -67,6 +67,7 @@ def check_params_file(path: str, node_name: str = DEFAULT_NODE_NAME) -> List[str
     lines.append('resolved parameters:')
     lines += [f'  {spec.name}: {_shown(values[spec.name])}' for spec in PARAMS]
     lines += [f'  {name}: {_shown(value)} (rclpy)' for name, value in given.passthrough.items()]
+    lines += ['warning: ' + warning for warning in given.duplicate_warnings()]
     if given.unknown:
         lines.append('warning: ' + given.unknown_warning())
     return lines

@@ -26,6 +26,7 @@ import time
 from typing import Any, Dict, List, Optional, Sequence
 
 from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.lifecycle import LifecycleState, Node as LifecycleNode, TransitionCallbackReturn
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -45,6 +46,7 @@ from ..cycle.outputs import OutputPlan
 from ..diagnostics import (diagnostic_fields, LEVEL_OK, LEVEL_WARN, stats_status_name,
                            status_name)
 from ..interface import JOINT_STATES
+from ..params import hardware_id_of
 from ..pipeline import FKPipeline
 from ..stamps import InputStamps
 from ..wire import cdr
@@ -105,7 +107,7 @@ class FKShell:
         self._markers = PlatformMarkers(pipeline.geometry, values['frame_id'])
         self._plan = OutputPlan.of(
             values['frame_id'], values['platform_frame_id'], pipeline.estimates.variances_m2,
-            stats_status_name(self.display_name), values['diagnostics.hardware_id'],
+            stats_status_name(self.display_name), self.hardware_id,
             (self._markers.template, self._markers.offsets), MARKER_PERIOD_S)
         self._serialized = SerializedCycle(pipeline, self._joint_states, self._plan,
                                            self._input_clock.stamps.code)
@@ -121,7 +123,7 @@ class FKShell:
         self.outputs = NodeOutputs(
             self, self.pipeline, self._plan, self._markers, values['frame_id'],
             values['platform_frame_id'], stats_status_name(self.display_name),
-            values['diagnostics.hardware_id'], values['tf.publish'])
+            self.hardware_id, values['tf.publish'])
         # input.queue_depth is the default; qos_overrides./joint_states.subscription.* win.
         qos = QoSProfile(depth=values['input.queue_depth'],
                          reliability=qos_profile_sensor_data.reliability,
@@ -132,23 +134,26 @@ class FKShell:
         self._subscription = self.create_subscription(
             JointState, JOINT_STATES.name, self._on_joint_state, qos, raw=True,
             qos_overriding_options=QoSOverridingOptions.with_default_policies(),
-            event_callbacks=SubscriptionEventCallbacks(
-                message_lost=lambda info: self.pipeline.stats.record_lost(
-                    info.total_count_change)))
+            event_callbacks=SubscriptionEventCallbacks(message_lost=self._on_lost))
         self._last_input_ns = None
         self._period_start_ns = time.monotonic_ns()
         self._diag_timer = self.create_timer(values['diagnostics.period'],
-                                             self._publish_diagnostics)
+                                             self._on_diagnostics_timer)
         self._active = True
         self.get_logger().info(_interface_line(self._subscription, self.outputs))
 
     def deactivate(self) -> None:
-        """Destroy the subscription, the publishers and the timer: nothing in, nothing out."""
+        """
+        Destroy the subscription, the publishers and the timer: nothing in, nothing out.
+
+        An event the executor took before (an input, a timer tick) may still be handled after
+        this: each callback begins by checking that the outputs it needs are there.
+        """
         self._active = False
+        outputs, self.outputs = self.outputs, None
         self.destroy_timer(self._diag_timer)
         self.destroy_subscription(self._subscription)
-        self.outputs.destroy()
-        self.outputs = None
+        outputs.destroy()
 
     def cleanup(self) -> None:
         """Release the pipeline, the model and the serialized path."""
@@ -160,6 +165,11 @@ class FKShell:
     def display_name(self) -> str:
         """Return the name in the status names: the fully qualified one, without the '/'."""
         return self.get_fully_qualified_name().lstrip('/')
+
+    @property
+    def hardware_id(self) -> str:
+        """Return the diagnostics' hardware_id: the parameter's, else from the namespace."""
+        return hardware_id_of(self._values, self.get_namespace())
 
     @property
     def parameter_values(self) -> Dict[str, Any]:
@@ -180,7 +190,7 @@ class FKShell:
                 self._diag_timer.cancel()
                 self.destroy_timer(self._diag_timer)
                 self._diag_timer = self.create_timer(parameter.value,
-                                                     self._publish_diagnostics)
+                                                     self._on_diagnostics_timer)
 
     # -- the cycle --------------------------------------------------------------------------
 
@@ -188,22 +198,32 @@ class FKShell:
         # Raw in, serialized out: in the steady state one compiled call writes every wanted
         # output (cycle.fast_path), stamped as input.stamp says; the rest goes the general
         # way: decode, process, publish.
-        clock = self._input_clock
-        # Under /clock the compiled cycle cannot read the ROS clock: it is handed it.
-        receipt_ns = clock.receipt_ns(raw) if clock.receipt_from_ros else -1
-        serialized = self._serialized
-        run = serialized.run(raw, receipt_ns)
-        self._last_input_ns = time.monotonic_ns()
-        kind = run.kind
-        if kind is KIND_MISS:
-            self._general(raw, receipt_ns)
+        outputs = self.outputs
+        if outputs is None:
+            # Taken before a deactivate, handled after it (both executors run transitions
+            # and callbacks on one thread): dropped, as an inactive node drops its input.
             return
-        if serialized.by_node != clock.stamps.last_by_node:
-            clock.follow_stamping(serialized.by_node)
-        if kind is KIND_WRITTEN:
-            self.outputs.publish_written()
-        else:  # read, and solved past a failed warm cycle
-            self.outputs.publish_cycle(run.stamp_ns, run.cycle, run.velocities)
+        try:
+            clock = self._input_clock
+            # Under /clock the compiled cycle cannot read the ROS clock: it is handed it.
+            receipt_ns = clock.receipt_ns(raw) if clock.receipt_from_ros else -1
+            serialized = self._serialized
+            run = serialized.run(raw, receipt_ns)
+            self._last_input_ns = time.monotonic_ns()
+            kind = run.kind
+            if kind is KIND_MISS:
+                self._general(raw, receipt_ns)
+                return
+            if serialized.by_node != clock.stamps.last_by_node:
+                clock.follow_stamping(serialized.by_node)
+            if kind is KIND_WRITTEN:
+                outputs.publish_written()
+            else:  # read, and solved past a failed warm cycle
+                outputs.publish_cycle(run.stamp_ns, run.cycle, run.velocities)
+        except _rclpy.RCLError:
+            # SIGINT shut the context down while this cycle ran: its outputs go nowhere.
+            if self.context.ok():
+                raise
 
     def _general(self, raw: bytes, receipt_ns: int) -> None:
         """Decode, solve and publish a message the compiled cycle did not read."""
@@ -228,9 +248,24 @@ class FKShell:
         self._serialized.arm()
         self.outputs.publish_cycle(stamp_ns, cycle, velocities)
 
+    def _on_lost(self, info) -> None:
+        """Count the inputs DDS reports lost, while there is a pipeline to count them."""
+        pipeline = self.pipeline
+        if pipeline is not None:
+            pipeline.stats.record_lost(info.total_count_change)
+
+    def _on_diagnostics_timer(self) -> None:
+        if self.outputs is None:  # a tick taken before a deactivate
+            return
+        try:
+            self._publish_diagnostics()
+        except _rclpy.RCLError:
+            if self.context.ok():
+                raise
+
     def _publish_diagnostics(self) -> None:
         # Encoded to CDR directly: built as rclpy message objects (~35 KeyValues) the status
-        # took 1.45 ms of the executor thread, a stall of the next input once per period.
+        # would stall the executor thread, and so the next input, once per period.
         now_ns = time.monotonic_ns()
         period_s = max((now_ns - self._period_start_ns) * 1e-9, 1e-9)
         self._period_start_ns = now_ns
@@ -253,7 +288,7 @@ class FKShell:
         sec, nanosec = divmod(clock_ns, 1_000_000_000)
         self.outputs.diagnostics.publish(cdr.diagnostic_array(
             sec, nanosec, '', level[0], status_name(self.display_name), message,  # one byte
-            self._values['diagnostics.hardware_id'], values))
+            self.hardware_id, values))
 
 
 class StewartFKNode(FKShell, Node):

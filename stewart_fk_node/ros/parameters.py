@@ -124,12 +124,18 @@ def check_parameters(parameters: List[Parameter]) -> SetParametersResult:
 
 
 def report_params_file(node: Node, path: str) -> None:
-    """Warn about a ``--params-file`` that gives ``node`` nothing (a namespace it misses)."""
+    """
+    Warn about a ``--params-file`` that gives ``node`` nothing (a namespace it misses).
+
+    Also about names it gives twice in a section and names the node does not have.
+    """
     try:
         given = read_params_file(path, node.get_fully_qualified_name())
     except ValueError as exc:  # rcl took it, so this is what rcl reads otherwise
         node.get_logger().warning(str(exc))
         return
+    for duplicate in given.duplicate_warnings():
+        node.get_logger().warning(duplicate)
     warning = given.stray_warning()
     if warning:
         node.get_logger().warning(warning + '; running with the defaults')

@@ -22,6 +22,7 @@ the trajectories of :mod:`stewart_fk_node.core.trajectories`, and the true pose 
 
 from __future__ import annotations
 
+import math
 from typing import Any, Dict
 
 from geometry_msgs.msg import PoseStamped
@@ -33,8 +34,8 @@ from rclpy.task import Future
 from sensor_msgs.msg import JointState
 
 from .parameters import declare_from_table
-from ..core import FKSolver, Geometry
-from ..core.trajectories import sample, TRAJECTORIES
+from ..core import FKSolver, Geometry, Status
+from ..core.trajectories import outside_workspace, sample, TRAJECTORIES
 from ..core.transforms import rpy_to_quaternion
 from ..interface import SIM_PARAMS
 from ..params import geometry_from_params, joint_names_of, NODE_NAME
@@ -46,11 +47,24 @@ NODE_PARAMETERS = ('geometry.', 'workspace.', 'joint_names', 'input.length_mode'
 
 
 def true_poses(geometry: Geometry, trajectory: str, times: np.ndarray):
-    """Displacements and poses; poses of joint-space motions by a tight FK solve."""
+    """
+    Displacements and poses; poses of joint-space motions by a tight FK solve.
+
+    :raises ValueError: naming ``trajectory`` when the motion leaves the workspace bounds of
+        ``geometry`` (the node would publish no pose there).
+    """
     disp, poses = sample(trajectory, geometry, times)
     if poses is None:
         solver = FKSolver(geometry, tolerance_m=1e-12, max_iterations=50)
-        poses = np.array([solver.solve(d).pose for d in disp])
+        results = [solver.solve(d) for d in disp]
+        # A pose outside the bounds is still the legs' pose: it says where the motion went.
+        poses = np.array([r.pose if r.success or r.status is Status.OUTSIDE_WORKSPACE
+                          else (math.nan,) * 6 for r in results])
+    where = outside_workspace(geometry, poses, times)
+    if where is not None:
+        raise ValueError(f'trajectory: {trajectory!r} leaves the workspace of this platform '
+                         f'({where}); choose another (one of {sorted(TRAJECTORIES)}) or widen '
+                         'workspace.min/max')
     return disp, poses
 
 
@@ -113,6 +127,8 @@ class SimNode(Node):
             return {}
         node_name = self.get_namespace().rstrip('/') + '/' + NODE_NAME
         given = read_params_file(sim['node_params_file'], node_name)
+        for duplicate in given.duplicate_warnings():
+            self.get_logger().warning(duplicate)
         warning = given.stray_warning()
         if warning:  # the node gets the defaults too, and says the same
             self.get_logger().warning(warning)

@@ -37,7 +37,7 @@ from ..cycle.fast_path import KIND_WRITTEN, SerializedCycle
 from ..cycle.outputs import OutputPlan
 from ..diagnostics import stats_array, stats_status_name
 from ..interface import TF
-from ..params import NODE_NAME
+from ..params import hardware_id_of, NODE_NAME
 from ..pipeline import Cycle, FKPipeline
 from ..stamps import InputStamps
 from ..wire import cdr
@@ -132,7 +132,7 @@ class _Output:
         self._plan: Optional[OutputPlan] = None
         self._frame_id = values['frame_id']
         self._platform_frame_id = values['platform_frame_id']
-        self._hardware_id = values['diagnostics.hardware_id']
+        self._hardware_id = hardware_id_of(values, '/')
         self._csv = csv.writer(csv_handle) if csv_handle is not None else None
         if self._csv is not None:
             self._csv.writerow(CSV_COLUMNS)

@@ -15,12 +15,13 @@
 """
 ``stewart_fk_replay IN --sweep NAME=V1,V2,...``: one bag solved once per value of a setting.
 
-Any settable solver parameter; the values are read as ``ros2 param set`` reads them (YAML) and
-refused with the words ``ros2 param set`` would print. Each value's run is the node's
-pipeline over every JointState of the bag, as the replay runs it (the node's compiled cycle,
-so each solve time is the one the node would report); the table gives the work and the time
-per input, and the recommended value is the fastest median with no failure (ties: the
-smaller p99).
+Any settable solver parameter; each value is read by the parameter's type, as a parameters
+file types it (``1e-5`` and ``1`` are numbers for a double), and a value of another type
+or out of range is refused with the words ``ros2 param set`` would print. Each value's run
+is the node's pipeline over every JointState of the bag, as the replay runs it (the node's
+compiled cycle, so each solve time is the one the node would report); the table gives the
+work and the time per input, and the recommended value is the fastest median with no
+failure (ties: the smaller p99).
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ from typing import Any, Dict, List, NamedTuple, Optional, Sequence, Tuple
 import numpy as np
 
 from ..params import BY_NAME, check_value
+from ..params_file import rcl_scalar
 
 
 @dataclass(frozen=True)
@@ -51,13 +53,15 @@ class SweepRow:
 
 def parse_sweep(text: str) -> Tuple[str, List[Any]]:
     """
-    Return (name, values) of ``NAME=V1,V2,...``, each value as ``ros2 param set`` takes it.
+    Return (name, values) of ``NAME=V1,V2,...``, each value read by the parameter's type.
+
+    Scalars are typed as rcl types a parameters file (:func:`params_file.rcl_scalar`); for a
+    double an integer is its value as a double (a user types 1e-5 or 1 for a threshold).
 
     :raises ValueError: with the refusal ``ros2 param set`` prints (``Setting parameter
         failed: ...``) for a read-only parameter, another type or a value out of range; or
         naming the parameter when it is not one of the node's.
     """
-    import yaml
     name, sep, listed = text.partition('=')
     spec = BY_NAME.get(name)
     if sep and listed and spec is not None and spec.read_only:
@@ -70,10 +74,9 @@ def parse_sweep(text: str) -> Tuple[str, List[Any]]:
                          f'({", ".join(settable)}), got {text!r}')
     values = []
     for item in listed.split(','):
-        try:
-            value = yaml.safe_load(item)
-        except yaml.YAMLError:
-            value = item
+        value = rcl_scalar(item.strip())
+        if spec.kind == 'double' and type(value) is int:
+            value = float(value)
         values.append(_checked(name, spec, value))
     if len(set(map(repr, values))) != len(values):
         raise ValueError(f'--sweep: {name} values repeat: {listed}')
