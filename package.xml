@@ -19,6 +19,8 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <!-- stewart_fk_calibrate (scipy.optimize.least_squares) -->
+  <exec_depend>python3-scipy</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>tf2_msgs</exec_depend>
   <!-- numba, onnxruntime and rosbags have no apt package on Ubuntu 24.04 (noble has no

@@ -38,6 +38,14 @@ SIM_PARAMS = {
     'seed': (0, 'seed of the noise'),
     'reliability': ('reliable', "QoS of joint_states: 'reliable' or 'best_effort'"),
     'frame_id': ('stewart_base', 'frame of the true pose'),
+    'true_geometry_error_m': (0.0, 'the simulated platform differs from its file: every '
+                              'joint coordinate and home length off by a normal error of '
+                              'this size (m)'),
+    'true_geometry_seed': (0, 'the seed of that error'),
+    'tracker.rate': (0.0, 'Hz of a measured pose on tracker_pose (PoseStamped, base frame), '
+                          '0 = none'),
+    'tracker.position_noise_m': (2e-5, 'its noise per axis (m)'),
+    'tracker.angle_noise_rad': (3.5e-5, 'its noise per angle (rad)'),
     'node_params_file': ('', "the node's parameters file: the platform (geometry, "
                              'joint_names, input.length_mode) from the sections that apply '
                              'to stewart_fk_node in this namespace'),

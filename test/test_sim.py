@@ -186,3 +186,22 @@ def test_demo_ctrl_c_summarizes_and_stops_its_node(ros_domain_id, rate):
     assert re.search(r'^summary: \d+ inputs in [0-9.]+ s, \d+ poses', out, re.MULTILINE), out
     assert 'Traceback' not in err
     assert not os.path.exists(f'/proc/{node_pids[0]}')  # stopped and reaped, no orphan
+
+
+def test_sim_is_a_platform_off_its_file_measured_by_a_tracker(graph):
+    from stewart_fk_node.core import paper_preset
+    sim = _sim(graph, rate=200.0, trajectory='all_axes', true_geometry_error_m=5e-4,
+               true_geometry_seed=4, **{'tracker.rate': 50.0})
+    assert sim.true_geometry.fingerprint() != paper_preset().fingerprint()
+    measured = graph.collect(PoseStamped, 'tracker_pose')
+    joints, pairs = _paired(graph, sim, count=60)
+    assert graph.spin_until(lambda: len(measured) >= 20)
+    for joint, truth in pairs:  # the legs are the built platform's, not the file's
+        np.testing.assert_allclose(joint.position, inverse_kinematics(
+            sim.true_geometry, np.array(pose_vector(truth))), atol=1e-9)
+    truths = {(t.header.stamp.sec, t.header.stamp.nanosec): pose_vector(t) for _, t in pairs}
+    errors = np.array([np.subtract(pose_vector(m), truths[key]) for m in measured
+                       if (key := (m.header.stamp.sec, m.header.stamp.nanosec)) in truths])
+    assert len(errors) >= 5
+    assert np.all(np.abs(errors[:, 3:]) < 5 * 2e-5) and np.all(np.abs(errors[:, :3]) < 5 * 3.5e-5)
+    assert errors[:, 3:].std() > 2e-6  # noisy, as the tracker's noise says

@@ -214,3 +214,19 @@ def symmetric_geometry(
 def paper_preset() -> Geometry:
     """Return the default geometry: the paper's Table 1 with the joint-pair layout."""
     return symmetric_geometry()
+
+
+def perturbed(geometry: Geometry, error_m: float, seed: int = 0) -> Geometry:
+    """
+    Return ``geometry`` built off its drawing: each joint coordinate and home length off.
+
+    Each by a normal error of standard deviation ``error_m`` (m), from ``seed``.
+
+    The simulated driver's platform (``true_geometry_error_m``) and the calibration's tests.
+    """
+    rng = np.random.default_rng(seed)
+    return Geometry(geometry.base_points + rng.normal(0.0, error_m, geometry.base_points.shape),
+                    geometry.platform_points
+                    + rng.normal(0.0, error_m, geometry.platform_points.shape),
+                    geometry.home_lengths + rng.normal(0.0, error_m, geometry.n_legs),
+                    geometry.workspace_min, geometry.workspace_max)

@@ -17,7 +17,9 @@ stewart_fk_sim: a simulated platform driver.
 
 Publishes sensor_msgs/JointState on ``joint_states`` at ``rate`` Hz (timer-paced) from one of
 the trajectories of :mod:`stewart_fk_node.core.trajectories`, and the true pose on
-``platform_pose_true`` with the same stamp. Geometry and joint parameters are the node's.
+``platform_pose_true`` with the same stamp. Geometry and joint parameters are the node's; with
+``true_geometry_error_m`` the simulated platform is built off that geometry, and with
+``tracker.rate`` a tracker measures its pose on ``tracker_pose`` (a calibration recording).
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ from sensor_msgs.msg import JointState
 
 from .parameters import declare_from_table
 from ..core import FKSolver, Geometry, Status
+from ..core.geometry import perturbed
 from ..core.trajectories import outside_workspace, sample, TRAJECTORIES
 from ..core.transforms import rpy_to_quaternion
 from ..interface import SIM_PARAMS
@@ -88,6 +91,10 @@ class SimNode(Node):
             raise ValueError(f"reliability: 'reliable' or 'best_effort', got "
                              f"{sim['reliability']!r}")
         self.geometry = geometry_from_params(values)
+        # The platform as built: its drawing (the node's file) off by a normal error.
+        self.true_geometry = perturbed(self.geometry, float(sim['true_geometry_error_m']),
+                                       int(sim['true_geometry_seed'])) \
+            if sim['true_geometry_error_m'] > 0.0 else self.geometry
         self._names = joint_names_of(values, self.geometry.n_legs)
         self._length_mode = values['input.length_mode']
         self._rate = float(sim['rate'])
@@ -99,9 +106,9 @@ class SimNode(Node):
         # One trajectory period ahead (20 s covers every motion's period), computed once.
         self._block = int(round(20.0 * self._rate))
         self._times = np.arange(self._block) / self._rate
-        self._disp, self._poses = true_poses(self.geometry, self._trajectory, self._times)
+        self._disp, self._poses = true_poses(self.true_geometry, self._trajectory, self._times)
         if self._length_mode == 'length':
-            self._disp = self._disp + self.geometry.home_lengths
+            self._disp = self._disp + self.true_geometry.home_lengths
         reliability = (ReliabilityPolicy.RELIABLE if sim['reliability'] == 'reliable'
                        else ReliabilityPolicy.BEST_EFFORT)
         self._joint_pub = self.create_publisher(
@@ -113,6 +120,7 @@ class SimNode(Node):
         self._true_writer = cdr.PoseStampedWriter(self._frame_id)
         self._true_pose7 = [(x, y, z, *rpy_to_quaternion(roll, pitch, yaw))
                             for roll, pitch, yaw, x, y, z in self._poses.tolist()]
+        self._tracker = _Tracker(self, sim) if sim['tracker.rate'] > 0.0 else None
         self.sent = 0
         self.finished = False
         self.done = Future()  # completes after `duration`
@@ -133,6 +141,10 @@ class SimNode(Node):
         if warning:  # the node gets the defaults too, and says the same
             self.get_logger().warning(warning)
         return given.values
+
+    def true_pose(self, k: int) -> np.ndarray:
+        """Return the true pose of sample ``k`` of the trajectory's block."""
+        return self._poses[k]
 
     @property
     def joint_names(self) -> list:
@@ -160,4 +172,36 @@ class SimNode(Node):
             positions = positions + self._rng.normal(0.0, self._noise, positions.shape)
         self._joint_pub.publish(self._joint_writer.write(sec, nanosec, positions.tolist()))
         self._true_pub.publish(self._true_writer.write(sec, nanosec, *self._true_pose7[k]))
+        self.last_sample = (sec, nanosec, k)
         self.sent += 1
+
+
+class _Tracker:
+    """
+    A tracker beside the driver: the platform's pose with noise on ``tracker_pose``.
+
+    At ``tracker.rate`` it measures the sample the driver published last, stamped as that
+    JointState (a tracker synchronised with the driver), with normal noise per axis
+    (``tracker.position_noise_m``) and per roll, pitch and yaw (``tracker.angle_noise_rad``).
+    """
+
+    def __init__(self, sim: SimNode, params: Dict[str, Any]) -> None:
+        if not params['tracker.position_noise_m'] >= 0.0 or \
+                not params['tracker.angle_noise_rad'] >= 0.0:
+            raise ValueError('tracker.position_noise_m, tracker.angle_noise_rad: must be >= 0')
+        self._sim = sim
+        self._noise = np.array([params['tracker.angle_noise_rad']] * 3
+                               + [params['tracker.position_noise_m']] * 3)
+        self._rng = np.random.default_rng(int(params['seed']) + 1)
+        self._writer = cdr.PoseStampedWriter(params['frame_id'])
+        self._pub = sim.create_publisher(PoseStamped, 'tracker_pose', 10)
+        sim.last_sample = None
+        self._timer = sim.create_timer(1.0 / float(params['tracker.rate']), self._measure)
+
+    def _measure(self) -> None:
+        if self._sim.last_sample is None:
+            return
+        sec, nanosec, k = self._sim.last_sample
+        roll, pitch, yaw, x, y, z = self._sim.true_pose(k) + self._rng.normal(0.0, self._noise)
+        self._pub.publish(self._writer.write(sec, nanosec, x, y, z,
+                                             *rpy_to_quaternion(roll, pitch, yaw)))

@@ -64,3 +64,59 @@ def write_joint_state_bag(path: str, trajectory: str = 'eq23', seconds: float = 
     finally:
         writer.close()
     return stamps, disp, poses
+
+
+def write_tracker_bag(path: str, true_geometry, seconds: float = 20.0, rate: float = 500.0,
+                      tracker_rate: float = 100.0, position_noise_m: float = 2e-5,
+                      angle_noise_rad: float = 3.5e-5, trajectory='all_axes',
+                      names: Sequence[str] = DEFAULT_NAMES, seed: int = 0,
+                      start_ns: int = 1_700_000_000 * 10**9) -> np.ndarray:
+    """
+    Write a calibration recording: the legs of ``true_geometry`` and a tracker's poses.
+
+    JointState displacements at ``rate`` Hz, and on ``/tracker_pose`` the platform's pose
+    (PoseStamped, base frame) at ``tracker_rate`` Hz, stamped between the legs' stamps, with
+    normal noise per axis and per angle (roll, pitch, yaw). Return the tracker's true poses.
+
+    :param trajectory: a name of :data:`TRAJECTORIES` defined in pose space, or a function
+        of (geometry, times) returning (displacements, poses) as they do.
+    """
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from ..core.transforms import rpy_to_quaternion
+    store = typestore()
+    types = store.types
+    joint_times = np.arange(0.0, seconds, 1.0 / rate)
+    tracker_times = np.arange(0.3 / rate, seconds - 1.0 / rate, 1.0 / tracker_rate)
+    motion = trajectory if callable(trajectory) else (
+        lambda geometry, times: sample(trajectory, geometry, times))
+    disp, _ = motion(true_geometry, joint_times)
+    _, truth = motion(true_geometry, tracker_times)
+    rng = np.random.default_rng(seed)
+    noise = np.concatenate([rng.normal(0.0, angle_noise_rad, (len(truth), 3)),
+                            rng.normal(0.0, position_noise_m, (len(truth), 3))], axis=1)
+    measured = truth + noise
+    writer = Writer(str(path), version=9, storage_plugin=StoragePlugin.MCAP)
+    writer.open()
+    try:
+        joints = writer.add_connection('/joint_states', JOINT_STATE, typestore=store)
+        tracker = writer.add_connection('/tracker_pose', 'geometry_msgs/msg/PoseStamped',
+                                        typestore=store)
+        rows = [(t, joints, row) for t, row in zip(joint_times, disp)]
+        rows += [(t, tracker, pose) for t, pose in zip(tracker_times, measured)]
+        empty = np.zeros(0)
+        for t, connection, row in sorted(rows, key=lambda r: r[0]):
+            stamp = start_ns + int(round(t * 1e9))
+            header = types['std_msgs/msg/Header'](
+                types['builtin_interfaces/msg/Time'](stamp // 10**9, stamp % 10**9), 'base')
+            if connection is joints:
+                msg = types[JOINT_STATE](header, list(names), np.asarray(row, float), empty,
+                                         empty)
+            else:
+                x, y, z, w = rpy_to_quaternion(*row[:3])
+                msg = types['geometry_msgs/msg/PoseStamped'](header, types[
+                    'geometry_msgs/msg/Pose'](types['geometry_msgs/msg/Point'](*row[3:]),
+                                              types['geometry_msgs/msg/Quaternion'](x, y, z, w)))
+            writer.write(connection, stamp, store.serialize_cdr(msg, connection.msgtype))
+    finally:
+        writer.close()
+    return truth
