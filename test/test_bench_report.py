@@ -72,7 +72,8 @@ def test_a_table_pads_its_columns():
 
 @pytest.mark.parametrize('argv, key', [([], 'tables'), (['--quick'], 'tables'),
                                        (['--node'], 'node'), (['--fuzz', '10'], 'fuzz'),
-                                       (['--soak'], 'soak'), (['--fleet'], 'fleet')])
+                                       (['--soak'], 'soak'), (['--fleet'], 'fleet'),
+                                       (['--calibration'], 'calibration')])
 def test_each_mode_writes_its_own_section(argv, key):
     args = make_parser().parse_args(argv)
     assert [mode.key for mode in MODES if mode.chosen(args)][0] == key

@@ -154,6 +154,7 @@ def test_pairs_across_a_gap_or_outside_the_legs_are_dropped_and_counted():
     ('names', 'do not match joint_names'),
     ('too_few', 'too few pairs'),
     ('heave', 'does not excite the geometry'),
+    ('steps', 'too few distinct poses'),  # five poses, however long it stands at each
     ('non_finite', 'non-finite values'),
 ])
 def test_a_recording_that_cannot_serve_is_one_line_and_nothing_written(tmp_path, capsys, case,
@@ -163,7 +164,8 @@ def test_a_recording_that_cannot_serve_is_one_line_and_nothing_written(tmp_path,
     seconds = 0.1 if case == 'too_few' else 2.0
     noise = np.nan if case == 'non_finite' else NOISE_M
     bag_io.write_tracker_bag(tmp_path / 'in', true, seconds=seconds, position_noise_m=noise,
-                             trajectory=heave_only if case == 'heave' else 'all_axes',
+                             trajectory={'heave': heave_only, 'steps': 'steps'}.get(
+                                 case, 'all_axes'),
                              names=['a'] * 6 if case == 'names' else bag_io.DEFAULT_NAMES)
     topic = {'no_topic': '/nope', 'wrong_type': '/joint_states'}.get(case, '/tracker_pose')
     (tmp_path / 'nominal.yaml').write_text(NOMINAL)
@@ -181,3 +183,13 @@ def heave_only(geometry, times):
     poses = np.zeros(np.shape(times) + (6,))
     poses[..., 5] = geometry.workspace_centre[5] + 0.1 * np.sin(np.asarray(times))
     return inverse_kinematics(geometry, poses), poses
+
+
+@pytest.mark.slow
+def test_the_bench_row_calibrates_an_unseen_platform_and_refuses_steps():
+    from stewart_fk_node.tools.bench.calibration import calibration_section
+    text = calibration_section(quick=True)
+    rows = [line for line in text.splitlines() if line.startswith('| paper') or
+            line.startswith('| irregular')]
+    assert len(rows) == 3
+    assert 'better' in rows[0] and 'refused' in rows[1] and 'better' in rows[2]

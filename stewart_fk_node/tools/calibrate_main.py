@@ -99,7 +99,7 @@ def calibrate(args: argparse.Namespace) -> str:
     """Read, pair, fit, check and write; return the summary printed on stdout."""
     import numpy as np
     from . import calibration_report as report
-    from .calibration import CalibrationModel, fit
+    from .calibration import CalibrationModel, DISTINCT_POSE, distinct_poses, fit
     from .calibration_data import CalibrationError, pair, read_recording
     values, nominal = _nominal(args)
     data = pair(*read_recording(args.bag, args.truth_topic, args.input_topic,
@@ -111,7 +111,15 @@ def calibrate(args: argparse.Namespace) -> str:
     if count - held.sum() < needed or held.sum() < 5:
         raise CalibrationError(f'too few pairs: {count} paired ({sum(data.dropped.values())} '
                                f'dropped), {needed:.0f} needed to fit and 5 to check')
+    distinct = distinct_poses(data.poses[~held])
+    if distinct < needed:
+        raise CalibrationError(f'too few distinct poses: {distinct} (poses within '
+                               f'{DISTINCT_POSE:g} m / rad count as one), {needed:.0f} needed; '
+                               'record motion in every axis over the workspace')
     result = fit(model, data.poses[~held], data.values[~held], args.loss)
+    if result.status[0] == 0:
+        raise CalibrationError(f'the fit did not converge ({result.status[1]}): outliers? '
+                               'try --loss soft_l1')
     if result.unidentifiable:
         raise CalibrationError(
             f'the recording does not excite the geometry: {len(result.unidentifiable)} of '

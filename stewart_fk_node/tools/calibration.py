@@ -44,6 +44,15 @@ _AXES = ('x', 'y', 'z')
 _FRAME_FIELDS = ('rx', 'ry', 'rz', 'x', 'y', 'z')
 # A combination whose singular value is below this share of the largest cannot be told apart.
 RELATIVE_SINGULAR = 1e-6
+# Poses closer than this (m, rad on every axis) count as one when counting distinct poses.
+DISTINCT_POSE = 1e-3
+# The fit's budget: residual evaluations per parameter (a well-posed fit takes ~10 rounds).
+EVALUATIONS_PER_PARAMETER = 50
+
+
+def distinct_poses(poses: np.ndarray) -> int:
+    """Return how many of ``poses`` (m, 6) differ by more than :data:`DISTINCT_POSE`."""
+    return len(np.unique(np.round(poses / DISTINCT_POSE), axis=0))
 
 
 def rotation_of_vector(vector: np.ndarray) -> np.ndarray:
@@ -191,7 +200,7 @@ class Fit:
     :ivar condition_number: the largest singular value over the smallest.
     :ivar unidentifiable: each combination of parameters the data cannot tell apart, as text.
     :ivar rms_residual_m: RMS of the leg residuals at the fit.
-    :ivar status: scipy's status and its message.
+    :ivar status: scipy's status (0: the evaluation budget ran out) and its message.
     """
 
     params: np.ndarray
@@ -217,21 +226,48 @@ def fit(model: CalibrationModel, measured: np.ndarray, values: np.ndarray,
     def residuals(params):
         return (model.predicted(params, measured) - values).ravel()
 
+    start = np.zeros(model.size)
+    # What the data cannot tell apart at the drawing, they cannot at the fit either (the
+    # corrections are small): a rank-deficient problem is named, not iterated to its budget.
+    names = model.names()
+    expand = model.jacobian_of_expand()
+    unseen = _unidentifiable(_jacobian(residuals, start), expand, names)
+    if unseen:
+        return Fit(start, model.expand(start), np.full(len(names), np.inf), np.zeros(0),
+                   float('inf'), unseen, float(np.sqrt(np.mean(residuals(start) ** 2))),
+                   (-1, 'not fitted: the data cannot tell parameters apart'))
     result = least_squares(residuals, np.zeros(model.size), method='lm' if loss == 'linear'
-                           else 'trf', loss=loss, x_scale=1e-3, xtol=1e-12, ftol=1e-12)
+                           else 'trf', loss=loss, x_scale=1e-3, xtol=1e-12, ftol=1e-12,
+                           max_nfev=EVALUATIONS_PER_PARAMETER * (model.size + 1))
     _, s, vt = np.linalg.svd(result.jac, full_matrices=False)
     dof = max(result.fun.size - model.size, 1)
     variance = float(result.fun @ result.fun) / dof
     small = s < RELATIVE_SINGULAR * s[0]
     inverse = np.where(small, 0.0, 1.0 / np.where(small, 1.0, s) ** 2)
     covariance = (vt.T * inverse) @ vt * variance
-    expand = model.jacobian_of_expand()
     reported = expand @ covariance @ expand.T
-    names = model.names()
     return Fit(result.x, model.expand(result.x), np.sqrt(np.clip(np.diag(reported), 0, None)),
                s, float(s[0] / s[-1]) if s[-1] > 0 else float('inf'),
                [_combination(names, expand @ vt[k]) for k in np.flatnonzero(small)],
                float(np.sqrt(np.mean(result.fun ** 2))), (result.status, result.message))
+
+
+def _jacobian(residuals, at: np.ndarray, step: float = 1e-6) -> np.ndarray:
+    """Return the forward-difference Jacobian of ``residuals`` at ``at``."""
+    base = residuals(at)
+    columns = []
+    for k in range(at.size):
+        moved = at.copy()
+        moved[k] += step
+        columns.append((residuals(moved) - base) / step)
+    return np.column_stack(columns)
+
+
+def _unidentifiable(jac: np.ndarray, expand: np.ndarray, names: List[str]) -> List[str]:
+    """Name each direction of the parameters that ``jac`` hardly sees."""
+    _, s, vt = np.linalg.svd(jac, full_matrices=False)
+    return [_combination(names, expand @ vt[k])
+            for k in np.flatnonzero(s < RELATIVE_SINGULAR * s[0])]
 
 
 def _combination(names: List[str], direction: np.ndarray) -> str:

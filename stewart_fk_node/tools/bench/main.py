@@ -115,6 +115,13 @@ def _tables(args: argparse.Namespace, parser: argparse.ArgumentParser, out: Outp
     return 0
 
 
+def _calibration(args: argparse.Namespace, parser: argparse.ArgumentParser,
+                 out: Output) -> int:
+    from .calibration import calibration_section
+    out(calibration_section(args.quick))
+    return 0
+
+
 def _fleet(args: argparse.Namespace, parser: argparse.ArgumentParser, out: Output) -> int:
     from .fleet import fleet_section
     out(fleet_section(4 if args.quick else 8, 10.0 if args.quick else 120.0, args.rounds or 2))
@@ -141,6 +148,7 @@ MODES = (
     Mode('fuzz', lambda args: args.fuzz is not None, _fuzz),
     Mode('soak', lambda args: args.soak, _soak),
     Mode('fleet', lambda args: args.fleet, _fleet),
+    Mode('calibration', lambda args: args.calibration, _calibration),
     Mode('tables', lambda args: True, _tables),
 )
 

@@ -69,6 +69,10 @@ def make_parser() -> argparse.ArgumentParser:
     modes.add_argument('--fleet', action='store_true',
                        help='instead: replay a set of bags with 1 and 2 local workers and on '
                             'a local dask cluster (--quick: fewer, shorter bags)')
+    modes.add_argument('--calibration', action='store_true',
+                       help='instead: stewart_fk_calibrate on seeded platforms built off their '
+                            'drawings, recorded with a noisy tracker: fit time and held-out '
+                            'errors (--quick: shorter recordings)')
     parser.add_argument('--markdown', metavar='FILE', default=None,
                         help="also write this run's tables into FILE (e.g. "
                              'docs/benchmarks.md), replacing the section of this mode only')

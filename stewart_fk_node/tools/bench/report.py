@@ -53,6 +53,7 @@ SECTIONS = {
     'soak': 'Long runs',
     'fuzz': 'Fuzzing',
     'fleet': 'Fleet replay',
+    'calibration': 'Calibration',
 }
 _HEADER = ('# Benchmarks\n\n'
            'Written by `stewart_fk_bench --markdown docs/benchmarks.md` (one section per mode, '
