@@ -116,7 +116,8 @@ NARROW_YAW = {'workspace.min': [-0.2, -0.2, -0.05, -0.08, -0.08, -0.05],
 def test_a_motion_that_leaves_the_workspace_is_refused_naming_where(graph, tmp_path):
     example = os.path.join(ROOT, 'config', 'own_platform_example.yaml')
     with pytest.raises(ValueError, match=r"trajectory: 'actuators_1_3' leaves the workspace "
-                                         r'of this platform \(yaw -?0\.\d+ at t = '):
+                                         r'of this platform \(yaw -?0\.\d+ rad [<>] '
+                                         r'workspace\.m(in|ax) -?0\.05 rad at t = '):
         _sim(graph, node_params_file=example, trajectory='actuators_1_3', **NARROW_YAW)
     for name in ('eq23', 'all_axes', 'steps'):  # defined in pose space: mapped into it
         assert _sim(graph, node_params_file=example, trajectory=name, **NARROW_YAW)

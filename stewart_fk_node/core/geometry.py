@@ -218,11 +218,10 @@ def paper_preset() -> Geometry:
 
 def perturbed(geometry: Geometry, error_m: float, seed: int = 0) -> Geometry:
     """
-    Return ``geometry`` built off its drawing: each joint coordinate and home length off.
+    Return ``geometry`` as built off its drawing (the sim's ``true_geometry_error_m``).
 
-    Each by a normal error of standard deviation ``error_m`` (m), from ``seed``.
-
-    The simulated driver's platform (``true_geometry_error_m``) and the calibration's tests.
+    Every joint coordinate and home length is off by a normal error of standard deviation
+    ``error_m`` (m), drawn from ``seed``; the workspace bounds stay.
     """
     rng = np.random.default_rng(seed)
     return Geometry(geometry.base_points + rng.normal(0.0, error_m, geometry.base_points.shape),

@@ -32,8 +32,9 @@ from typing import Callable, Dict, Optional, Tuple
 
 import numpy as np
 
-from .geometry import Geometry, PAPER_WORKSPACE_MAX, PAPER_WORKSPACE_MIN, POSE_NAMES
+from .geometry import Geometry, PAPER_WORKSPACE_MAX, PAPER_WORKSPACE_MIN
 from .kinematics import inverse_kinematics
+from .results import outside_of
 
 # The paper's starting displacement of Section IV.B and the heave it gives (0.2304 m here).
 START_DISPLACEMENT_M = 0.1702
@@ -141,11 +142,7 @@ def outside_workspace(geometry: Geometry, poses: np.ndarray, times: np.ndarray
         at = f'at t = {np.ravel(times)[k]:.3f} s'
         if np.isnan(pose).any():
             return f'no pose solves its leg lengths {at}'
-        lows = pose < geometry.workspace_min
-        axis = int(np.argmax(lows | (pose > geometry.workspace_max)))
-        bound = 'min' if lows[axis] else 'max'
-        limit = (geometry.workspace_min if lows[axis] else geometry.workspace_max)[axis]
-        return f'{POSE_NAMES[axis]} {pose[axis]:.4g} {at}, workspace.{bound} {limit:.4g}'
+        return f'{outside_of(pose, geometry.workspace_min, geometry.workspace_max)} {at}'
     return None
 
 
