@@ -193,3 +193,40 @@ def test_the_bench_row_calibrates_an_unseen_platform_and_refuses_steps():
             line.startswith('| irregular')]
     assert len(rows) == 3
     assert 'better' in rows[0] and 'refused' in rows[1] and 'better' in rows[2]
+
+
+@pytest.mark.slow
+def test_a_recording_of_the_simulated_driver_calibrates_its_platform(graph, tmp_path):
+    # As `ros2 bag record /joint_states /tracker_pose` beside the sim would record them.
+    from rclpy.parameter import Parameter
+    from rosbags.rosbag2 import Writer
+    from sensor_msgs.msg import JointState
+    from geometry_msgs.msg import PoseStamped
+    from stewart_fk_node.ros.sim import SimNode
+    from stewart_fk_node.tools.bag_io import typestore
+    from stewart_fk_node.wire.cdr import stamp
+    sim = graph.add(SimNode(context=graph.context, parameter_overrides=[
+        Parameter('trajectory', value='all_axes'), Parameter('true_geometry_error_m', value=5e-4),
+        Parameter('true_geometry_seed', value=3), Parameter('tracker.rate', value=100.0)]))
+    writer = Writer(str(tmp_path / 'in'), version=9)
+    writer.open()
+    counts = {}
+    for msg_type, topic in ((JointState, '/joint_states'), (PoseStamped, '/tracker_pose')):
+        typename = f'{msg_type.__module__.split(".")[0]}/msg/{msg_type.__name__}'
+        connection = writer.add_connection(topic, typename, typestore=typestore())
+        counts[topic] = 0
+
+        def record(raw, connection=connection, topic=topic):
+            sec, nanosec = stamp(raw)
+            writer.write(connection, sec * 10**9 + nanosec, raw)
+            counts[topic] += 1
+
+        graph.probe.create_subscription(msg_type, topic, record, 1000, raw=True)
+    assert graph.spin_until(lambda: counts['/tracker_pose'] >= 800, timeout=60.0), counts
+    writer.close()
+    assert sim.true_geometry.fingerprint() != sim.geometry.fingerprint()
+    assert _calibrate(tmp_path) == 0
+    report = json.loads((tmp_path / 'report.json').read_text())
+    assert report['pairs'] >= 700
+    assert report['after']['rms_position_m'] < 3 * 2e-5 * np.sqrt(3)
+    assert report['after']['rms_position_m'] * 10 < report['before']['rms_position_m']
