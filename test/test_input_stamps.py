@@ -121,7 +121,10 @@ def test_an_unstamped_driver_gets_poses_stamped_on_arrival_and_diagnostics_ok(gr
     assert len(arrivals) >= 490
     stamps = [s for s, _ in arrivals]
     assert all(b > a for a, b in zip(stamps, stamps[1:]))  # strictly increasing
-    assert max(abs(received - s) for s, received in arrivals) < 50_000_000  # 50 ms
+    # Stamped on arrival, by the node's clock: within the time the pose took to reach the
+    # probe (the harness's one executor thread under load: up to ~0.2 s seen on a busy
+    # machine), where the driver's stamp (0) would be decades off.
+    assert max(abs(received - s) for s, received in arrivals) < 1_000_000_000
     assert sum(compiled) >= 480  # the compiled cycle stamped them
     moving = [t for t in twists[5:] if abs(t.twist.angular.x) > 1e-3]
     assert moving and all(np.isfinite(t.twist.angular.x) for t in moving)
