@@ -28,6 +28,7 @@ published as is.
 from __future__ import annotations
 
 import importlib.resources
+import importlib.util
 import os
 import subprocess
 import sys
@@ -67,6 +68,10 @@ class NetworkGuess:
     def __init__(self, path: str) -> None:
         if not os.path.isfile(path):
             raise ValueError(f'initial_guess.model_path: no such file {path!r}')
+        if not onnxruntime_installed():
+            raise ValueError(f'initial_guess.model_path: {path!r} is not a network '
+                             'stewart_fk_train writes, so only onnxruntime can run it, and '
+                             'onnxruntime is not installed (pip install onnxruntime)')
         import onnxruntime  # not needed by the core or by the replay of an unguessed run
         options = onnxruntime.SessionOptions()
         options.intra_op_num_threads = 1
@@ -100,6 +105,7 @@ class NetworkGuess:
         self._feeds = {INPUT_NAME: self._input}
         self._outputs = [OUTPUT_NAME]
         self.reference_note = ''  # why onnxruntime serves a network that could be compiled
+        self.reference_info = ''
 
     def fits(self, geometry: Geometry) -> bool:
         """Whether the model was trained for this geometry (fingerprint)."""
@@ -125,7 +131,8 @@ class CompiledNetwork:
 
     :ivar packed: its weights as :func:`cold.cold_cycle` takes them: the solver's cold start
         is one compiled call with it.
-    :ivar reference_note: why onnxruntime could not check it at load, else ''.
+    :ivar reference_note: why onnxruntime could not check it at load, else '' (a warning).
+    :ivar reference_info: that the check was skipped as onnxruntime is absent, else ''.
     """
 
     kind = 'compiled'  # how it runs, for the logs
@@ -138,6 +145,7 @@ class CompiledNetwork:
         self.packed = cold.pack(weights.in_offset, weights.in_scale, weights.w1, weights.b1,
                                 weights.w2, weights.b2, weights.out_scale, weights.out_offset)
         self.reference_note = ''
+        self.reference_info = ''
         self._out = np.zeros(6)
         self._scratch = np.zeros(self.n_legs)
 
@@ -166,6 +174,14 @@ def _fingerprint(path: str, metadata: Dict[str, str]) -> str:
         raise ValueError(f'initial_guess.model_path: {path!r} has no {META_FINGERPRINT} '
                          'metadata: not trained by stewart_fk_train')
     return metadata[META_FINGERPRINT]
+
+
+def onnxruntime_installed() -> bool:
+    """Whether onnxruntime can be imported here (without importing it)."""
+    try:
+        return importlib.util.find_spec('onnxruntime') is not None
+    except (ImportError, ValueError):  # a None placeholder in sys.modules: blocked
+        return False
 
 
 def probe_batch(geometry: Geometry) -> np.ndarray:
@@ -214,6 +230,11 @@ def _checked(compiled: CompiledNetwork, geometry: Geometry):
     key = (os.path.abspath(compiled.path), status.st_size, status.st_mtime_ns,
            compiled.packed.tobytes(), geometry.fingerprint())
     worst = _CHECKED.get(key)
+    if worst is None and not onnxruntime_installed():
+        compiled.reference_info = (f'initial-guess model {compiled.path}: onnxruntime is not '
+                                   'installed, so the load-time check of the compiled network '
+                                   'against it is skipped (pip install onnxruntime to check)')
+        return compiled
     if worst is None:
         batch = probe_batch(geometry)
         try:

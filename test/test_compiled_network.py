@@ -150,3 +150,25 @@ def test_a_process_with_the_compiled_network_never_loads_onnxruntime():
                           timeout=120)
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ['CompiledNetwork', 'network', 'False']
+
+
+def test_without_onnxruntime_the_check_is_skipped_and_another_graph_refused(
+        trained, tmp_path, monkeypatch):
+    import onnx
+    from stewart_fk_node import initial_guess
+    monkeypatch.setattr(initial_guess, '_CHECKED', {})  # no verdict kept from another test
+    monkeypatch.setitem(sys.modules, 'onnxruntime', None)  # as where it is not installed
+    assert not initial_guess.onnxruntime_installed()
+    guess, note = load_initial_guess(trained, paper_preset())
+    assert note == '' and guess.reference_note == ''
+    assert 'onnxruntime is not installed' in guess.reference_info
+    assert 'check' in guess.reference_info and 'skipped' in guess.reference_info
+    model = onnx.load(trained)
+    for node in model.graph.node:
+        if node.op_type == 'Sigmoid':
+            node.op_type = 'Tanh'
+    path = tmp_path / 'tanh.onnx'
+    onnx.save(model, str(path))
+    with pytest.raises(ValueError, match=r'^initial_guess.model_path: .*\(pip install '
+                                         r'onnxruntime\)'):
+        load_initial_guess(str(path), paper_preset())

@@ -59,6 +59,8 @@ def check_params_file(path: str, node_name: str = DEFAULT_NODE_NAME) -> List[str
                                       f'workspace centre ({note})'))
     if guess is not None and guess.reference_note:
         lines.append(f'warning: {guess.reference_note}')
+    if guess is not None and guess.reference_info:
+        lines.append(guess.reference_info)
     centre = geometry.workspace_centre
     lines.append(_solve('the workspace centre', pipeline, inverse_kinematics(geometry, centre),
                         centre))

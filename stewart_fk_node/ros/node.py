@@ -102,6 +102,9 @@ class FKShell:
         for note in (pipeline.guess_note, getattr(pipeline.initial_guess, 'reference_note', '')):
             if note:  # no network, onnxruntime serves, or unchecked
                 self.get_logger().warning(note)
+        info = getattr(pipeline.initial_guess, 'reference_info', '')
+        if info:  # onnxruntime absent: nothing to check against
+            self.get_logger().info(info)
         self._input_clock = InputClock(self, InputStamps(values['input.stamp'],
                                                          values['input.max_stamp_age']))
         self._markers = PlatformMarkers(pipeline.geometry, values['frame_id'])
