@@ -60,6 +60,7 @@ def test_a_platform_off_by_a_millimetre_is_calibrated_to_the_trackers_noise(tmp_
     assert _calibrate(tmp_path, '--plot', str(tmp_path / 'errors.png')) == 0
     report = json.loads((tmp_path / 'report.json').read_text())
     assert report['pairs'] == 800 and report['held_out'] == 160
+    assert report['pairs_dropped'] == 0
     assert report['unidentifiable'] == [] and report['condition_number'] < 1e4
     before, after = report['before'], report['after']
     assert before['rms_position_m'] > 1e-3  # millimetres off with the drawing
@@ -155,6 +156,7 @@ def test_pairs_across_a_gap_or_outside_the_legs_are_dropped_and_counted():
     ('too_few', 'too few pairs'),
     ('heave', 'does not excite the geometry'),
     ('steps', 'too few distinct poses'),  # five poses, however long it stands at each
+    ('no_bag', 'cannot read bag'),
     ('non_finite', 'non-finite values'),
 ])
 def test_a_recording_that_cannot_serve_is_one_line_and_nothing_written(tmp_path, capsys, case,
@@ -163,10 +165,11 @@ def test_a_recording_that_cannot_serve_is_one_line_and_nothing_written(tmp_path,
     true = perturbed(paper_preset(), 5e-4)
     seconds = 0.1 if case == 'too_few' else 2.0
     noise = np.nan if case == 'non_finite' else NOISE_M
-    bag_io.write_tracker_bag(tmp_path / 'in', true, seconds=seconds, position_noise_m=noise,
-                             trajectory={'heave': heave_only, 'steps': 'steps'}.get(
-                                 case, 'all_axes'),
-                             names=['a'] * 6 if case == 'names' else bag_io.DEFAULT_NAMES)
+    if case != 'no_bag':
+        bag_io.write_tracker_bag(
+            tmp_path / 'in', true, seconds=seconds, position_noise_m=noise,
+            trajectory={'heave': heave_only, 'steps': 'steps'}.get(case, 'all_axes'),
+            names=['a'] * 6 if case == 'names' else bag_io.DEFAULT_NAMES)
     topic = {'no_topic': '/nope', 'wrong_type': '/joint_states'}.get(case, '/tracker_pose')
     (tmp_path / 'nominal.yaml').write_text(NOMINAL)
     code = main([str(tmp_path / 'in'), '--truth-topic', topic, '--params-file',

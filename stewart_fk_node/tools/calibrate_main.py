@@ -80,6 +80,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except (CalibrationError, ValueError) as exc:
         print(f'{PROG}: error: {exc}', file=sys.stderr)
         return 2
+    except OSError as exc:  # an output that cannot be written
+        print(f'{PROG}: error: {exc.filename or args.output}: {exc.strerror}', file=sys.stderr)
+        return 2
     print(outcome)
     return 0
 
@@ -130,7 +133,8 @@ def calibrate(args: argparse.Namespace) -> str:
     fitted = model.geometry(result.params)
     calibrated = report.with_home_inside(fitted)
     widened = calibrated is not fitted
-    document = {'pairs': count, 'pairs_dropped': data.dropped, 'held_out': int(held.sum()),
+    document = {'pairs': count, 'pairs_dropped': sum(data.dropped.values()),
+                'pairs_dropped_by_reason': data.dropped, 'held_out': int(held.sum()),
                 'condition_number': result.condition_number,
                 'singular_values': result.singular_values.tolist(),
                 'unidentifiable': result.unidentifiable,
@@ -169,7 +173,8 @@ def _errors(stats) -> str:
 
 
 def _summary(args, document, nominal, calibrated) -> str:
-    dropped = ', '.join(f'{v} {k}' for k, v in document['pairs_dropped'].items() if v)
+    dropped = ', '.join(f'{v} {k}' for k, v in document['pairs_dropped_by_reason'].items()
+                        if v)
     return '\n'.join([
         f"{document['pairs']} pairs ({dropped or 'none'} dropped), {document['held_out']} "
         f"held out; condition number {document['condition_number']:.3g}",

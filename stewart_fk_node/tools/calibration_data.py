@@ -70,11 +70,31 @@ def read_recording(bag: str, truth_topic: str, joint_topic: str, joint_names: Se
     """
     Return (joint stamps (k,), joint values (k, n), truth stamps (m,), truth poses (m, 6)).
 
-    :raises CalibrationError: for a missing topic, a truth topic of another type, names that
-        are not ``joint_names`` or non-finite values (naming the topic and the stamp).
+    :raises CalibrationError: for a bag that cannot be read, a missing topic, a truth topic of
+        another type, names that are not ``joint_names`` or non-finite values (naming the
+        topic and the stamp).
     """
-    from rosbags.highlevel import AnyReader
+    try:
+        joints, truths = _read(bag, truth_topic, joint_topic, joint_names)
+    except CalibrationError:
+        raise
+    except Exception as exc:  # rosbags' own errors for a missing, truncated or corrupt bag
+        raise CalibrationError(f'cannot read bag {bag!r}: {type(exc).__name__}: {exc}') \
+            from None
+    for topic, rows in ((joint_topic, joints), (truth_topic, truths)):
+        bad = next((r for r in rows if not np.all(np.isfinite(r[1]))), None)
+        if bad is not None:
+            raise CalibrationError(f'{topic}: non-finite values at stamp {bad[0] * 1e-9:.9f} s')
+    return (np.array([r[0] for r in joints], dtype=np.int64),
+            np.array([r[1] for r in joints], dtype=float).reshape(len(joints), -1),
+            np.array([r[0] for r in truths], dtype=np.int64),
+            np.array([r[1] for r in truths], dtype=float).reshape(len(truths), 6))
+
+
+def _read(bag: str, truth_topic: str, joint_topic: str, joint_names: Sequence[str]):
+    """Return the (stamp, values) rows of the legs and of the measured poses, in bag order."""
     from pathlib import Path
+    from rosbags.highlevel import AnyReader
     joints, truths = [], []
     with AnyReader([Path(bag)]) as reader:
         topics = {c.topic: c for c in reader.connections}
@@ -92,14 +112,7 @@ def read_recording(bag: str, truth_topic: str, joint_topic: str, joint_names: Se
                 joints.append(_joint_row(msg, joint_names, joint_topic))
             else:
                 truths.append(_truth_pose(msg, connection.msgtype))
-    for topic, rows in ((joint_topic, joints), (truth_topic, truths)):
-        bad = next((r for r in rows if not np.all(np.isfinite(r[1]))), None)
-        if bad is not None:
-            raise CalibrationError(f'{topic}: non-finite values at stamp {bad[0] * 1e-9:.9f} s')
-    return (np.array([r[0] for r in joints], dtype=np.int64),
-            np.array([r[1] for r in joints], dtype=float).reshape(len(joints), -1),
-            np.array([r[0] for r in truths], dtype=np.int64),
-            np.array([r[1] for r in truths], dtype=float).reshape(len(truths), 6))
+    return joints, truths
 
 
 def _joint_row(msg, joint_names: Sequence[str], topic: str):
