@@ -27,8 +27,10 @@ published as is.
 
 from __future__ import annotations
 
+import hashlib
 import importlib.resources
 import importlib.util
+import json
 import os
 import subprocess
 import sys
@@ -44,6 +46,11 @@ OUTPUT_NAME = 'pose'
 BUNDLED_MODEL = 'paper_preset.onnx'
 # Keys of the model's metadata_props.
 META_FINGERPRINT = 'geometry_fingerprint'
+# The probe's verdict, kept in the file by whoever wrote it (stewart_fk_train): JSON with the
+# key of what was checked (:func:`check_key`) and the largest relative difference found.
+META_CHECK = 'compiled_check'
+# The compiled network's reading of a file: a kept verdict holds while this stays.
+CHECK_VERSION = 1
 # The compiled network serves when it equals onnxruntime on the probe batch to this (relative).
 REFERENCE_RTOL = 1e-9
 PROBE_SEED = 20
@@ -146,6 +153,9 @@ class CompiledNetwork:
                                 weights.w2, weights.b2, weights.out_scale, weights.out_offset)
         self.reference_note = ''
         self.reference_info = ''
+        # How it was held to onnxruntime at load: 'the model file' (its kept verdict), 'the
+        # probe' (a child process now), '' (earlier in this process, or not at all).
+        self.checked_by = ''
         self._out = np.zeros(6)
         self._scratch = np.zeros(self.n_legs)
 
@@ -224,29 +234,60 @@ def trust_checked(checked: Dict[tuple, float]) -> None:
     _CHECKED.update(checked)
 
 
+def check_key(compiled: CompiledNetwork, geometry: Geometry) -> str:
+    """Return what a verdict is about: the weights as read, the geometry, the reader."""
+    digest = hashlib.sha256(compiled.packed.tobytes())
+    digest.update(f'{CHECK_VERSION} {geometry.fingerprint()}'.encode())
+    return digest.hexdigest()
+
+
+def probe_verdict(compiled: CompiledNetwork, geometry: Geometry) -> Dict[str, object]:
+    """
+    Run the probe now: the metadata entry :data:`META_CHECK` that keeps its verdict.
+
+    :raises RuntimeError: when onnxruntime cannot run (see :func:`reference_outputs`).
+    """
+    batch = probe_batch(geometry)
+    expected = reference_outputs(compiled.path, batch)
+    scale = np.maximum(np.abs(expected), 1e-300)
+    worst = float(np.max(np.abs(compiled.predict(batch) - expected) / scale))
+    return {'key': check_key(compiled, geometry), 'max_relative_difference': worst}
+
+
+def _kept_verdict(compiled: CompiledNetwork, geometry: Geometry) -> Optional[float]:
+    """Return the difference the file's kept verdict found, if it is about these weights."""
+    try:
+        kept = json.loads(compiled.metadata.get(META_CHECK, ''))
+        worst, key = float(kept['max_relative_difference']), kept['key']
+    except (ValueError, KeyError, TypeError):
+        return None
+    return worst if key == check_key(compiled, geometry) else None
+
+
 def _checked(compiled: CompiledNetwork, geometry: Geometry):
     """Return the compiled network if it equals onnxruntime on the probe, else onnxruntime."""
     status = os.stat(compiled.path)
     key = (os.path.abspath(compiled.path), status.st_size, status.st_mtime_ns,
            compiled.packed.tobytes(), geometry.fingerprint())
     worst = _CHECKED.get(key)
+    if worst is None:  # checked when the file was written, for the weights it holds
+        worst = _kept_verdict(compiled, geometry)
+        compiled.checked_by = 'the model file' if worst is not None else ''
     if worst is None and not onnxruntime_installed():
         compiled.reference_info = (f'initial-guess model {compiled.path}: onnxruntime is not '
                                    'installed, so the load-time check of the compiled network '
                                    'against it is skipped (pip install onnxruntime to check)')
         return compiled
     if worst is None:
-        batch = probe_batch(geometry)
         try:
-            expected = reference_outputs(compiled.path, batch)
+            worst = probe_verdict(compiled, geometry)['max_relative_difference']
+            compiled.checked_by = 'the probe'
         except (RuntimeError, OSError, subprocess.SubprocessError, ValueError) as exc:
             compiled.reference_note = (f'initial-guess model {compiled.path}: onnxruntime '
                                        f'could not check the compiled network ({exc}); it '
                                        'serves unchecked')
             return compiled
-        got = compiled.predict(batch)
-        scale = np.maximum(np.abs(expected), 1e-300)
-        worst = _CHECKED[key] = float(np.max(np.abs(got - expected) / scale))
+    _CHECKED[key] = worst
     if worst <= REFERENCE_RTOL:
         return compiled
     guess = NetworkGuess(compiled.path)

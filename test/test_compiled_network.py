@@ -172,3 +172,35 @@ def test_without_onnxruntime_the_check_is_skipped_and_another_graph_refused(
     with pytest.raises(ValueError, match=r'^initial_guess.model_path: .*\(pip install '
                                          r'onnxruntime\)'):
         load_initial_guess(str(path), paper_preset())
+
+
+def test_a_verdict_kept_in_the_file_spares_the_probe_while_the_weights_are_the_same(
+        trained, tmp_path, monkeypatch):
+    import json
+    import shutil
+    from stewart_fk_node import initial_guess
+    from stewart_fk_node.tools.train import keep_verdict
+    monkeypatch.setattr(initial_guess, '_CHECKED', {})
+    bundled, _ = load_initial_guess('', paper_preset())  # its verdict shipped with it
+    assert bundled.checked_by == 'the model file' and bundled.reference_note == ''
+    kept = json.loads(bundled.metadata[initial_guess.META_CHECK])
+    fresh = initial_guess.probe_verdict(bundled, paper_preset())  # and it still holds
+    assert fresh['key'] == kept['key']
+    assert fresh['max_relative_difference'] <= initial_guess.REFERENCE_RTOL
+    assert kept['max_relative_difference'] == pytest.approx(fresh['max_relative_difference'],
+                                                            abs=1e-12)
+    path = str(tmp_path / 'model.onnx')
+    shutil.copy(trained, path)
+    assert 'kept in the file' in keep_verdict(path, paper_preset())  # as stewart_fk_train does
+    monkeypatch.setattr(initial_guess, '_CHECKED', {})
+    assert load_initial_guess(path, paper_preset())[0].checked_by == 'the model file'
+    # Other weights under the same verdict: it is not about them, the probe runs.
+    import onnx
+    model = onnx.load(path)
+    weights = next(t for t in model.graph.initializer if t.name == 'b2')
+    weights.double_data[:] = [v + 1e-3 for v in onnx.numpy_helper.to_array(weights)]
+    weights.ClearField('raw_data')
+    onnx.save(model, path)
+    monkeypatch.setattr(initial_guess, '_CHECKED', {})
+    guess, _ = load_initial_guess(path, paper_preset())
+    assert guess.checked_by == 'the probe' and guess.reference_note == ''

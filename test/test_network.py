@@ -19,8 +19,10 @@ import math
 
 import numpy as np
 import pytest
+from stewart_fk_node import initial_guess
 from stewart_fk_node.core import FKSolver, inverse_kinematics, paper_preset, symmetric_geometry
-from stewart_fk_node.initial_guess import bundled_model_path, load_initial_guess, NetworkGuess
+from stewart_fk_node.initial_guess import (bundled_model_path, load_initial_guess, META_CHECK,
+                                           NetworkGuess)
 from stewart_fk_node.tools.mlp import train, training_data, validation_errors
 from stewart_fk_node.tools.train import to_onnx, train_model
 from stewart_fk_node.tools.train_main import main as train_main
@@ -132,13 +134,20 @@ def test_bundled_model_fits_the_paper_preset_and_seeds_10k_solves():
     assert network_starts == len(poses)  # the network's guess never needed the fallback
 
 
-def test_training_command_reproduces_the_bundled_model(tmp_path):
+def test_training_command_reproduces_the_bundled_model(tmp_path, monkeypatch):
     pytest.importorskip('onnx', reason=NEEDS_ONNX)
     out = tmp_path / 'again.onnx'
     assert train_main(['-o', str(out)]) == 0
     inputs, _ = training_data(paper_preset(), 200, seed=5)
     again = NetworkGuess(str(out))
     bundled = NetworkGuess(bundled_model_path())
+    # The kept verdict names the weights by their hash: the same on this CPU only; each
+    # file's is about its own weights.
+    for guess in (again, bundled):
+        monkeypatch.setattr(initial_guess, '_CHECKED', {})  # none checked in this process
+        compiled, _ = load_initial_guess(guess.path, paper_preset())
+        assert compiled.checked_by == 'the model file'
+        assert json.loads(guess.metadata.pop(META_CHECK))['max_relative_difference'] <= 1e-9
     assert_same_metadata(again.metadata, bundled.metadata)
     # Another CPU's BLAS sums in another order: the same training to rounding, not to the bit.
     np.testing.assert_allclose(again.predict(inputs), bundled.predict(inputs), atol=1e-8)

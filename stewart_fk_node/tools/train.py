@@ -75,6 +75,35 @@ def to_onnx(network: Network, metadata: Dict[str, Any]):
     return model
 
 
+def keep_verdict(path: str, geometry: Geometry) -> str:
+    """
+    Hold the compiled network of the model at ``path`` to onnxruntime now, and keep the verdict.
+
+    The verdict goes into the file's metadata (``initial_guess.META_CHECK``), so that the
+    node's load need not run the probe again for these weights. Return a line for the log.
+    """
+    import onnx
+    from ..initial_guess import (CompiledNetwork, META_CHECK, onnxruntime_installed,
+                                 probe_verdict)
+    from ..onnx_graph import mlp, read_model
+    if not onnxruntime_installed():
+        return 'onnxruntime is not installed: the node checks the network when it loads it'
+    read = read_model(path)
+    try:
+        verdict = probe_verdict(CompiledNetwork(path, read.metadata, mlp(read)), geometry)
+    except RuntimeError as exc:
+        return f'onnxruntime could not check the network ({exc}): the node checks it at load'
+    model = onnx.load(path)
+    kept = [entry for entry in model.metadata_props if entry.key != META_CHECK]
+    del model.metadata_props[:]
+    model.metadata_props.extend(kept)
+    entry = model.metadata_props.add()
+    entry.key, entry.value = META_CHECK, json.dumps(verdict)
+    onnx.save(model, path)
+    worst = verdict['max_relative_difference']
+    return f'held to onnxruntime: max relative difference {worst:.2g} (kept in the file)'
+
+
 def train_model(geometry: Geometry, samples: int = 2000, hidden: int = 25, seed: int = 0):
     """Train for ``geometry``: (network, metadata dict)."""
     inputs, poses = training_data(geometry, samples, seed)

@@ -53,7 +53,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         parser.error('--hidden must be >= 1')
     from ..params import defaults, geometry_from_params
     from ..params_file import load_params_file, warn_on_stderr
-    from .train import META_FINGERPRINT, sweep, to_onnx, train_model
+    from .train import keep_verdict, META_FINGERPRINT, sweep, to_onnx, train_model
     values = defaults()
     try:
         if args.params_file:
@@ -77,11 +77,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     model = to_onnx(network, metadata)
     with open(args.output, 'wb') as handle:
         handle.write(model.SerializeToString())
+    checked = keep_verdict(args.output, geometry)
     e = metadata['validation']
     print(f'wrote {args.output}: {args.hidden} hidden units, {args.samples} samples, seed '
           f"{args.seed}, {info['epochs']} epochs in {info['seconds']:.2f} s (total "
           f"{time.perf_counter() - start:.2f} s); validation RMS {e['rms_angle_deg']:.3f} deg "
-          f"/ {e['rms_position_mm']:.2f} mm; geometry {metadata[META_FINGERPRINT]}")
+          f"/ {e['rms_position_mm']:.2f} mm; geometry {metadata[META_FINGERPRINT]}; {checked}")
     return 0
 
 
