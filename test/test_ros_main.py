@@ -224,3 +224,38 @@ def test_ctrl_c_before_rclpy_init_still_ends_the_node(ros_domain_id):
                           text=True, timeout=60)
     assert done.returncode == 0, done.stderr[-2000:]
     assert done.stdout.split() == ['0', 'True'], done.stdout + done.stderr[-2000:]
+
+
+_TEARDOWN_HANGS = """
+import sys, time
+import rclpy
+from rclpy.node import Node
+from stewart_fk_node.ros import main as ros_main
+
+
+class Stuck(Node):
+    def __init__(self):
+        super().__init__('teardown_probe')
+        self.create_timer(0.2, lambda: self.context.try_shutdown())  # as a Ctrl-C would
+
+    def destroy_node(self):
+        time.sleep(120)  # the middleware's teardown that never returns
+
+
+start = time.monotonic()
+sys.exit(ros_main.run_node('probe', 'probe', Stuck, ['probe', '--executor', sys.argv[1]]))
+"""
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize('kind', EXECUTORS)
+def test_a_teardown_that_never_returns_still_ends_the_process(ros_domain_id, kind):
+    start = time.monotonic()
+    done = subprocess.run([sys.executable, '-c', _TEARDOWN_HANGS, kind], capture_output=True,
+                          text=True, timeout=60)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert time.monotonic() - start < 30.0
+    lines = done.stderr.strip().splitlines()
+    assert lines[-1] == ('probe: the middleware did not finish tearing the node down in 3 s: '
+                         'exiting without it')
+    assert 'Traceback' not in done.stderr

@@ -17,12 +17,14 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import os
 import signal
 import sys
+import threading
 import time
-from typing import Callable, Mapping, Optional, Sequence, Tuple
+from typing import Callable, Iterator, Mapping, Optional, Sequence, Tuple
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -172,6 +174,30 @@ def end_process_quietly(code: int) -> int:
     return code
 
 
+# How long the teardown after the spin (executor, node, context) may take. It takes well under
+# a second; rarely (about once in a few hundred Ctrl-Cs under 2 kHz input here) the
+# middleware's node teardown never returned, and a node that does not end is worse than one
+# that ends without finishing it.
+TEARDOWN_S = 3.0
+
+
+@contextlib.contextmanager
+def teardown_deadline(prog: str, code: int, seconds: float = TEARDOWN_S) -> Iterator[None]:
+    """End the process with ``code`` and one line if what is inside takes over ``seconds``."""
+    def expire() -> None:
+        print(f'{prog}: the middleware did not finish tearing the node down in {seconds:g} s: '
+              'exiting without it', file=sys.stderr, flush=True)
+        os._exit(code)
+
+    timer = threading.Timer(seconds, expire)
+    timer.daemon = True
+    timer.start()
+    try:
+        yield
+    finally:
+        timer.cancel()
+
+
 def run_node(prog: str, description: str, make_node: Callable[[], Node],
              args: Optional[Sequence[str]] = None, default_executor: str = 'single',
              settle: Optional[Callable[[Node], None]] = None,
@@ -187,6 +213,7 @@ def run_node(prog: str, description: str, make_node: Callable[[], Node],
     :return: 0, or 2 with a one-line error for a bad configuration (ValueError).
     """
     argv = list(sys.argv if args is None else args)
+    code = 0
     if options is None:
         parser = make_parser(prog, description, default_executor)
         options = parser.parse_args(strip_ros_args(argv)[1:])
@@ -214,10 +241,11 @@ def run_node(prog: str, description: str, make_node: Callable[[], Node],
             raise
     except ValueError as exc:
         print(f'{prog}: configuration error: {exc}', file=sys.stderr)
-        return 2
+        code = 2
     finally:
-        executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+        with teardown_deadline(prog, code):
+            executor.shutdown()
+            if node is not None:
+                node.destroy_node()
+            rclpy.try_shutdown()
+    return code
