@@ -46,7 +46,8 @@ _FRAME_FIELDS = ('rx', 'ry', 'rz', 'x', 'y', 'z')
 RELATIVE_SINGULAR = 1e-6
 # Poses closer than this (m, rad on every axis) count as one when counting distinct poses.
 DISTINCT_POSE = 1e-3
-# The fit's budget: residual evaluations per parameter (a well-posed fit takes ~10 rounds).
+# The fit's budget: residual evaluations (the Jacobian's apart) per parameter; a well-posed
+# fit takes under ten.
 EVALUATIONS_PER_PARAMETER = 50
 
 
@@ -236,8 +237,9 @@ def fit(model: CalibrationModel, measured: np.ndarray, values: np.ndarray,
         return Fit(start, model.expand(start), np.full(len(names), np.inf), np.zeros(0),
                    float('inf'), unseen, float(np.sqrt(np.mean(residuals(start) ** 2))),
                    (-1, 'not fitted: the data cannot tell parameters apart'))
-    result = least_squares(residuals, np.zeros(model.size), method='lm' if loss == 'linear'
-                           else 'trf', loss=loss, x_scale=1e-3, xtol=1e-12, ftol=1e-12,
+    result = least_squares(residuals, start, jac=lambda params: _jacobian(residuals, params),
+                           method='lm' if loss == 'linear' else 'trf', loss=loss,
+                           x_scale=1e-3, xtol=1e-10, ftol=1e-10,
                            max_nfev=EVALUATIONS_PER_PARAMETER * (model.size + 1))
     _, s, vt = np.linalg.svd(result.jac, full_matrices=False)
     dof = max(result.fun.size - model.size, 1)
@@ -253,13 +255,19 @@ def fit(model: CalibrationModel, measured: np.ndarray, values: np.ndarray,
 
 
 def _jacobian(residuals, at: np.ndarray, step: float = 1e-6) -> np.ndarray:
-    """Return the forward-difference Jacobian of ``residuals`` at ``at``."""
-    base = residuals(at)
+    """
+    Return the central-difference Jacobian of ``residuals`` at ``at`` (steps in m or rad).
+
+    Central, with a fixed step: scipy's own forward differences scale their step with the
+    parameters, which start at 0 here, and left older scipy (noble's 1.11) stalled near
+    5e-9 m of residual on exact data.
+    """
     columns = []
     for k in range(at.size):
-        moved = at.copy()
-        moved[k] += step
-        columns.append((residuals(moved) - base) / step)
+        ahead, behind = at.copy(), at.copy()
+        ahead[k] += step
+        behind[k] -= step
+        columns.append((residuals(ahead) - residuals(behind)) / (2.0 * step))
     return np.column_stack(columns)
 
 
