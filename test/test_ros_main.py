@@ -247,6 +247,7 @@ sys.exit(ros_main.run_node('probe', 'probe', Stuck, ['probe', '--executor', sys.
 """
 
 
+@pytest.mark.timing
 @pytest.mark.slow
 @pytest.mark.parametrize('kind', EXECUTORS)
 def test_a_teardown_that_never_returns_still_ends_the_process(ros_domain_id, kind):
