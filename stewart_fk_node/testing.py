@@ -28,6 +28,7 @@ from __future__ import annotations
 import os
 import tempfile
 from typing import Optional
+import warnings
 
 from .tools.compare import PoseReport
 
@@ -39,7 +40,9 @@ def replay_and_compare(in_bag: str, reference_bag: str, params_file: Optional[st
     """
     Replay ``in_bag`` with the node's parameters and hold every pose against ``reference_bag``.
 
-    The replay goes to a temporary folder, removed afterwards.
+    The replay goes to a temporary folder, removed afterwards. What the parameters file says
+    twice or names that the node does not have are warned about (``UserWarning``), as every
+    loader of the project does.
 
     :raises ValueError: for a bad parameters file, a bag that cannot be read, or a reference
         without ``pose_topic`` (the message says which).
@@ -50,7 +53,8 @@ def replay_and_compare(in_bag: str, reference_bag: str, params_file: Optional[st
     from .tools.replay import replay, ReplayError
     values = defaults()
     if params_file:
-        values.update(load_params_file(params_file))
+        values.update(load_params_file(
+            params_file, warn=lambda text: warnings.warn(text, stacklevel=3)))
     reference = read_poses(reference_bag, pose_topic, 'reference bag')
     reference_solved = read_statuses(reference_bag, stats_topic)
     with tempfile.TemporaryDirectory(prefix='stewart_fk_replay_') as scratch:

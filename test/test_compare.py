@@ -191,8 +191,10 @@ def test_the_testing_api_returns_the_report_for_a_users_test(run):
     report = replay_and_compare(str(in_bag), str(ref))
     assert report.passed and report.compared == 500, report.summary()
     loose = tmp_path / 'loose.yaml'
-    loose.write_text('/**:\n  ros__parameters:\n    solver.tolerance: 1.0e-4\n')
-    assert not replay_and_compare(str(in_bag), str(ref), params_file=str(loose)).passed
+    loose.write_text('/**:\n  ros__parameters:\n    solver.tolerance: 1.0e-8\n'
+                     '    solver.tolerance: 1.0e-4\n')
+    with pytest.warns(UserWarning, match=r'solver.tolerance is given twice .*\(lines 3 and 4\)'):
+        assert not replay_and_compare(str(in_bag), str(ref), params_file=str(loose)).passed
     with pytest.raises(ValueError, match='reference bag'):
         replay_and_compare(str(in_bag), str(in_bag))
     assert len(read_topic(ref, '/platform_pose')) == 500
