@@ -179,6 +179,14 @@ class CalibrationModel:
         q = (tracker[:3, :3] @ (rotations @ inverse[:3, 3] + origins).T).T + tracker[:3, 3]
         return r, q
 
+    def platform_pose_rows(self, params: np.ndarray, measured: np.ndarray) -> np.ndarray:
+        """Return {U} in {L} for measured poses (m, 6) as (roll, pitch, yaw, x, y, z) rows."""
+        r, q = self.platform_poses(params, measured)
+        rpy = np.column_stack([np.arctan2(r[:, 2, 1], r[:, 2, 2]),  # R = Rz Ry Rx, eq. (2)
+                               np.arcsin(np.clip(-r[:, 2, 0], -1.0, 1.0)),
+                               np.arctan2(r[:, 1, 0], r[:, 0, 0])])
+        return np.concatenate([rpy, q], axis=1)
+
     def predicted(self, params: np.ndarray, measured: np.ndarray) -> np.ndarray:
         """Return the leg values (m, n) the measured poses predict with ``params``."""
         geometry = self.geometry(params)

@@ -22,34 +22,40 @@ against the measured one (for the calibrated geometry through the fitted frames)
 
 from __future__ import annotations
 
-from typing import Any, Dict, List
+from typing import Any, Dict, List, Sequence
 
 import numpy as np
 
 from .calibration import CalibrationModel, Fit
+from .compare import pose_errors
 from ..core import FKSolver, Geometry, solve_once
-from ..core.kinematics import rotation_matrix
+from ..core.transforms import rpy_to_quaternion
 
 
-def pose_errors(geometry: Geometry, values: np.ndarray, rotations: np.ndarray,
-                origins: np.ndarray, length_mode: str, tolerance_m: float) -> np.ndarray:
+def _pose7(pose: Sequence[float]) -> list:
+    """Return x, y, z, qx, qy, qz, qw of a (roll, pitch, yaw, x, y, z) pose."""
+    return [*pose[3:], *rpy_to_quaternion(*pose[:3])]
+
+
+def fk_errors(geometry: Geometry, values: np.ndarray, measured: np.ndarray,
+              length_mode: str, tolerance_m: float) -> np.ndarray:
     """
     Return (position error m, angle error rad) per row of the FK of ``values`` on ``geometry``.
 
-    :param rotations: (m, 3, 3), ``origins`` (m, 3): the measured {U} in {L} to compare with.
-        A row the solver does not solve has infinite errors.
+    :param measured: (m, 6) the measured {U} in {L} to compare with, as the replay's
+        comparison does (:func:`compare.pose_errors`). A row the solver does not solve has
+        infinite errors.
     :param tolerance_m: the solver's tolerance (``solver.tolerance``, or what the data allow).
     """
     solver = FKSolver(geometry, tolerance_m=tolerance_m, max_iterations=50)
+    offset = geometry.home_lengths if length_mode == 'length' else 0.0
+    results = [solver.solve(row - offset) for row in values]
+    solved = np.array([r.success for r in results], dtype=bool)
     errors = np.full((len(values), 2), np.inf)
-    for k, row in enumerate(values):
-        result = solver.solve(row - geometry.home_lengths if length_mode == 'length' else row)
-        if not result.success:
-            continue
-        pose = np.array(result.pose)
-        errors[k, 0] = np.linalg.norm(pose[3:] - origins[k])
-        relative = rotation_matrix(pose[:3]).T @ rotations[k]
-        errors[k, 1] = np.arccos(np.clip((np.trace(relative) - 1.0) / 2.0, -1.0, 1.0))
+    if solved.any():
+        errors[solved] = np.column_stack(pose_errors(
+            np.array([_pose7(r.pose) for r in results if r.success]),
+            np.array([_pose7(pose) for pose in measured[solved]])))
     return errors
 
 
@@ -85,12 +91,10 @@ def held_out_errors(model: CalibrationModel, result: Fit, poses: np.ndarray,
     """
     if model.nominal.n_legs > 6:
         tolerance_m = max(tolerance_m, 10.0 * result.rms_residual_m)
-    measured_r, measured_q = rotation_matrix(poses[:, :3]), poses[:, 3:]
-    fitted_r, fitted_q = model.platform_poses(result.params, poses)
-    return {'before': pose_errors(model.nominal, values, measured_r, measured_q,
-                                  model.length_mode, tolerance_m),
-            'after': pose_errors(model.geometry(result.params), values, fitted_r, fitted_q,
-                                 model.length_mode, tolerance_m)}
+    return {'before': fk_errors(model.nominal, values, poses, model.length_mode, tolerance_m),
+            'after': fk_errors(model.geometry(result.params), values,
+                               model.platform_pose_rows(result.params, poses),
+                               model.length_mode, tolerance_m)}
 
 
 def parameters_table(model: CalibrationModel, result: Fit) -> List[Dict[str, Any]]:

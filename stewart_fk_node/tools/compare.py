@@ -137,8 +137,12 @@ def _messages(bag: str, topic: str, types: Sequence[str], what: str):
         raise ValueError(f'cannot read {what} {bag!r}: {type(exc).__name__}: {exc}') from None
 
 
-def _errors(a: np.ndarray, b: np.ndarray):
-    """Return (distances of the origins (m), rotation angles between them (rad)), per row."""
+def pose_errors(a: np.ndarray, b: np.ndarray):
+    """
+    Return (distances of the origins (m), rotation angles between them (rad)), per row.
+
+    :param a: (m, 7) poses as x, y, z (m), qx, qy, qz, qw; ``b`` the same.
+    """
     position = np.linalg.norm(a[:, :3] - b[:, :3], axis=1)
     qa, qb = a[:, 3:], b[:, 3:]
     qa = qa / np.linalg.norm(qa, axis=1, keepdims=True)
@@ -155,8 +159,8 @@ def _report(kind: str, now: Dict[int, np.ndarray], pairs: Dict[int, int], missin
             extra: int, changes: int, position_tolerance_m, angle_tolerance_rad) -> PoseReport:
     if pairs:
         stamps = sorted(pairs)
-        position, angle = _errors(np.array([now[s] for s in stamps]),
-                                  np.array([pairs[s] for s in stamps]))
+        position, angle = pose_errors(np.array([now[s] for s in stamps]),
+                                      np.array([pairs[s] for s in stamps]))
         figures = (float(position.max()), float(np.percentile(position, 99)),
                    float(angle.max()), float(np.percentile(angle, 99)))
     else:
