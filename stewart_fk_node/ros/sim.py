@@ -120,6 +120,7 @@ class SimNode(Node):
         self._true_writer = cdr.PoseStampedWriter(self._frame_id)
         self._true_pose7 = [(x, y, z, *rpy_to_quaternion(roll, pitch, yaw))
                             for roll, pitch, yaw, x, y, z in self._poses.tolist()]
+        self.last_sample = None  # (sec, nanosec, k) of the JointState published last
         self._tracker = _Tracker(self, sim) if sim['tracker.rate'] > 0.0 else None
         self.sent = 0
         self.finished = False
@@ -195,7 +196,6 @@ class _Tracker:
         self._rng = np.random.default_rng(int(params['seed']) + 1)
         self._writer = cdr.PoseStampedWriter(params['frame_id'])
         self._pub = sim.create_publisher(PoseStamped, 'tracker_pose', 10)
-        sim.last_sample = None
         self._timer = sim.create_timer(1.0 / float(params['tracker.rate']), self._measure)
 
     def _measure(self) -> None:
