@@ -42,6 +42,8 @@ CYCLES = 200
 SIGINTS = 50
 # Nodes stopped at once in the SIGINT test: each start loads the solver for a second or two.
 AT_ONCE = 2
+# Stops allowed to end by the teardown deadline (a hang inside rclpy's teardown, bounded).
+MAX_FORCED = 2
 
 
 @contextlib.contextmanager
@@ -119,7 +121,7 @@ def _listening(proc):
 
 
 def test_ctrl_c_with_inputs_in_flight_is_quiet(ros_domain_id):
-    codes, bad = [], []
+    codes, bad, forced = [], [], []
     with _driver() as driver:
         for first in range(0, SIGINTS, AT_ONCE):
             with contextlib.ExitStack() as stack:
@@ -135,5 +137,13 @@ def test_ctrl_c_with_inputs_in_flight_is_quiet(ros_domain_id):
                 for node in nodes:
                     codes.append(node.wait(timeout=20))
                     bad += _bad_lines(_stderr(node))
+                    if codes[-1] != 0:
+                        forced.append(_stderr(node)[-3000:])
             assert driver.poll() is None
-    assert codes == [0] * SIGINTS and bad == []
+    assert bad == [] and len(codes) == SIGINTS
+    # Rarely (about 1 stop in 100 to 300 here) rclpy's node teardown never returns: the node
+    # then ends within run_node's teardown deadline, saying so (docs/design.md). Such stops
+    # stay rare and each says why; every other stop is clean.
+    assert codes.count(0) >= SIGINTS - MAX_FORCED, forced
+    assert all('did not finish tearing the node down' in text or 'Timeout (' in text
+               for text in forced), forced

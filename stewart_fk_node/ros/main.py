@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import faulthandler
 import math
 import os
 import signal
@@ -192,10 +193,14 @@ def teardown_deadline(prog: str, code: int, seconds: float = TEARDOWN_S) -> Iter
     timer = threading.Timer(seconds, expire)
     timer.daemon = True
     timer.start()
+    # The backstop, should the hang hold the GIL (the timer above then never runs):
+    # faulthandler's own thread needs none; it prints where the process hung and exits 1.
+    faulthandler.dump_traceback_later(seconds + 2.0, exit=True)
     try:
         yield
     finally:
         timer.cancel()
+        faulthandler.cancel_dump_traceback_later()
 
 
 def run_node(prog: str, description: str, make_node: Callable[[], Node],
