@@ -13,7 +13,8 @@ PY := $(VENV)/bin/python
 ROUTE := $(if $(filter jazzy,$(ROS_DISTRO)),system,pip)
 STAMP := $(VENV)/.installed-$(ROUTE)
 RUNTIME ?= requirements/runtime.txt
-REQS := $(RUNTIME) requirements/dev.txt requirements/cluster.txt $(if $(filter pip,$(ROUTE)),requirements/ros-pip.txt)
+BUILD ?= requirements/build.txt
+REQS := $(BUILD) $(RUNTIME) requirements/dev.txt requirements/cluster.txt $(if $(filter pip,$(ROUTE)),requirements/ros-pip.txt)
 PYTEST_ARGS ?=
 
 # DDS discovery stays on this machine (no multicast to the network).
@@ -23,16 +24,20 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
 setup: $(STAMP)
 
-$(STAMP): $(REQS) setup.py package.xml
+$(STAMP): $(REQS) setup.py pyproject.toml package.xml
 	@test -x $(PY) || $(PYTHON) -m venv $(if $(filter system,$(ROUTE)),--system-site-packages) $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check setuptools==70.3.0 wheel==0.45.1
 	$(if $(filter system,$(ROUTE)),$(PY) requirements/install_missing.py $(REQS),$(PY) -m pip install --quiet --disable-pip-version-check $(addprefix -r ,$(REQS)))
+	@# Builds the solver's C extensions (Cython) in place, afresh with this venv's Cython:
+	@# nothing compiles at run time.
+	find stewart_fk_node \( -name '_*.c' -o -name '*.so' \) -delete
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+	@# The bytecode too, as pip and colcon compile it for an install: the first start is like
+	@# every later one.
+	$(PY) -m compileall -q stewart_fk_node
 	@# setup.cfg puts the executables in lib/stewart_fk_node (where ros2 run looks); link them
 	@# into bin too so that they are on PATH in the activated venv.
 	@for exe in $(VENV)/lib/stewart_fk_node/*; do ln -sf ../lib/stewart_fk_node/$$(basename $$exe) $(VENV)/bin/; done
-	@# Compile the solver kernels now, so that the first start of the node is fast.
-	$(VENV)/bin/stewart_fk_node --precompile
 	@rm -f $(VENV)/.installed-*
 	@touch $@
 
@@ -42,12 +47,11 @@ test: $(STAMP)
 test-fast: $(STAMP)
 	$(PY) -m pytest -q -m 'not slow' $(PYTEST_ARGS)
 
-# The whole suite with the oldest supported versions (Ubuntu 24.04's numpy, PyYAML and
-# matplotlib; the oldest numba), in a venv of its own.
+# The whole suite with the oldest supported versions (Ubuntu 24.04's numpy, PyYAML,
+# matplotlib, scipy and Cython), in a venv of its own; the extensions are rebuilt with them.
 test-oldest:
-	@# its own numba cache: the compiled kernels of another numba version stay apart
-	NUMBA_CACHE_DIR=$(CURDIR)/.venv-oldest/numba-cache $(MAKE) test VENV=.venv-oldest \
-	  RUNTIME=requirements/oldest.txt
+	$(MAKE) test VENV=.venv-oldest RUNTIME=requirements/oldest.txt \
+	  BUILD=requirements/build-oldest.txt
 
 demo: $(STAMP)
 	$(VENV)/bin/stewart_fk_demo $(DEMO_ARGS)
@@ -64,3 +68,4 @@ docs: $(STAMP)
 
 clean:
 	rm -rf $(VENV) .venv-oldest build install log *.egg-info
+	find stewart_fk_node \( -name '_*.c' -o -name '*.so' \) -delete

@@ -10,6 +10,10 @@
   <maintainer email="stewart-fk@example.com">stewart_fk_node developers</maintainer>
   <license>Apache-2.0</license>
 
+  <!-- The solver's C extensions, built from Cython sources by setup.py (colcon build). -->
+  <build_depend>cython3</build_depend>
+  <build_depend>python3-dev</build_depend>
+
   <exec_depend>rclpy</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
@@ -23,11 +27,12 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>tf2_msgs</exec_depend>
-  <!-- numba, onnxruntime and rosbags have no apt package on Ubuntu 24.04 (noble has no
-       python3-numba; pip refuses system installs there, PEP 668). They go into the
-       workspace's venv, as the ROS 2 documentation does for pip-only packages (README:
-       "ROS route"; requirements/install_missing.py installs only what the system lacks).
-       onnx is needed only by stewart_fk_train to write a model; it says so before training. -->
+  <!-- onnxruntime and rosbags have no apt package on Ubuntu 24.04 (pip refuses system
+       installs there, PEP 668); the node needs neither (its network is compiled in). The
+       replay, training and bag calibration take them from the workspace's venv, as the ROS 2
+       documentation does for pip-only packages (README: "ROS route";
+       requirements/install_missing.py installs only what the system lacks). onnx is needed
+       only by stewart_fk_train to write a model; it says so before training. -->
   <!-- launch/stewart_fk.launch.py -->
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>

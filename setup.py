@@ -17,9 +17,17 @@
 from glob import glob
 import os
 
-from setuptools import find_packages, setup
+from Cython.Build import cythonize
+from setuptools import Extension, find_packages, setup
 
 PACKAGE = 'stewart_fk_node'
+
+# The compiled modules: C from Cython when the package is built (pip, make setup, colcon
+# build), so that nothing compiles at run time.
+COMPILED = ('core._clock', 'core._kernel', 'core._cold', 'core._estimates', 'core._batch',
+            'core._solve', 'wire._text', 'cycle._outputs', 'cycle._fast_path')
+DIRECTIVES = {'language_level': 3, 'boundscheck': False, 'wraparound': False,
+              'initializedcheck': False, 'cdivision': True}
 
 # Every executable of the interface: console scripts, installed to lib/<pkg> by setup.cfg so
 # that `ros2 run stewart_fk_node <name>` finds them.
@@ -48,10 +56,13 @@ setup(
         (os.path.join('share', PACKAGE, 'models'), glob(PACKAGE + '/models/*.onnx')),
         (os.path.join('share', PACKAGE, 'launch'), glob('launch/*.launch.py')),
     ],
+    ext_modules=cythonize(
+        [Extension(f'{PACKAGE}.{name}', [f'{PACKAGE}/{name.replace(".", "/")}.pyx'])
+         for name in COMPILED], compiler_directives=DIRECTIVES, nthreads=os.cpu_count() or 1),
     install_requires=['setuptools'],
     # stewart_fk_replay --scheduler: pip install "stewart_fk_node[cluster]"
     extras_require={'cluster': ['dask[distributed]>=2024.1']},
-    zip_safe=True,
+    zip_safe=False,
     maintainer='stewart_fk_node developers',
     maintainer_email='stewart-fk@example.com',
     description='Real-time forward kinematics of a Stewart platform for ROS 2.',

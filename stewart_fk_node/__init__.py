@@ -13,10 +13,3 @@
 # limitations under the License.
 
 """Real-time forward kinematics of a Stewart platform for ROS 2."""
-
-import os as _os
-
-from .compiled_cache import drop_stale_kernels as _drop_stale_kernels
-
-# Before any module compiles: cached kernels from other sources are dropped (see there).
-_drop_stale_kernels(_os.path.dirname(_os.path.abspath(__file__)))

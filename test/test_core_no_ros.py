@@ -24,7 +24,8 @@ CORE = pathlib.Path(__file__).resolve().parents[1] / 'stewart_fk_node' / 'core'
 
 def test_core_sources_do_not_import_rclpy():
     pattern = re.compile(r'^\s*(import|from)\s+(rclpy|rosbags|onnxruntime)\b', re.M)
-    offenders = [p.name for p in CORE.glob('*.py') if pattern.search(p.read_text())]
+    offenders = [p.name for p in CORE.iterdir() if p.suffix in ('.py', '.pyx', '.pxd')
+                 and pattern.search(p.read_text())]
     assert offenders == []
 
 
@@ -42,9 +43,9 @@ PACKAGE = CORE.parent
 
 
 def _modules():
-    """Return {dotted module name: path} of the package's sources."""
+    """Return {dotted module name: path} of the package's sources (Python and Cython)."""
     out = {}
-    for path in PACKAGE.rglob('*.py'):
+    for path in [*PACKAGE.rglob('*.py'), *PACKAGE.rglob('*.pyx')]:
         parts = list(path.relative_to(PACKAGE.parent).with_suffix('').parts)
         if parts[-1] == '__init__':
             parts = parts[:-1]
@@ -57,6 +58,11 @@ def _imports(name, path):
     import ast
     package = name if path.name == '__init__.py' else name.rsplit('.', 1)[0]
     found = set()
+    if path.suffix == '.pyx':  # Cython: its (c)imports of the package's modules, by line
+        for dots, module in re.findall(r'^from (\.+)(\S*) c?import', path.read_text(), re.M):
+            base = package.split('.')[:len(package.split('.')) - len(dots) + 1]
+            found.add('.'.join(base + ([module] if module else [])))
+        return found
     for node in ast.walk(ast.parse(path.read_text())):
         if isinstance(node, ast.ImportFrom) and node.level:
             base = package.split('.')[:len(package.split('.')) - node.level + 1]
@@ -79,7 +85,7 @@ def test_rclpy_is_imported_only_in_ros_and_tools():
 
 # The package's rooms from the ground floor up: a module imports from its own room and the
 # rooms below it only (README's Layout, docs/design.md).
-ROOMS = ('compiled_cache', 'interface', 'stamps', 'onnx_graph', 'core', 'wire', 'params',
+ROOMS = ('interface', 'stamps', 'onnx_graph', 'core', 'wire', 'params',
          'onnx_probe', 'initial_guess', 'params_file', 'pipeline', 'diagnostics', 'cycle', 'ros',
          'tools', 'testing')
 

@@ -374,14 +374,16 @@ def test_input_order_and_lengths_give_the_same_solutions():
     lambda row: row.tolist(), tuple, lambda row: row.astype(object),
     lambda row: np.asfortranarray(np.repeat(row[:, None], 2, axis=1))[:, 0],
     lambda row: np.frombuffer(row.tobytes()),  # read-only
-], ids=['list', 'tuple', 'object_array', 'strided', 'read_only'])
+    lambda row: row.astype('>f8'),  # not the machine's byte order
+    lambda row: row.astype(np.float32),
+], ids=['list', 'tuple', 'object_array', 'strided', 'read_only', 'big_endian', 'float32'])
 def test_any_sequence_of_numbers_is_accepted(convert):
     geometry = paper_preset()
     disp, _ = _warm_stream(geometry, 10)
     reference = FKSolver(geometry)
     solver = FKSolver(geometry)
     for row in disp:
-        expected = reference.solve(row)
+        expected = reference.solve(np.asarray(convert(row), dtype=np.float64))
         got = solver.solve(convert(row))
         assert got.status is Status.CONVERGED
         np.testing.assert_allclose(got.pose, expected.pose, atol=1e-8)
@@ -422,3 +424,29 @@ def test_the_warm_result_is_the_keyword_form():
     assert warm_result(pose, tuple(result)) == warm_result(pose, result)  # the kernel's tuple
     assert KernelResult._fields == ('code', 'worst', 'total', 'condition', 'gnrmd_iterations',
                                     'simplified_iterations', 'factorizations')
+
+
+@pytest.mark.parametrize('warm', [True, False], ids=['warm', 'cold'])
+def test_a_result_made_in_the_compiled_call_is_an_fkresult_of_python_values(warm):
+    geometry = paper_preset()
+    disp, _ = _warm_stream(geometry, 3)
+    solver = FKSolver(geometry, warm_start=warm)
+    for row in disp:
+        result = solver.solve(row)
+    assert type(result) is FKResult and result.success and result.cold_start is not warm
+    assert [type(v) for v in result] == [tuple, Status, int, int, int, float, int, bool, str,
+                                         float, str, str, str]
+    assert all(type(v) is float for v in result.pose)
+    assert result == FKResult(**result._asdict())
+    assert result.guess == ('previous' if warm else 'centre') and result.message == ''
+
+
+def test_warm_start_set_after_construction_is_what_the_compiled_call_does():
+    geometry = paper_preset()
+    disp, _ = _warm_stream(geometry, 3)
+    solver = FKSolver(geometry)
+    solver.warm_start = False
+    assert [solver.solve(row).cold_start for row in disp] == [True] * 3
+    assert solver.previous_pose is None
+    solver.warm_start = True
+    assert [solver.solve(row).cold_start for row in disp] == [True, False, False]

@@ -139,16 +139,15 @@ def test_outputs_are_views_until_the_next_run_and_the_size_is_checked():
     assert {'pose', 'stats'} <= {name for name, _, _ in calls}
 
 
-def test_the_batch_takes_the_cycles_arrays_in_the_cycles_order():
-    import inspect
-    from stewart_fk_node.cycle.batch import joint_state_batch
-    from stewart_fk_node.cycle.fast_path import CycleArrays, joint_state_cycle
-    batch = list(inspect.signature(joint_state_batch.py_func).parameters)
-    cycle = list(inspect.signature(joint_state_cycle.py_func).parameters)
-    assert batch[:3] == ['data', 'bounds', 'receipts']
-    assert batch[3:6] == ['stamping', 'names_at', 'names'] == [cycle[1]] + cycle[3:5]
-    assert tuple(batch[6:6 + len(CycleArrays._fields)]) == CycleArrays._fields
-    assert batch[6 + len(CycleArrays._fields):] == ['out', 'placed', 'sizes', 'ints', 'floats']
-    signature = joint_state_batch.nopython_signatures[0].args
-    assert signature[3:3 + len(cycle) - 2] == (joint_state_cycle.nopython_signatures[0].args[1:2]
-                                               + joint_state_cycle.nopython_signatures[0].args[3:])
+def test_the_compiled_batch_stops_at_bounds_outside_its_data():
+    _, _, serialized = _setup(None)
+    serialized.compiled.names_at = 0  # any armed layout: the bounds are checked first
+    out = np.zeros(1024, dtype=np.uint8)
+    tables = [np.zeros((2, len(SLOT_NAMES)), dtype=np.int64) for _ in range(2)]
+    ints = np.zeros((2, 16), dtype=np.int64)
+    floats = np.zeros((2, 6))
+    for bounds in ([[0, 11]], [[-1, 4]], [[5, 2]]):
+        count = serialized.compiled.run_batch(
+            bytes(10), np.array(bounds, dtype=np.int64), np.full(1, -1, dtype=np.int64), out,
+            *tables, ints, floats)
+        assert count == 0, bounds

@@ -17,6 +17,8 @@
 import contextlib
 import importlib.util
 import os
+import pathlib
+import re
 import signal
 import subprocess
 import sys
@@ -38,6 +40,7 @@ from stewart_fk_node.ros.threads import available_cpus, realtime_refusal
 pytestmark = pytest.mark.slow
 
 
+PACKAGE_DIR = pathlib.Path(__file__).resolve().parents[1] / 'stewart_fk_node'
 # setup.cfg installs the scripts to <prefix>/lib/stewart_fk_node: what `ros2 run` executes.
 BIN = os.path.join(sys.prefix, 'lib', 'stewart_fk_node')
 EXECUTABLES = sorted(executables())
@@ -57,8 +60,8 @@ def test_help(name):
     assert name in done.stdout and 'usage' in done.stdout.lower()
 
 
-# What --help must not wait for: the compiled kernels, the ONNX runtime, ROS, plotting.
-HEAVY = ('numba', 'onnxruntime', 'rclpy', 'matplotlib', 'scipy', 'rosbags', 'dask')
+# What --help must not wait for: the ONNX runtime, ROS, plotting, fitting, bags, dask.
+HEAVY = ('onnxruntime', 'rclpy', 'matplotlib', 'scipy', 'rosbags', 'dask')
 _HELP_PROBE = """
 import sys
 from {module} import {function} as main
@@ -81,6 +84,27 @@ def test_help_answers_before_anything_heavy_loads(name):
     *shown, loaded = done.stdout.rstrip('\n').split('\n')
     assert name in '\n'.join(shown) and 'usage' in shown[0].lower(), done.stdout
     assert loaded == 'loaded:', loaded
+
+
+_NO_JIT_PROBE = """
+import importlib, pkgutil, sys
+import stewart_fk_node
+for info in pkgutil.walk_packages(stewart_fk_node.__path__, 'stewart_fk_node.'):
+    importlib.import_module(info.name)
+print(*[m for m in ('numba', 'llvmlite') if m in sys.modules])
+"""
+
+
+def test_no_module_of_any_executable_imports_numba_or_llvmlite():
+    # The solver is C compiled when the package is built: no JIT compiler at run time.
+    done = subprocess.run([sys.executable, '-c', _NO_JIT_PROBE], capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == ''
+    pattern = re.compile(r'^\s*(import|from)\s+(numba|llvmlite)\b', re.M)
+    sources = [p for p in PACKAGE_DIR.rglob('*') if p.suffix in ('.py', '.pyx', '.pxd')
+               and pattern.search(p.read_text())]
+    assert sources == []
 
 
 def _params_file(tmp_path, body):

@@ -264,18 +264,41 @@ def test_a_cold_start_goes_back_to_the_solver_when_the_guess_runs_in_python():
     assert len(calls) == 2  # the first message's cold start, and this one's
 
 
-def test_the_cycle_arrays_name_the_compiled_calls_parameters():
-    import inspect
+COMPILED_FACES = {  # each compiled module's constants, and the modules that name them
+    'stewart_fk_node.core._kernel': ('stewart_fk_node.core.kernel',),
+    'stewart_fk_node.core._cold': ('stewart_fk_node.core.cold',),
+    'stewart_fk_node.core._estimates': ('stewart_fk_node.core.estimates',),
+    'stewart_fk_node.cycle._outputs': ('stewart_fk_node.cycle.outputs',),
+    'stewart_fk_node.cycle._fast_path': ('stewart_fk_node.cycle.fast_path',
+                                         'stewart_fk_node.stamps'),
+}
+
+
+@pytest.mark.parametrize('compiled', sorted(COMPILED_FACES))
+def test_the_python_faces_name_the_compiled_codes_and_layouts(compiled):
+    import importlib
+    constants = importlib.import_module(compiled).constants()
+    named = {}
+    for face in COMPILED_FACES[compiled]:
+        module = importlib.import_module(face)
+        named.update({name: getattr(module, name) for name in constants if hasattr(module, name)})
+    assert named == constants
+
+
+def test_the_compiled_cycle_takes_the_cycle_arrays_in_their_order(cycle):
     from stewart_fk_node.core.kernel import KernelArrays
-    from stewart_fk_node.cycle.fast_path import CycleAnswer, CycleArrays, joint_state_cycle
-    parameters = list(inspect.signature(joint_state_cycle.py_func).parameters)
-    assert parameters[:5] == ['raw', 'stamping', 'receipt_ns', 'names_at', 'names']
-    assert tuple(parameters[5:]) == CycleArrays._fields
+    from stewart_fk_node.cycle._fast_path import CompiledCycle
+    from stewart_fk_node.cycle.fast_path import CycleArrays
     kernel = CycleArrays._fields.index('legs')
     assert CycleArrays._fields[kernel:kernel + len(KernelArrays._fields)] == KernelArrays._fields
     assert CycleArrays._fields[-3:] == ('net', 'start_pose', 'cold_flags')
-    answer = joint_state_cycle.nopython_signatures[0].return_type
-    assert len(CycleAnswer._fields) == len(answer.types)
+    serialized = cycle[2]
+    arrays = serialized.arrays
+    assert serialized.compiled.arrays == tuple(arrays)
+    for field in ('slots', 'order', 'legs'):  # another dtype in any place is refused
+        wrong = arrays._replace(**{field: np.zeros((2, 2), dtype=np.float32)})
+        with pytest.raises(ValueError):
+            CompiledCycle(tuple(wrong))
 
 
 def test_names_changed_while_an_optional_output_was_subscribed(graph):

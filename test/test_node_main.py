@@ -12,13 +12,11 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""stewart_fk_node's own options: --help, --check-params, --precompile, the first start."""
+"""stewart_fk_node's own options: --help, --check-params, --precompile, Ctrl-C at start."""
 
 import os
-import signal
 import subprocess
 import sys
-import time
 
 from bad_configs import CHECK, for_door, parameter_of, refused_parameter, write
 import pytest
@@ -89,38 +87,28 @@ def test_a_missing_file_is_a_configuration_error(tmp_path, capsys):
     _check_fails(capsys, path, f"params file '{path}': No such file")
 
 
-def _node(cache, *options):
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache))
-    return subprocess.Popen([sys.executable, '-m', 'stewart_fk_node.ros.node_main', *options],
-                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+def test_precompile_is_accepted_for_old_scripts_and_loads_nothing():
+    code = ('import sys\nfrom stewart_fk_node.ros.node_main import main\n'
+            'assert main(["stewart_fk_node", "--precompile"]) == 0\n'
+            'print(sorted({m.split(".")[0] for m in sys.modules} & '
+            '{"rclpy", "numba", "onnxruntime", "numpy"}))')
+    done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                          timeout=60)
+    assert done.returncode == 0 and done.stderr == '', done.stderr
+    lines = done.stdout.strip().splitlines()
+    assert lines == ['stewart_fk_node: nothing to precompile: the solver was compiled when '
+                     'the package was built', '[]']
 
 
-@pytest.mark.timing
-@pytest.mark.slow
-def test_precompile_says_it_compiles_once_and_later_starts_are_quiet(tmp_path):
-    first = _node(tmp_path / 'cache', '--precompile')
-    out, err = first.communicate(timeout=240)
-    assert first.returncode == 0, err
-    assert 'compiling the solver kernels, once after install' in err
-    assert 'stewart_fk_node: compiled in ' in err and 'Traceback' not in err
-    assert out.strip() == 'stewart_fk_node: the solver kernels are compiled and cached'
-    start = time.monotonic()
-    again = _node(tmp_path / 'cache', '--precompile')
-    out, err = again.communicate(timeout=60)
-    assert again.returncode == 0 and err == '', err
-    assert time.monotonic() - start < 20.0  # a cached load, not a second compile
-
-
-@pytest.mark.slow
-def test_ctrl_c_while_compiling_ends_with_one_line(tmp_path):
-    proc = _node(tmp_path / 'cache', '--precompile')
-    line = proc.stderr.readline()  # the notice: it is compiling now
-    assert 'compiling the solver kernels' in line
-    proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130
-    assert err.strip() == 'stewart_fk_node: interrupted before the node started'
-    assert out == ''
+def test_ctrl_c_before_the_node_started_ends_with_one_line():
+    code = ('import os, signal, time\nfrom stewart_fk_node.ros.cli import exit_on_sigint\n'
+            'with exit_on_sigint("stewart_fk_node: interrupted before the node started"):\n'
+            '    os.kill(os.getpid(), signal.SIGINT)\n    time.sleep(30)\n')
+    done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                          timeout=60)
+    assert done.returncode == 130
+    assert done.stderr.strip() == 'stewart_fk_node: interrupted before the node started'
+    assert done.stdout == ''
 
 
 @pytest.mark.slow

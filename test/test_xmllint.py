@@ -48,10 +48,12 @@ def test_package_xml_is_a_format_3_ament_python_manifest():
 
 
 # Keys rosdep cannot install on Ubuntu 24.04 + Jazzy: noble has no python3-numba package, and
-# the -pip keys run a system pip that noble refuses (PEP 668). Those packages go into the
-# workspace venv from requirements/runtime.txt (README: ROS route).
+# the -pip keys run a system pip that noble refuses (PEP 668). The tools' pip-only packages go
+# into the workspace venv from requirements/runtime.txt (README: ROS route).
 NOT_ON_NOBLE = ('python3-numba',)
-VENV_PACKAGES = ('numba', 'llvmlite', 'onnxruntime', 'rosbags')
+VENV_PACKAGES = ('onnxruntime', 'rosbags')
+# What builds the C extensions: rosdistro's keys (base.yaml cython3, python.yaml python3-dev).
+BUILD_KEYS = ('cython3', 'python3-dev')
 
 
 def test_every_rosdep_key_installs_on_noble_and_the_rest_is_in_the_venv_step():
@@ -62,6 +64,8 @@ def test_every_rosdep_key_installs_on_noble_and_the_rest_is_in_the_venv_step():
     pinned = {line.split('==')[0].lower() for line in runtime.splitlines()
               if line and not line.startswith('#')}
     assert set(VENV_PACKAGES) <= pinned
+    assert not pinned & {'numba', 'llvmlite'}
+    assert [e.text for e in root if e.tag == 'build_depend'] == list(BUILD_KEYS)
     readme = (ROOT / 'README.md').read_text()
     assert 'python3 -m venv --system-site-packages' in readme
     assert 'requirements/install_missing.py' in readme and 'requirements/runtime.txt' in readme

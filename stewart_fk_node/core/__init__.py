@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The numerical core: numpy, numba (the compiled per-cycle kernel) and no ROS."""
+"""The numerical core: numpy, C extensions built from Cython (the per-cycle kernel), no ROS."""
 
 from .batch import BatchResult  # noqa: F401
 from .engine import StepRule  # noqa: F401

@@ -23,20 +23,16 @@ method's own cost (what the paper's Table 3 times), not that of a Python call.
 
 from __future__ import annotations
 
-import math
 import time
 from typing import NamedTuple, Tuple
 
-from numba import njit
 import numpy as np
 
-from . import cold, kernel
+from . import _batch, cold
 from .arrays import PoseRows, RowCounts, RowFlags, RowValues
-from .clock import monotonic_ns
-from .kernel import BUDGET, POSE, THRESHOLD, TOLERANCE
 from .results import Status, STATUS_CODES
 
-# Columns of the compiled loop's integer output.
+# Columns of the compiled loop's integer output (_batch.pyx writes the same).
 _CODE, _GNRMD, _SIMPLIFIED, _FACTORIZATIONS, _COLD, _SOURCE = range(6)
 _PREVIOUS = -1  # _SOURCE of a row solved from P_pre (cold.SOURCE_* otherwise)
 _INVALID = -2   # _SOURCE of a row not solved (invalid input): FKResult.guess ''
@@ -76,50 +72,6 @@ class BatchResult(NamedTuple):
         return np.array([status is Status.CONVERGED for status in self.status], dtype=bool)
 
 
-@njit(cache=True, nogil=True)
-def _rows(legs, vectors, settings, rows, order, cols, jac, work, net, start, warm_start,
-          poses, counts, worst, times_ns):
-    """Solve each row of ``rows`` in turn; write its pose, counts, residual and time (ns)."""
-    threshold = settings[THRESHOLD]  # as the solver's settings hold them for the kernel
-    tolerance = settings[TOLERANCE]
-    max_iterations = int(settings[BUDGET])
-    for r in range(rows.shape[0]):
-        values = rows[r]
-        began = monotonic_ns()
-        warm = kernel.warm_cycle(legs, vectors, settings, values, order, cols, jac, work)
-        code = warm[0]
-        counts[r, _COLD] = 0
-        counts[r, _SOURCE] = _PREVIOUS
-        residual = warm[1]
-        counts[r, _GNRMD] = warm[4]
-        counts[r, _SIMPLIFIED] = warm[5]
-        counts[r, _FACTORIZATIONS] = warm[6]
-        if code != kernel.CONVERGED and code != kernel.BAD_INPUT:
-            out = cold.after_warm(legs, vectors, settings, values, order, net, start, cols,
-                                  jac, work, threshold, tolerance, max_iterations, code,
-                                  warm[4], warm[5], warm[6], warm_start)
-            counts[r, _COLD] = 1
-            if out[0] >= 0:  # else: no budget was left for a cold start
-                code = out[0]
-                residual = out[1]
-            counts[r, _GNRMD] = out[4]
-            counts[r, _SIMPLIFIED] = out[5]
-            counts[r, _FACTORIZATIONS] = out[6]
-            if out[7] >= 0:
-                counts[r, _SOURCE] = out[7]
-        if code == kernel.BAD_INPUT:
-            kernel.forget(vectors)
-            poses[r, :] = start
-            residual = math.inf
-            counts[r, _COLD] = 1
-            counts[r, _SOURCE] = _INVALID
-        else:
-            poses[r, :] = vectors[POSE, :6]
-        counts[r, _CODE] = code
-        worst[r] = residual
-        times_ns[r] = monotonic_ns() - began
-
-
 def solve_batch(solver, values) -> BatchResult:
     """
     Solve each row of ``values`` (m, n) as one cycle of ``solver``; see :class:`BatchResult`.
@@ -142,8 +94,8 @@ def solve_batch(solver, values) -> BatchResult:
     worst = np.zeros(m)
     times_ns = np.zeros(m, dtype=np.int64)
     k = solver.kernel_arrays
-    _rows(k.legs, k.vectors, k.settings, rows, k.order, k.cols, k.jac, k.work, arrays.net,
-          arrays.start, arrays.warm_start, poses, counts, worst, times_ns)
+    _batch.rows(k.legs, k.vectors, k.settings, rows, k.order, k.cols, k.jac, k.work,
+                arrays.net, arrays.start, arrays.warm_start, poses, counts, worst, times_ns)
     return BatchResult(
         pose=poses, status=tuple(STATUS_CODES[c][0] for c in counts[:, _CODE].tolist()),
         iterations=counts[:, _GNRMD] + counts[:, _SIMPLIFIED],

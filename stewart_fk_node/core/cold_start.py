@@ -33,10 +33,6 @@ from .kernel import KernelResult
 from .results import FKResult, jump_of, Status, STATUS_CODES
 
 
-# The engine's own arrays and checked inputs only (see kernel.entry_point).
-_AFTER_WARM = kernel.entry_point(cold.after_warm)
-
-
 class ColdArrays(NamedTuple):
     """What :func:`cold.after_warm` takes beside the kernel arrays (see ``cold_arrays``)."""
 
@@ -130,7 +126,7 @@ class ColdStarts:
                 return None
             values = engine.values
         (code, worst, total, condition, gnrmd_iterations, simplified_iterations, factorizations,
-         source, budget) = _AFTER_WARM(
+         source, budget) = cold.after_warm(
             engine.legs, engine.vectors, engine.settings, values, engine.order, self._network,
             self._start_array, engine.cols, engine.jac, engine.work, self._threshold_for_rule(),
             self._tolerance_m, self.max_iterations, warm.code, warm.gnrmd_iterations,

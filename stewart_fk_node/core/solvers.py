@@ -45,6 +45,7 @@ from typing import Callable, Optional, Sequence, Tuple
 import numpy as np
 
 from . import batch, cold, kernel
+from ._solve import CompiledSolver
 from .batch import BatchResult
 from .cold_start import ColdStarts
 from .engine import Engine, RULE_CODES, Spent
@@ -52,7 +53,7 @@ from .geometry import Geometry
 from .kernel import KernelArrays, KernelResult
 from .methods import (BRANCH_GUARD_RATIO, JUMP_THRESHOLD_M, MAX_ITERATIONS, Method, RENEW_RATIO,
                       RULES, THRESHOLD_M, TOLERANCE_M)
-from .results import FKResult, invalid_result, warm_result
+from .results import FKResult, invalid_result, Status, warm_result
 from .settings import check_positive, SolverSettings
 
 
@@ -119,12 +120,18 @@ class FKSolver(SolverSettings, ColdStarts):
                              f'got {method!r}') from exc
         self.geometry = geometry
         self._engine = Engine(geometry)
+        self._compiled = CompiledSolver(self._engine.arrays, FKResult, Status.CONVERGED,
+                                        self._finish)
+        # The compiled call itself answers solver.solve(): no Python frame in a cycle that
+        # converges (the method below documents it and gives the same results).
+        self.solve = self._compiled.solve
+        self._network = None  # the initial_guess setter sets the cold start below
         self._rule = RULES[self.method]
         self._rule_code = RULE_CODES[self._rule]
         self.threshold_m = threshold_m
         self.tolerance_m = tolerance_m
         self.max_iterations = max_iterations
-        self.warm_start = bool(warm_start)
+        self._warm_start = bool(warm_start)
         self._set(kernel.RULE, self._rule_code)
         self._set(kernel.PREDICTOR, bool(predictor) and self.method is Method.DEVIATION_DRIVEN)
         if start_pose is None:
@@ -162,6 +169,17 @@ class FKSolver(SolverSettings, ColdStarts):
         self._initial_guess = guess
         packed = getattr(guess, 'packed', None)
         self._network = cold.NO_NETWORK if guess is None else packed
+        self._compiled.set_cold(self._network, self._start_array, self._warm_start)
+
+    @property
+    def warm_start(self) -> bool:
+        """Whether a cold solution becomes P_pre, so that the next cycle is warm."""
+        return self._warm_start
+
+    @warm_start.setter
+    def warm_start(self, value: bool) -> None:
+        self._warm_start = bool(value)
+        self._compiled.set_cold(self._network, self._start_array, self._warm_start)
 
     @property
     def previous_pose(self) -> Optional[Tuple[float, ...]]:
@@ -214,22 +232,30 @@ class FKSolver(SolverSettings, ColdStarts):
             copied first.
         :return: the result; on any failure P_pre and C are dropped (next cycle is cold).
         """
+        return self._compiled.solve(values)
+
+    def _finish(self, values: Sequence[float], got: Optional[tuple]) -> FKResult:
+        """
+        Finish a cycle the compiled call did not solve (see :class:`_solve.CompiledSolver`).
+
+        :param got: None for values it does not take as they are (a list, a tuple, another
+            dtype), else (the warm cycle's result, the cold start's or None).
+        """
         engine = self._engine
-        # The per-cycle path: one kernel call, eqs. (21)-(22) and the loop (or NOT_WARM).
-        try:
-            if values.__class__ is not np.ndarray:
-                raise TypeError  # a list or tuple: numba's refusal of one costs ~150 us
-            out = kernel.warm_cycle(engine.legs, engine.vectors, engine.settings, values,
-                                    engine.order, engine.cols, engine.jac, engine.work)
-        except TypeError:  # not an array, or one of another dtype or layout, read-only
+        if got is None:  # converted into the input buffer first
             error, message = engine.take(values)
             if error:
                 return self._invalid(error, message)
-            values = engine.values
-            out = kernel.warm_cycle(*engine.arrays)
-        if out[0] == kernel.CONVERGED:  # the steady state
-            return warm_result(tuple(engine.pose.tolist()), out)
-        return self._after_warm(KernelResult._make(out), values)
+            got = self._compiled.solve_own()
+            if got.__class__ is FKResult:
+                return got
+        warm, cold_out = got
+        warm = KernelResult._make(warm)
+        if cold_out is None:  # bad input, or a guess that runs in Python
+            return self._after_warm(warm, engine.values)
+        if cold_out[0] == kernel.BAD_INPUT:  # refused by the compiled checks: say why
+            return self._after_warm(warm._replace(code=kernel.BAD_INPUT), engine.values)
+        return self.cold_result(warm, cold_out)
 
     def solve_batch(self, values: Sequence[Sequence[float]]) -> BatchResult:
         """

@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-Many serialized JointStates through :func:`.fast_path.joint_state_cycle` in one call.
+Many serialized JointStates through the node's compiled cycle in one call.
 
 For a caller that has the messages at hand (the replay reads a bag): each message is the
 node's compiled cycle, unchanged, and the loop around it is compiled too, so the code and
@@ -29,90 +29,18 @@ from __future__ import annotations
 
 from typing import Any, Callable, List, NamedTuple, Sequence, Tuple
 
-from numba import njit, types
 import numpy as np
 
-from .fast_path import (_BYTES, CycleRun, joint_state_cycle, KIND_SOLVED, MISS, RUN_MISS,
-                        RUN_WRITTEN, SerializedCycle)
-from .outputs import RATES_BAD, START, WRITTEN
+from .fast_path import CycleRun, KIND_SOLVED, RUN_MISS, RUN_WRITTEN, SerializedCycle
+from .outputs import RATES_BAD
 from ..core import cold, kernel
 
-# Columns of the loop's integer answers per message, then of its float answers.
+# Columns of the loop's integer answers per message, then of its float answers
+# (CompiledCycle.run_batch writes them in this order).
 (_CODE, _GNRMD, _SIMPLIFIED, _FACTORIZATIONS, _STAMP, _SOLVE_NS, _RATES, _BY_NODE,
  _VELOCITY_COUNT, _VELOCITY_AT, _COLD_CODE, _COLD_GNRMD, _COLD_SIMPLIFIED,
  _COLD_FACTORIZATIONS, _COLD_SOURCE, _COLD_BUDGET, _INTS) = range(17)
 _WORST, _TOTAL, _CONDITION, _COLD_WORST, _COLD_TOTAL, _COLD_CONDITION, _FLOATS = range(7)
-
-_CYCLE_ARGS = joint_state_cycle.nopython_signatures[0].args
-
-
-@njit(cache=True, nogil=True, inline='always')
-def _keep(row, values, result, after, stamp_ns, solve_ns, rates, by_node, velocity_count,
-          velocity_at):
-    """Write one message's answer into its rows of ``ints`` and ``floats``."""
-    row[_CODE] = result[0]
-    row[_GNRMD] = result[4]
-    row[_SIMPLIFIED] = result[5]
-    row[_FACTORIZATIONS] = result[6]
-    row[_STAMP] = stamp_ns
-    row[_SOLVE_NS] = solve_ns
-    row[_RATES] = rates
-    row[_BY_NODE] = by_node
-    row[_VELOCITY_COUNT] = velocity_count
-    row[_VELOCITY_AT] = velocity_at
-    row[_COLD_CODE] = after[0]
-    row[_COLD_GNRMD] = after[4]
-    row[_COLD_SIMPLIFIED] = after[5]
-    row[_COLD_FACTORIZATIONS] = after[6]
-    row[_COLD_SOURCE] = after[7]
-    row[_COLD_BUDGET] = after[8]
-    values[_WORST] = result[1]
-    values[_TOTAL] = result[2]
-    values[_CONDITION] = result[3]
-    values[_COLD_WORST] = after[1]
-    values[_COLD_TOTAL] = after[2]
-    values[_COLD_CONDITION] = after[3]
-
-
-@njit(types.int64(_BYTES, types.int64[:, ::1], types.int64[::1], *_CYCLE_ARGS[1:2],
-                  *_CYCLE_ARGS[3:], types.uint8[::1], types.int64[:, ::1], types.int64[:, ::1],
-                  types.int64[:, ::1], types.float64[:, ::1]), cache=True, nogil=True)
-def joint_state_batch(data, bounds, receipts, stamping, names_at, names, buffer, slots,
-                      control, per_leg, numbers, keys, key_offsets, marker_offsets, est,
-                      track, stamps, legs, vectors, settings, values, order, cols, jac, work,
-                      net, start_pose, cold_flags, out, placed, sizes, ints, floats):
-    """
-    Run :func:`.fast_path.joint_state_cycle` on message k = ``data[bounds[k, 0]:bounds[k, 1]]``.
-
-    ``receipts[k]`` is its receipt time (ns, or -1). Message k's answer goes into ``ints[k]``
-    and ``floats[k]``; the bytes of each slot it wrote are copied into ``out`` at
-    ``placed[k, slot]``, ``sizes[k, slot]`` of them (0: not written). Stops before a
-    message that is not the armed layout and after one that is not a converged warm cycle.
-
-    :return: how many messages were run.
-    """
-    end = 0
-    for k in range(bounds.shape[0]):
-        result, stamp_ns, solve_ns, rates, by_node, velocity_count, velocity_at, after = \
-            joint_state_cycle(data[bounds[k, 0]:bounds[k, 1]], stamping, receipts[k], names_at,
-                              names, buffer, slots, control, per_leg, numbers, keys,
-                              key_offsets, marker_offsets, est, track, stamps, legs, vectors,
-                              settings, values, order, cols, jac, work, net, start_pose,
-                              cold_flags)
-        if result[0] == MISS:
-            return k
-        _keep(ints[k], floats[k], result, after, stamp_ns, solve_ns, rates, by_node,
-              velocity_count, velocity_at)
-        for slot in range(slots.shape[0]):
-            size = slots[slot, WRITTEN]
-            sizes[k, slot] = size
-            placed[k, slot] = end
-            first = slots[slot, START]
-            out[end:end + size] = buffer[first:first + size]
-            end += size
-        if result[0] != kernel.CONVERGED:
-            return k + 1
-    return bounds.shape[0]
 
 
 class BatchRun(NamedTuple):
@@ -165,16 +93,14 @@ class CycleBatch:
         armed = self._cycle.armed_layout()
         if armed is None or not raws:
             return BatchRun(0, RUN_MISS, bool(raws))
-        names_at, names = armed
         m = len(raws)
         lengths = np.fromiter(map(len, raws), dtype=np.int64, count=m)
         ends = np.cumsum(lengths)
         bounds = np.empty((m, 2), dtype=np.int64)
         bounds[:, 1] = ends
         bounds[:, 0] = ends - lengths
-        count = joint_state_batch(
-            b''.join(raws), bounds, np.asarray(receipts, dtype=np.int64),
-            self._cycle.stamping, names_at, names, *self._cycle.arrays, self._out,
+        count = self._cycle.compiled.run_batch(
+            b''.join(raws), bounds, np.asarray(receipts, dtype=np.int64), self._out,
             self._placed, self._sizes, self._ints, self._floats)
         if count == 0:
             return BatchRun(0, RUN_MISS, True)

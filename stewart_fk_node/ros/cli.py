@@ -13,10 +13,9 @@
 # limitations under the License.
 
 """
-The command lines of the node and the sim, without importing rclpy, numba or onnxruntime.
+The command lines of the node and the sim, without importing rclpy, numpy or onnxruntime.
 
-``--help`` and the checks that need no DDS answer at once; :class:`CompileNotice` says when
-the first start after an install compiles the solver kernels.
+``--help`` and the checks that need no DDS answer at once.
 """
 
 from __future__ import annotations
@@ -26,14 +25,9 @@ import contextlib
 import os
 import signal
 import sys
-import threading
-import time
 from typing import Iterator, List, Sequence
 
 EXECUTORS = ('single', 'events')
-# How long a load may take before it counts as compiling (a cached load takes 1-2 s,
-# compiling 15-30 s).
-COMPILE_NOTICE_S = 3.0
 
 
 def strip_ros_args(argv: Sequence[str]) -> List[str]:
@@ -94,9 +88,9 @@ def exit_on_sigint(message: str, code: int = 130) -> Iterator[None]:
     """
     Make Ctrl-C print ``message`` and end the process at once while inside.
 
-    A KeyboardInterrupt is no way out of a compile: raised in llvmlite's callbacks it is
-    printed and swallowed, and the compile goes on. Nothing here needs cleaning up (numba
-    writes its cache whole or not at all).
+    Loading the solver, onnxruntime and rclpy takes a moment: a Ctrl-C meanwhile ends the
+    process with one line, not a traceback from inside an import. Nothing here needs
+    cleaning up.
     """
     def stop(signum, frame) -> None:
         print(message, file=sys.stderr, flush=True)
@@ -107,40 +101,3 @@ def exit_on_sigint(message: str, code: int = 130) -> Iterator[None]:
         yield
     finally:
         signal.signal(signal.SIGINT, previous)
-
-
-class CompileNotice:
-    """
-    Say on ``stream`` (stderr) when what is loaded inside takes longer than a cached load.
-
-    The solver kernels compile once after an install (and after a change of the sources);
-    without a word the node would look hung meanwhile. Set :attr:`compiled` inside to tell
-    the closing line whether it compiled or only loaded slowly.
-    """
-
-    def __init__(self, prog: str, stream=None, after_s: float = COMPILE_NOTICE_S) -> None:
-        self._prog = prog
-        self._stream = stream or sys.stderr
-        self._said = threading.Event()
-        self._timer = threading.Timer(after_s, self._say)
-        self._timer.daemon = True
-        self._start = 0.0
-        self.compiled = True
-
-    def _say(self) -> None:
-        self._said.set()
-        print(f'{self._prog}: compiling the solver kernels, once after install (10-30 s; '
-              f'`{self._prog} --precompile` or make setup does it ahead) ...',
-              file=self._stream, flush=True)
-
-    def __enter__(self) -> 'CompileNotice':
-        self._start = time.monotonic()
-        self._timer.start()
-        return self
-
-    def __exit__(self, kind, value, traceback) -> None:
-        self._timer.cancel()
-        if self._said.is_set() and kind is None:
-            what = 'compiled' if self.compiled else 'loaded the cached kernels'
-            print(f'{self._prog}: {what} in {time.monotonic() - self._start:.0f} s',
-                  file=self._stream, flush=True)

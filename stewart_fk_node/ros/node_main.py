@@ -15,9 +15,9 @@
 """
 The ``stewart_fk_node`` executable: its options, then the node.
 
-``--help`` and ``--check-params`` answer without loading rclpy (and ``--help`` without numba
-or onnxruntime either); the first start after an install says that it compiles the solver
-kernels, and a Ctrl-C meanwhile ends it with one line, not a traceback.
+``--help`` and ``--check-params`` answer without loading rclpy (and ``--help`` without numpy
+or onnxruntime either); a Ctrl-C before the node started ends it with one line, not a
+traceback.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from __future__ import annotations
 import sys
 from typing import Optional, Sequence
 
-from .cli import CompileNotice, exit_on_sigint, make_parser, strip_ros_args
+from .cli import exit_on_sigint, make_parser, strip_ros_args
 
 PROG = 'stewart_fk_node'
 DESCRIPTION = (
@@ -44,7 +44,8 @@ def _parser():
                         help='with --check-params: check the sections a node of this fully '
                              'qualified name gets (default %(default)s)')
     parser.add_argument('--precompile', action='store_true',
-                        help='compile the solver kernels now (once after install) and exit')
+                        help='accepted for old scripts: the solver is compiled when the '
+                             'package is built (one line, exit 0)')
     parser.add_argument('--lifecycle', action='store_true',
                         help='a managed node: unconfigured at start, driven through '
                              '~/change_state (configure, activate, deactivate, cleanup, '
@@ -52,24 +53,15 @@ def _parser():
     return parser
 
 
-def _load() -> bool:
-    """Import what compiles on the first start; return whether it compiled (no cache)."""
-    from ..core import cold, kernel
-    from ..cycle import fast_path
-    return any(f.stats.cache_misses for f in (kernel.warm_cycle, cold.after_warm,
-                                              fast_path.joint_state_cycle))
-
-
 def main(args: Optional[Sequence[str]] = None) -> int:
-    """Parse the options; check, precompile or run the node."""
+    """Parse the options; check the parameters or run the node."""
     argv = list(sys.argv if args is None else args)
     options = _parser().parse_args(strip_ros_args(argv)[1:])
+    if options.precompile:
+        print(f'{PROG}: nothing to precompile: the solver was compiled when the package was '
+              'built')
+        return 0
     with exit_on_sigint(f'{PROG}: interrupted before the node started'):
-        with CompileNotice(PROG) as notice:
-            notice.compiled = _load()
-        if options.precompile:
-            print(f'{PROG}: the solver kernels are compiled and cached')
-            return 0
         if options.check_params:
             return _check(options.check_params, options.node_name)
         from .main import end_process_quietly

@@ -15,7 +15,7 @@
 """
 stewart_fk_replay's command line: one bag (:mod:`.replay`) or many (:mod:`.fleet`).
 
-``--help`` answers before the solver (numba) and the bag library load.
+``--help`` answers before the solver and the bag library load.
 """
 
 from __future__ import annotations

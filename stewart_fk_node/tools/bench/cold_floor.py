@@ -18,18 +18,17 @@ How much a network's guess can save a cold start: the floor of Table 3's ratio.
 The network's cold start costs its guess plus the iterations after it. Begun from the same
 guesses computed beforehand, the same cold start shows what a network that cost nothing
 would leave: the iterations' share, which no faster network can go below. Each pose's three
-cold starts run in turn in one compiled loop (:func:`cold.after_warm`, the cold start the node
-and ``FKSolver.solve_batch`` run), so that they share the caches and the compiled code.
+cold starts run in turn in one compiled loop (``_batch.three_starts``: the cold start the
+node and ``FKSolver.solve_batch`` run), so that they share the caches and the compiled code.
 """
 
 from __future__ import annotations
 
-from numba import njit
 import numpy as np
 
 from .report import table
 from ...core import cold, FKSolver, inverse_kinematics, kernel
-from ...core.clock import monotonic_ns
+from ...core._batch import three_starts
 from ...core.geometry import Geometry
 from ...initial_guess import load_initial_guess
 
@@ -38,28 +37,6 @@ STARTS = ("the network's guess (compiled)",
           'the workspace centre')
 # out[start, pose]'s columns: time (ns), kernel code, steps, factorizations.
 _TIME, _CODE, _STEPS, _FACTORIZATIONS = range(4)
-
-
-@njit(cache=False, nogil=True)
-def _three_starts(legs, vectors, settings, rows, order, cols, jac, work, net, centre, guesses,
-                  out):
-    """Solve each row from each of STARTS in turn, no P_pre; write out[start, row, :]."""
-    no_network = np.zeros(0)
-    threshold = settings[kernel.THRESHOLD]
-    tolerance = settings[kernel.TOLERANCE]
-    budget = np.int64(settings[kernel.BUDGET])
-    for r in range(rows.shape[0]):
-        for which in range(3):
-            network = net if which == 0 else no_network
-            start = guesses[r] if which == 1 else centre  # the centre: also the fallback
-            began = monotonic_ns()
-            got = cold.after_warm(legs, vectors, settings, rows[r], order, network, start, cols,
-                                  jac, work, threshold, tolerance, budget, kernel.NOT_WARM, 0, 0,
-                                  0, False)
-            out[which, r, _TIME] = monotonic_ns() - began
-            out[which, r, _CODE] = got[0]
-            out[which, r, _STEPS] = got[4] + got[5]
-            out[which, r, _FACTORIZATIONS] = got[6]
 
 
 def cold_floor_section(geometry: Geometry, count: int, seed: int, rounds: int,
@@ -80,8 +57,8 @@ def cold_floor_section(geometry: Geometry, count: int, seed: int, rounds: int,
     k = solver.kernel_arrays
     out = np.zeros((rounds + 1, 3, count, 4), dtype=np.int64)
     for r in range(rounds + 1):  # round 0: the warm-up (compiled code, caches)
-        _three_starts(k.legs, k.vectors, k.settings, rows, k.order, k.cols, k.jac, k.work,
-                      arrays.net, arrays.start, guesses, out[r])
+        three_starts(k.legs, k.vectors, k.settings, rows, k.order, k.cols, k.jac, k.work,
+                     arrays.net, arrays.start, guesses, out[r])
     runs = np.concatenate(list(out[1:]), axis=1)  # (3, rounds * count, 4)
     medians = np.median(runs[:, :, _TIME], axis=1) / 1e3
     table_rows = [[name, f'{medians[i]:.2f}', f'{np.percentile(runs[i, :, _TIME], 99) / 1e3:.2f}',

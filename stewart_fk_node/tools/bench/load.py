@@ -141,6 +141,7 @@ def run_relay(seconds: float, executor_kind: str, raw: bool = False,
                      history=qos_profile_sensor_data.history)
     node.create_subscription(JointState, 'joint_states', relay_raw if raw else relay, qos,
                              raw=raw)
+    print('load_relay: subscribed', file=sys.stderr, flush=True)  # the start-up bench's mark
     executor = make_executor(executor_kind)
     executor.add_node(node)
     if cpus:

@@ -22,6 +22,7 @@ comparisons), :mod:`.load` (the node under load) and :mod:`.fuzz`.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from typing import Callable, NamedTuple, Sequence
 
@@ -128,6 +129,16 @@ def _fleet(args: argparse.Namespace, parser: argparse.ArgumentParser, out: Outpu
     return 0
 
 
+def _startup(args: argparse.Namespace, parser: argparse.ArgumentParser, out: Output) -> int:
+    from .startup import startup_section
+    if args.baseline and not os.access(args.baseline, os.X_OK):
+        parser.error(f'--baseline: {args.baseline!r} is not an executable Python')
+    rounds = args.rounds or (2 if args.quick else 5)
+    first_rounds = 1 if args.quick or args.baseline else 3  # a baseline may compile first
+    out(startup_section(rounds, args.baseline, first_rounds))
+    return 0
+
+
 class Mode(NamedTuple):
     """
     One of the bench's modes: its option, its --markdown section and what it runs.
@@ -149,6 +160,7 @@ MODES = (
     Mode('soak', lambda args: args.soak, _soak),
     Mode('fleet', lambda args: args.fleet, _fleet),
     Mode('calibration', lambda args: args.calibration, _calibration),
+    Mode('startup', lambda args: args.startup, _startup),
     Mode('tables', lambda args: True, _tables),
 )
 

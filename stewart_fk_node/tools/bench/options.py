@@ -73,6 +73,13 @@ def make_parser() -> argparse.ArgumentParser:
                        help='instead: stewart_fk_calibrate on seeded platforms built off their '
                             'drawings, recorded with a noisy tracker: fit time and held-out '
                             'errors (--quick: shorter recordings)')
+    modes.add_argument('--startup', action='store_true',
+                       help='instead: the command to "listening on" and the memory then, the '
+                            'node beside a bare rclpy relay, later and first starts (no '
+                            'caches)')
+    parser.add_argument('--baseline', metavar='PYTHON', default=None,
+                        help='--startup: also the node of the install this Python runs (e.g. '
+                             "an earlier version's venv/bin/python), in the same rounds")
     parser.add_argument('--markdown', metavar='FILE', default=None,
                         help="also write this run's tables into FILE (e.g. "
                              'docs/benchmarks.md), replacing the section of this mode only')

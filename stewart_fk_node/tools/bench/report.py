@@ -19,6 +19,7 @@ from __future__ import annotations
 import os
 import platform
 import re
+import sysconfig
 import time
 from typing import List, Sequence
 
@@ -38,11 +39,11 @@ def table(title: str, header: Sequence[str], rows: List[Sequence[object]]) -> st
 
 
 def machine_line() -> str:
-    """Where and how the figures were made."""
-    import numba
+    """Where and how the figures were made (the C compiler of the solver's extensions)."""
+    compiler = (sysconfig.get_config_var('CC') or 'cc').split()[0]
     return (f'machine: {platform.machine()} {platform.processor() or ""} '
             f'{os.cpu_count()} cores, Python {platform.python_version()}, '
-            f'numpy {np.__version__}, numba {numba.__version__}; '
+            f'numpy {np.__version__}, extensions by {compiler}; '
             f'{time.strftime("%Y-%m-%d %H:%M")}')
 
 
@@ -54,6 +55,7 @@ SECTIONS = {
     'fuzz': 'Fuzzing',
     'fleet': 'Fleet replay',
     'calibration': 'Calibration',
+    'startup': 'Start-up',
 }
 _HEADER = ('# Benchmarks\n\n'
            'Written by `stewart_fk_bench --markdown docs/benchmarks.md` (one section per mode, '

@@ -1,0 +1,26 @@
+# cython: language_level=3
+# Copyright 2026 stewart_fk_node developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The compiled clocks (_clock.pxd) called from Python, for the tests that hold them."""
+
+
+def py_monotonic_ns():
+    """CLOCK_MONOTONIC in ns, as the compiled cycle reads it."""
+    return monotonic_ns()
+
+
+def py_realtime_ns():
+    """CLOCK_REALTIME in ns, as the compiled cycle reads it."""
+    return realtime_ns()

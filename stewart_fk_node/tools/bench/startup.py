@@ -1,0 +1,138 @@
+# Copyright 2026 stewart_fk_node developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+What a start costs: the command to "listening on", and the node's memory then.
+
+Each system is started as its own process and timed from the command to the line that says
+it is ready (the node's "listening on", the bare relay's "subscribed"); its resident memory
+(VmRSS) is read at that moment, then it is stopped with SIGINT. Runs alternate between the
+systems, round by round. A *first* start finds no cache made at run time (a fresh
+NUMBA_CACHE_DIR, for an install that compiles there) and writes none (PYTHONDONTWRITEBYTECODE):
+what the first start after an install, or every start of a read-only install, costs; the
+bytecode an install compiles (pip, colcon, make setup) is there. ``baseline`` is the Python
+of another install of the package (a clone of an earlier version, its venv) measured in the
+same rounds. Every process starts in an empty directory, so that it imports its own
+install, not a checkout in the current directory.
+"""
+
+from __future__ import annotations
+
+import os
+import select
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from typing import Dict, List, NamedTuple, Optional
+
+import numpy as np
+
+from .report import table
+
+READY_TIMEOUT_S = 120.0
+
+
+class System(NamedTuple):
+    """One command to start: its label, its command line and the line that says ready."""
+
+    label: str
+    command: List[str]
+    ready: str
+
+
+def systems(baseline: Optional[str]) -> List[System]:
+    """Return the node (this install, and ``baseline``'s) and the bare rclpy relay."""
+    node = ['-m', 'stewart_fk_node.ros.node_main', '--ros-args', '-r', '__node:=startup_node']
+    relay = ['-m', 'stewart_fk_node.tools.bench.load', 'relay_raw', '--seconds', '60',
+             '--executor', 'events']
+    found = [System('stewart_fk_node', [sys.executable, *node], 'listening on'),
+             System('bare rclpy relay (serialized, EventsExecutor)', [sys.executable, *relay],
+                    'load_relay: subscribed')]
+    if baseline:
+        found.insert(1, System(f'stewart_fk_node of {baseline}', [baseline, *node],
+                               'listening on'))
+    return found
+
+
+def _rss_mb(pid: int) -> float:
+    with open(f'/proc/{pid}/status') as status:
+        for line in status:
+            if line.startswith('VmRSS:'):
+                return int(line.split()[1]) / 1024.0
+    return float('nan')
+
+
+def start_once(system: System, first: bool) -> Dict[str, float]:
+    """Start ``system``; return its time to ready (s) and its VmRSS then (MB)."""
+    env = dict(os.environ)
+    with tempfile.TemporaryDirectory(prefix='stewart_fk_start_') as fresh:
+        if first:
+            env['NUMBA_CACHE_DIR'] = os.path.join(fresh, 'numba')
+            env['PYTHONDONTWRITEBYTECODE'] = '1'
+        began = time.monotonic()
+        proc = subprocess.Popen(system.command, env=env, cwd=fresh, stdout=subprocess.DEVNULL,
+                                stderr=subprocess.PIPE, text=True)
+        try:
+            ready_s = _wait_ready(proc, system.ready, began)
+            rss = _rss_mb(proc.pid)
+        finally:
+            proc.send_signal(signal.SIGINT)
+            try:
+                proc.communicate(timeout=20)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.communicate()
+    return {'ready_s': ready_s, 'rss_mb': rss}
+
+
+def _wait_ready(proc: subprocess.Popen, ready: str, began: float) -> float:
+    seen = []
+    while time.monotonic() - began < READY_TIMEOUT_S:
+        if not select.select([proc.stderr], [], [], 1.0)[0]:
+            continue
+        line = proc.stderr.readline()
+        if not line:
+            break
+        seen.append(line)
+        if ready in line:
+            return time.monotonic() - began
+    raise RuntimeError(f'no {ready!r} line from {proc.args[:3]}: ' + ''.join(seen[-5:]))
+
+
+def startup_section(rounds: int, baseline: Optional[str] = None,
+                    first_rounds: Optional[int] = None) -> str:
+    """Tabulate later and first starts of each system, interleaved round by round."""
+    found = systems(baseline)
+    runs = {(s.label, first): [] for s in found for first in (False, True)}
+    for first in (False, True):
+        for _ in range(rounds if not first else (first_rounds or rounds)):
+            for system in found:
+                runs[(system.label, first)].append(start_once(system, first))
+    relay = found[-1].label
+    rows = []
+    for (label, first), got in runs.items():
+        ready = np.array([r['ready_s'] for r in got])
+        rss = np.array([r['rss_mb'] for r in got])
+        relay_ready = np.median([r['ready_s'] for r in runs[(relay, first)]])
+        relay_rss = np.median([r['rss_mb'] for r in runs[(relay, first)]])
+        rows.append([label, 'first (no run-time cache)' if first else 'later', len(got),
+                     f'{np.median(ready):.3f}', f'{ready.max():.3f}',
+                     f'{np.median(ready) / relay_ready:.2f}x', f'{np.median(rss):.1f}',
+                     f'{np.median(rss) / relay_rss:.2f}x'])
+    return table(f'Start-up: command to ready, {rounds} alternating rounds (first starts: '
+                 f'{first_rounds or rounds}), each process stopped with SIGINT',
+                 ['system', 'start', 'runs', 'ready median s', 'ready max s', 'x relay',
+                  'VmRSS when ready MB', 'x relay'], rows)
