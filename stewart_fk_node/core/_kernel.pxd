@@ -78,6 +78,8 @@ cdef void jacobian(const double* legs, Py_ssize_t n, const double* pose,
                    double* jac) noexcept nogil
 cdef double pseudoinverse(const double* legs, Py_ssize_t n, const double* pose, double* jac,
                           double* cols, double* work) noexcept nogil
+cdef void take_step(const double* pose, const double* cols, Py_ssize_t n, const double* f,
+                    double scale, double* out) noexcept nogil
 cdef void forget(double[:, ::1] vectors) noexcept nogil
 cdef bint in_bounds(const double* pose, const double* low, const double* high) noexcept nogil
 cdef KernelOut iterate(const double* legs, Py_ssize_t n, double* pose, const double* measured,

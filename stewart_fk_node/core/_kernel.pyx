@@ -273,8 +273,8 @@ cdef double pseudoinverse(const double* legs, Py_ssize_t n, const double* pose, 
     return condition
 
 
-cdef inline void take_step(const double* pose, const double* cols, Py_ssize_t n,
-                           const double* f, double scale, double* out) noexcept nogil:
+cdef void take_step(const double* pose, const double* cols, Py_ssize_t n, const double* f,
+                    double scale, double* out) noexcept nogil:
     """Write P - scale * C F into ``out``, eq. (13)/(16)."""
     cdef Py_ssize_t j, k
     cdef double fj

@@ -30,8 +30,9 @@ from libc.stdint cimport int64_t
 from libc.string cimport memcpy, strcmp
 
 from ._cold cimport cold_tuple, ColdOut, CycleOut, NOT_RUN, solve_cycle
-from ._kernel cimport (BRANCH_JUMP, CONDITION, CONVERGED, INPUT_JUMP, KernelOut, out_tuple,
-                       POSE, STATE)
+from ._kernel cimport (BRANCH_JUMP, CONDITION, CONVERGED, F, HIGH, in_bounds, INPUT_JUMP,
+                       iterate, KernelOut, LOW, MEASURED, out_tuple, POSE, pseudoinverse,
+                       residual, SCRATCH, STATE, take_step)
 
 cdef extern from *:
     """
@@ -70,9 +71,9 @@ cdef class CompiledSolver:
     cdef bint warm_start
     cdef object result_type
     cdef object converged
-    cdef object finish
+    cdef public object finish
 
-    def __init__(self, arrays, result_type, converged, finish):
+    def __init__(self, arrays, result_type, converged, finish=None):
         self.arrays = arrays
         self.finish = finish
         (self.legs, self.vectors, self.settings, self.values, self.order, self.cols,
@@ -113,7 +114,7 @@ cdef class CompiledSolver:
         """Solve one cycle from ``values``; return its FKResult (``finish`` makes the rest)."""
         if not self.take(values):
             return self.finish(values, None)
-        got = self.solve_own()
+        got = self.cycle()
         if type(got) is self.result_type:
             return got
         return self.finish(values, got)
@@ -125,6 +126,9 @@ cdef class CompiledSolver:
         :return: the FKResult of a converged cycle; otherwise (the warm cycle's result
             tuple, the cold start's tuple or None when it did not run here).
         """
+        return self.cycle()
+
+    cdef object cycle(self):
         # With the GIL: releasing it would cost a tenth of a warm cycle.
         cdef CycleOut cycle = solve_cycle(
             self.legs, self.vectors, self.settings, self.values, self.order, self.net,
@@ -144,6 +148,53 @@ cdef class CompiledSolver:
                            True, SOURCE_NAMES[cold.source],
                            'input' if warm.code == INPUT_JUMP else
                            'branch' if warm.code == BRANCH_JUMP else '')
+
+    # -- the engine's steps from Python, on the held arrays (the Python cold start, tuning) --
+
+    def evaluate(self):
+        """F at the pose into its row; return (max |F|, ||F||^2) (eqs. 3-4)."""
+        cdef Py_ssize_t w = self.vectors.shape[1]
+        cdef double* v = &self.vectors[0, 0]
+        cdef double total
+        cdef double worst = residual(&self.legs[0, 0], self.legs.shape[0], v + POSE * w,
+                                     v + MEASURED * w, v + F * w, &total)
+        return worst, total
+
+    def pseudoinverse(self):
+        """C = J+(pose) into ``cols`` (eq. 10); return cond(J)."""
+        cdef Py_ssize_t w = self.vectors.shape[1]
+        return pseudoinverse(&self.legs[0, 0], self.legs.shape[0], &self.vectors[0, 0] + POSE * w,
+                             &self.jac[0, 0], &self.cols[0, 0], &self.work[0, 0])
+
+    def trial_step(self):
+        """
+        One simplified step's work, not taken: P - C F (eq. 16) and F there, in scratch rows.
+
+        What a step costs (tuning.calibrate times it); the pose and F stay as they are.
+        """
+        cdef Py_ssize_t w = self.vectors.shape[1], n = self.legs.shape[0]
+        cdef double* v = &self.vectors[0, 0]
+        cdef double* candidate = v + SCRATCH * w
+        cdef double total
+        take_step(v + POSE * w, &self.cols[0, 0], n, v + F * w, 1.0, candidate)
+        residual(&self.legs[0, 0], n, candidate, v + MEASURED * w, v + (SCRATCH + 2) * w,
+                 &total)
+
+    def in_workspace(self):
+        """Whether the pose lies within the bounds (the LOW and HIGH rows)."""
+        cdef Py_ssize_t w = self.vectors.shape[1]
+        cdef double* v = &self.vectors[0, 0]
+        return in_bounds(v + POSE * w, v + LOW * w, v + HIGH * w)
+
+    def iterate(self, double worst, double total, double threshold, double tolerance,
+                int64_t budget, int64_t rule, double renew_ratio, bint c_at_handover):
+        """The iteration loop from the pose (F in its row); its result tuple (KernelResult)."""
+        cdef Py_ssize_t w = self.vectors.shape[1]
+        cdef double* v = &self.vectors[0, 0]
+        return out_tuple(iterate(
+            &self.legs[0, 0], self.legs.shape[0], v + POSE * w, v + MEASURED * w, v + F * w,
+            worst, total, &self.cols[0, 0], v + STATE * w, threshold, tolerance, budget, rule,
+            renew_ratio, c_at_handover, &self.jac[0, 0], &self.work[0, 0], v + SCRATCH * w, w))
 
     cdef object result(self, int64_t gnrmd, int64_t simplified, int64_t factorizations,
                        double worst, double condition, bint cold_start, str guess, str jump):

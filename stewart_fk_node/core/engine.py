@@ -30,9 +30,10 @@ from typing import NamedTuple, Sequence, Tuple
 import numpy as np
 
 from . import kernel
+from ._solve import CompiledSolver
 from .geometry import Geometry, WORKSPACE_SLACK
 from .kernel import KernelArrays, KernelResult
-from .results import (NON_FINITE, NOT_NUMBERS, outside_of, Status, STATUS_CODES,
+from .results import (FKResult, NON_FINITE, NOT_NUMBERS, outside_of, Status, STATUS_CODES,
                       UNREACHABLE, WRONG_COUNT)
 
 
@@ -123,6 +124,8 @@ class Engine:
         self.condition = math.nan
         self.arrays = KernelArrays(self.legs, self.vectors, self.settings, self.values,
                                    self.order, self.cols, self.jac, self.work)
+        # The compiled cycle and steps on these arrays (its ``finish``: the owner's).
+        self.compiled = CompiledSolver(self.arrays, FKResult, Status.CONVERGED)
 
     have_cols = _state_flag(kernel.HAVE_COLS, 'Whether ``cols`` holds a C.')
     have_step = _state_flag(kernel.HAVE_STEP,
@@ -178,19 +181,19 @@ class Engine:
 
     def evaluate(self) -> Tuple[float, float]:
         """F at ``pose`` into ``f``; return max |F_i| and ||F||^2."""
-        return kernel.residual(self.legs, self.pose, self.measured, self.f)
+        return self.compiled.evaluate()
 
     def pseudoinverse(self) -> float:
         """C = J+(pose) into ``cols`` (eq. 10); return cond(J) (above the limit: singular)."""
-        return kernel.pseudoinverse(self.legs, self.pose, self.jac, self.cols, self.work)
+        return self.compiled.pseudoinverse()
 
-    def step(self, out: np.ndarray) -> None:
-        """``out`` = pose - C F (eq. 16), with the engine's C and F."""
-        kernel.step(self.pose, self.cols, self.f, 1.0, out)
+    def trial_step(self) -> None:
+        """One simplified step's work, not taken: pose - C F (eq. 16) and F there (scratch)."""
+        self.compiled.trial_step()
 
     def in_workspace(self) -> bool:
         """Whether ``pose`` lies within the geometry's workspace bounds."""
-        return kernel.in_bounds(self.pose, self.low, self.high)
+        return self.compiled.in_workspace()
 
     def outside(self) -> str:
         """Name the axis of ``pose`` furthest outside the workspace bounds, and the bound."""
@@ -209,10 +212,9 @@ class Engine:
         computes C = J+(P_eps) when GNRMD hands over (eq. 17); otherwise simplified Newton
         keeps the J+ of the last GNRMD step.
         """
-        result = KernelResult._make(kernel.iterate(
-            self.legs, self.pose, self.measured, self.f, worst, total, self.cols, self._state,
-            threshold, tolerance, budget, RULE_CODES[rule], renew_ratio, c_at_handover,
-            self.jac, self.work, self.scratch))
+        result = KernelResult._make(self.compiled.iterate(
+            worst, total, threshold, tolerance, budget, RULE_CODES[rule], renew_ratio,
+            c_at_handover))
         return self.outcome(budget, result)
 
     def outcome(self, budget: int, result: KernelResult) -> Outcome:

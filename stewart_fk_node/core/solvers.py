@@ -45,7 +45,6 @@ from typing import Callable, Optional, Sequence, Tuple
 import numpy as np
 
 from . import batch, cold, kernel
-from ._solve import CompiledSolver
 from .batch import BatchResult
 from .cold_start import ColdStarts
 from .engine import Engine, RULE_CODES, Spent
@@ -53,7 +52,7 @@ from .geometry import Geometry
 from .kernel import KernelArrays, KernelResult
 from .methods import (BRANCH_GUARD_RATIO, JUMP_THRESHOLD_M, MAX_ITERATIONS, Method, RENEW_RATIO,
                       RULES, THRESHOLD_M, TOLERANCE_M)
-from .results import FKResult, invalid_result, Status, warm_result
+from .results import FKResult, invalid_result, warm_result
 from .settings import check_positive, SolverSettings
 
 
@@ -120,8 +119,8 @@ class FKSolver(SolverSettings, ColdStarts):
                              f'got {method!r}') from exc
         self.geometry = geometry
         self._engine = Engine(geometry)
-        self._compiled = CompiledSolver(self._engine.arrays, FKResult, Status.CONVERGED,
-                                        self._finish)
+        self._compiled = self._engine.compiled
+        self._compiled.finish = self._finish
         # The compiled call itself answers solver.solve(): no Python frame in a cycle that
         # converges (the method below documents it and gives the same results).
         self.solve = self._compiled.solve

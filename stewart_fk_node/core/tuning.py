@@ -33,8 +33,6 @@ import statistics
 import time
 from typing import List, Optional, Sequence, Tuple
 
-import numpy as np
-
 from .engine import Engine
 
 # The grid: 1e-6 m ... 1e-2 m in factors of two (a threshold below the tolerance would make
@@ -65,7 +63,6 @@ def calibrate(solver, pose: Sequence[float], repeats: int = 21,
     engine = Engine(solver.geometry)  # its own state: the solver's carried C is untouched
     engine.pose[:] = pose
     engine.pseudoinverse()
-    candidate = np.zeros(6)
     clock = time.perf_counter
     calls = 1.0 / batch
     steps = []
@@ -77,9 +74,8 @@ def calibrate(solver, pose: Sequence[float], repeats: int = 21,
         empty = clock() - start
         start = clock()
         for _ in range(batch):
-            engine.step(candidate)
-            engine.evaluate()
-        steps.append((clock() - start - 2.0 * empty) * calls)
+            engine.trial_step()
+        steps.append((clock() - start - empty) * calls)
         start = clock()
         for _ in range(batch):
             engine.pseudoinverse()

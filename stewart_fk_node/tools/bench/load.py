@@ -109,7 +109,7 @@ def run_driver(rate: float, seconds: float, settle: float, serialized: bool = Tr
 
 
 def run_relay(seconds: float, executor_kind: str, raw: bool = False,
-              cpus: Sequence[int] = (), priority: int = 0) -> None:
+              cpus: Sequence[int] = (), priority: int = 0, say_ready: bool = False) -> None:
     """
     Republish each JointState as a PoseStamped with its stamp, no solving.
 
@@ -117,6 +117,7 @@ def run_relay(seconds: float, executor_kind: str, raw: bool = False,
         I/O path without its work: the floor of rclpy and DDS on the machine).
     :param cpus: bind the relay's threads to these CPUs, as the node's ``cpu_affinity``.
     :param priority: SCHED_FIFO priority of its threads, as the node's ``realtime_priority``.
+    :param say_ready: say so on stderr once subscribed (the start-up bench's mark).
     """
     import rclpy
     from geometry_msgs.msg import PoseStamped
@@ -141,7 +142,8 @@ def run_relay(seconds: float, executor_kind: str, raw: bool = False,
                      history=qos_profile_sensor_data.history)
     node.create_subscription(JointState, 'joint_states', relay_raw if raw else relay, qos,
                              raw=raw)
-    print('load_relay: subscribed', file=sys.stderr, flush=True)  # the start-up bench's mark
+    if say_ready:
+        print('load_relay: subscribed', file=sys.stderr, flush=True)
     executor = make_executor(executor_kind)
     executor.add_node(node)
     if cpus:
@@ -622,13 +624,15 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                         help='run its threads under SCHED_FIFO at this priority (0: not)')
     parser.add_argument('--subscribe', action='append', default=[], choices=OUTPUT_TYPES,
                         help='listener: also subscribe to this output of the node')
+    parser.add_argument('--say-ready', action='store_true',
+                        help="relay: say 'load_relay: subscribed' on stderr once subscribed")
     args = parser.parse_args(argv)
     if args.role == 'driver':
         run_driver(args.rate, args.seconds, args.settle, not args.message_objects,
                    args.priority)
     elif args.role in ('relay', 'relay_raw'):
         run_relay(args.seconds, args.executor, raw=args.role == 'relay_raw', cpus=args.cpu,
-                  priority=args.priority)
+                  priority=args.priority, say_ready=args.say_ready)
     else:
         run_listener(args.seconds, args.expected, args.poll, args.priority, args.subscribe)
     return 0

@@ -27,6 +27,7 @@ import sys
 from typing import Callable, NamedTuple, Sequence
 
 from .cold_floor import cold_floor_section
+from .face import face_section
 from .report import machine_line, Output, write_section
 from .tables import (accuracy_section, auto_threshold_section, branch_section, fuzz_section,
                      network_section, node_steps_section, replay_section, table3_section,
@@ -104,6 +105,7 @@ def _tables(args: argparse.Namespace, parser: argparse.ArgumentParser, out: Outp
     geometry = paper_preset()
     out(accuracy_section(geometry, count, args.seed))
     out(table3_section(geometry, count, args.seed, rounds))
+    out(face_section(geometry, seconds, 5 * count, rounds, args.seed + 5))
     out(cold_floor_section(geometry, 5 * count, args.seed + 3, rounds, TOLERANCE_M))
     out(node_steps_section(geometry, 4.0 if args.quick else 20.0, rounds))
     out(network_section(geometry, 10_000 if args.quick else 100_000, args.seed))
@@ -134,7 +136,7 @@ def _startup(args: argparse.Namespace, parser: argparse.ArgumentParser, out: Out
     if args.baseline and not os.access(args.baseline, os.X_OK):
         parser.error(f'--baseline: {args.baseline!r} is not an executable Python')
     rounds = args.rounds or (2 if args.quick else 5)
-    first_rounds = 1 if args.quick or args.baseline else 3  # a baseline may compile first
+    first_rounds = 1 if args.quick else 3
     out(startup_section(rounds, args.baseline, first_rounds))
     return 0
 

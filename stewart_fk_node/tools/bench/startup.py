@@ -57,12 +57,12 @@ def systems(baseline: Optional[str]) -> List[System]:
     """Return the node (this install, and ``baseline``'s) and the bare rclpy relay."""
     node = ['-m', 'stewart_fk_node.ros.node_main', '--ros-args', '-r', '__node:=startup_node']
     relay = ['-m', 'stewart_fk_node.tools.bench.load', 'relay_raw', '--seconds', '60',
-             '--executor', 'events']
+             '--executor', 'events', '--say-ready']
     found = [System('stewart_fk_node', [sys.executable, *node], 'listening on'),
              System('bare rclpy relay (serialized, EventsExecutor)', [sys.executable, *relay],
                     'load_relay: subscribed')]
     if baseline:
-        found.insert(1, System(f'stewart_fk_node of {baseline}', [baseline, *node],
+        found.insert(1, System('stewart_fk_node (baseline)', [baseline, *node],
                                'listening on'))
     return found
 
@@ -114,12 +114,19 @@ def _wait_ready(proc: subprocess.Popen, ready: str, began: float) -> float:
 
 def startup_section(rounds: int, baseline: Optional[str] = None,
                     first_rounds: Optional[int] = None) -> str:
-    """Tabulate later and first starts of each system, interleaved round by round."""
+    """
+    Tabulate later and first starts of each system, interleaved round by round.
+
+    The baseline's first start runs in the first round only (an install that compiles at
+    its first start takes many times longer).
+    """
     found = systems(baseline)
     runs = {(s.label, first): [] for s in found for first in (False, True)}
     for first in (False, True):
-        for _ in range(rounds if not first else (first_rounds or rounds)):
+        for k in range(rounds if not first else (first_rounds or rounds)):
             for system in found:
+                if first and k and baseline and system.command[0] == baseline:
+                    continue
                 runs[(system.label, first)].append(start_once(system, first))
     relay = found[-1].label
     rows = []
@@ -133,6 +140,7 @@ def startup_section(rounds: int, baseline: Optional[str] = None,
                      f'{np.median(ready) / relay_ready:.2f}x', f'{np.median(rss):.1f}',
                      f'{np.median(rss) / relay_rss:.2f}x'])
     return table(f'Start-up: command to ready, {rounds} alternating rounds (first starts: '
-                 f'{first_rounds or rounds}), each process stopped with SIGINT',
+                 f'{first_rounds or rounds}, the baseline 1), each process stopped with '
+                 'SIGINT',
                  ['system', 'start', 'runs', 'ready median s', 'ready max s', 'x relay',
                   'VmRSS when ready MB', 'x relay'], rows)
