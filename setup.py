@@ -19,6 +19,7 @@ import os
 
 from Cython.Build import cythonize
 from setuptools import Extension, find_packages, setup
+from setuptools.command.build_ext import build_ext
 
 PACKAGE = 'stewart_fk_node'
 
@@ -42,6 +43,16 @@ EXECUTABLES = {
     'stewart_fk_calibrate': 'stewart_fk_node.tools.calibrate_main:main',
 }
 
+
+class ParallelBuildExt(build_ext):
+    """build_ext compiling the extensions side by side (one per CPU) unless told otherwise."""
+
+    def finalize_options(self):
+        super().finalize_options()
+        if not self.parallel:
+            self.parallel = os.cpu_count() or 1
+
+
 setup(
     name=PACKAGE,
     version='0.1.0',
@@ -57,8 +68,10 @@ setup(
         (os.path.join('share', PACKAGE, 'launch'), glob('launch/*.launch.py')),
     ],
     ext_modules=cythonize(
-        [Extension(f'{PACKAGE}.{name}', [f'{PACKAGE}/{name.replace(".", "/")}.pyx'])
+        [Extension(f'{PACKAGE}.{name}', [f'{PACKAGE}/{name.replace(".", "/")}.pyx'],
+                   extra_compile_args=['-g0'])  # no debug information: a faster build
          for name in COMPILED], compiler_directives=DIRECTIVES, nthreads=os.cpu_count() or 1),
+    cmdclass={'build_ext': ParallelBuildExt},
     install_requires=['setuptools'],
     # stewart_fk_replay --scheduler: pip install "stewart_fk_node[cluster]"
     extras_require={'cluster': ['dask[distributed]>=2024.1']},
