@@ -35,9 +35,12 @@ $(STAMP): $(REQS) setup.py pyproject.toml package.xml
 	@# The bytecode too, as pip and colcon compile it for an install: the first start is like
 	@# every later one.
 	$(PY) -m compileall -q stewart_fk_node
-	@# setup.cfg puts the executables in lib/stewart_fk_node (where ros2 run looks); link them
-	@# into bin too so that they are on PATH in the activated venv.
-	@for exe in $(VENV)/lib/stewart_fk_node/*; do ln -sf ../lib/stewart_fk_node/$$(basename $$exe) $(VENV)/bin/; done
+	@# pip (an editable wheel) puts the executables in bin; ros2 run looks in lib/stewart_fk_node,
+	@# where colcon puts them (setup.cfg): move them there and link them back into bin, so that
+	@# they are on PATH in the activated venv too.
+	@mkdir -p $(VENV)/lib/stewart_fk_node
+	@for exe in $(VENV)/bin/stewart_fk_*; do if [ ! -L $$exe ]; then \
+	  mv -f $$exe $(VENV)/lib/stewart_fk_node/ && ln -s ../lib/stewart_fk_node/$$(basename $$exe) $$exe; fi; done
 	@rm -f $(VENV)/.installed-*
 	@touch $@
 
