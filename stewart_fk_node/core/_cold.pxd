@@ -33,6 +33,13 @@ cdef struct CycleOut:
 
 cdef bint network_guess(const double[::1] net, const double[::1] x, double[::1] out,
                         double[::1] scratch) noexcept nogil
+cdef ColdOut cold_cycle(const double[:, ::1] legs, double[:, ::1] vectors,
+                        const double[::1] settings, const double[::1] net,
+                        const double[::1] given, const double[::1] start,
+                        double[:, ::1] cols, double[:, ::1] jac, double[:, ::1] work,
+                        double threshold, double tolerance, int64_t max_iterations,
+                        int64_t gnrmd_iterations, int64_t simplified_iterations,
+                        int64_t factorizations, bint warm_start) noexcept nogil
 cdef ColdOut after_warm(const double[:, ::1] legs, double[:, ::1] vectors,
                         const double[::1] settings, const double[::1] values,
                         const int64_t[::1] order, const double[::1] net,

@@ -107,13 +107,17 @@ cdef bint network_guess(const double[::1] net, const double[::1] x, double[::1] 
 
 cdef ColdOut cold_cycle(const double[:, ::1] legs, double[:, ::1] vectors,
                         const double[::1] settings, const double[::1] net,
-                        const double[::1] start, double[:, ::1] cols, double[:, ::1] jac,
+                        const double[::1] given, const double[::1] start,
+                        double[:, ::1] cols, double[:, ::1] jac,
                         double[:, ::1] work, double threshold, double tolerance,
                         int64_t max_iterations, int64_t gnrmd_iterations,
                         int64_t simplified_iterations, int64_t factorizations,
                         bint warm_start) noexcept nogil:
     """
-    Solve from a cold start: the network's guess (``net``, empty: none), then ``start``.
+    Solve from a cold start: the network's guess, then ``start``.
+
+    The guess is ``given`` (6 values a guess called from Python made; empty: none) or else
+    the compiled network's (``net``, empty: none).
 
     The state is reset first (no P_pre, no C); each start gets what is left of
     ``max_iterations`` after the steps already spent (``gnrmd_iterations``,
@@ -135,9 +139,12 @@ cdef ColdOut cold_cycle(const double[:, ::1] legs, double[:, ::1] vectors,
     forget(vectors)
     for attempt in range(SOURCE_NETWORK, SOURCE_CENTRE + 1):
         if attempt == SOURCE_NETWORK:
-            if net.shape[0] == 0 or not network_guess(net, vectors[MEASURED, :n],
-                                                      vectors[SCRATCH + 4, :6],
-                                                      vectors[SCRATCH + 3]):
+            if given.shape[0] == 6:  # tried as it is, as any guess
+                for k in range(6):
+                    guess[k] = given[k]
+            elif net.shape[0] == 0 or not network_guess(net, vectors[MEASURED, :n],
+                                                        vectors[SCRATCH + 4, :6],
+                                                        vectors[SCRATCH + 3]):
                 continue
         else:
             for k in range(6):
@@ -198,9 +205,9 @@ cdef ColdOut after_warm(const double[:, ::1] legs, double[:, ::1] vectors,
         if not deviation(&legs[0, 0], n, &values[0], &order[0], v + OFFSET * w, v + MODEL * w,
                          v + MEASURED * w, v + F * w, &worst, &total):
             return cold_out(BAD_INPUT, INFINITY, INFINITY, NAN, 0, 0, 0, SOURCE_NONE, 0)
-    return cold_cycle(legs, vectors, settings, net, start, cols, jac, work, threshold,
-                      tolerance, max_iterations, gnrmd_iterations, simplified_iterations,
-                      factorizations, warm_start)
+    return cold_cycle(legs, vectors, settings, net, net[:0], start, cols, jac, work,
+                      threshold, tolerance, max_iterations, gnrmd_iterations,
+                      simplified_iterations, factorizations, warm_start)
 
 
 cdef CycleOut solve_cycle(const double[:, ::1] legs, double[:, ::1] vectors,
@@ -240,7 +247,7 @@ def py_cold_cycle(const double[:, ::1] legs, double[:, ::1] vectors, const doubl
                   int64_t max_iterations, int64_t gnrmd_iterations,
                   int64_t simplified_iterations, int64_t factorizations, bint warm_start):
     """:func:`cold_cycle` on arrays; its result as a tuple (ColdOut's fields)."""
-    return cold_tuple(cold_cycle(legs, vectors, settings, net, start, cols, jac, work,
+    return cold_tuple(cold_cycle(legs, vectors, settings, net, net[:0], start, cols, jac, work,
                                  threshold, tolerance, max_iterations, gnrmd_iterations,
                                  simplified_iterations, factorizations, warm_start))
 

@@ -29,10 +29,11 @@ from cpython.tuple cimport PyTuple_SET_ITEM
 from libc.stdint cimport int64_t
 from libc.string cimport memcpy, strcmp
 
-from ._cold cimport cold_tuple, ColdOut, CycleOut, NOT_RUN, solve_cycle
+from ._cold cimport cold_cycle, cold_tuple, ColdOut, CycleOut, NOT_RUN, solve_cycle
 from ._kernel cimport (BRANCH_JUMP, CONDITION, CONVERGED, F, HIGH, in_bounds, INPUT_JUMP,
                        iterate, KernelOut, LOW, MEASURED, out_tuple, POSE, pseudoinverse,
                        residual, SCRATCH, STATE, take_step)
+from ._kernel cimport BUDGET, THRESHOLD, TOLERANCE
 
 cdef extern from *:
     """
@@ -148,6 +149,20 @@ cdef class CompiledSolver:
                            True, SOURCE_NAMES[cold.source],
                            'input' if warm.code == INPUT_JUMP else
                            'branch' if warm.code == BRANCH_JUMP else '')
+
+    def cold_start(self, const double[::1] given, int64_t gnrmd_iterations,
+                   int64_t simplified_iterations, int64_t factorizations):
+        """
+        The cold start from the inputs in place (L_M set), after the work already spent.
+
+        ``given``: the guess a guess called from Python made (6 values), else empty: the
+        centre only. Returns the cold start's tuple (ColdOut's fields).
+        """
+        return cold_tuple(cold_cycle(
+            self.legs, self.vectors, self.settings, given[:0], given, self.start, self.cols,
+            self.jac, self.work, self.settings[THRESHOLD], self.settings[TOLERANCE],
+            <int64_t>self.settings[BUDGET], gnrmd_iterations, simplified_iterations,
+            factorizations, self.warm_start))
 
     # -- the engine's steps from Python, on the held arrays (the Python cold start, tuning) --
 

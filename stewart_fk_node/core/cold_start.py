@@ -23,14 +23,17 @@ is one compiled call (:func:`.cold.after_warm`).
 
 from __future__ import annotations
 
-from typing import List, NamedTuple, Optional, Sequence, Tuple
+from typing import NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
 from . import cold, kernel
 from .engine import Outcome, Spent
 from .kernel import KernelResult
-from .results import FKResult, jump_of, Status, STATUS_CODES
+from .results import FKResult, jump_of, Status
+
+
+_NO_GUESS = np.zeros(0)
 
 
 class ColdArrays(NamedTuple):
@@ -45,9 +48,10 @@ class ColdStarts:
     """
     The cold starts of :class:`~.solvers.FKSolver`.
 
-    A subclass provides ``_engine``, ``_start`` / ``_start_array`` (the centre), ``_network``
-    (packed weights, :data:`cold.NO_NETWORK`, or None: called from Python),
-    ``initial_guess``, ``warm_start``, ``reset()`` and the settings.
+    A subclass provides ``_engine``, ``_compiled`` (its CompiledSolver), ``_start_array``
+    (the centre), ``_network`` (packed weights, :data:`cold.NO_NETWORK`, or None: called
+    from Python), ``initial_guess``, ``warm_start``, ``reset()`` and the settings. Every
+    cold start is the compiled one; a guess called from Python only makes its first start.
     """
 
     @property
@@ -66,50 +70,24 @@ class ColdStarts:
             return None
         return ColdArrays(self._network, self._start_array, self.warm_start)
 
-    def _keep(self) -> Tuple[float, ...]:
-        """Carry a cold solution into the next cycle (warm start); return the pose."""
-        engine = self._engine
-        if self.warm_start:
-            engine.have_pose = True
-            np.add(engine.measured, engine.f, out=engine.model)
-        return tuple(engine.pose.tolist())
-
-    def _guesses(self) -> List[Tuple[str, Sequence[float]]]:
-        """Return the cold starts to try in order: the network's guess (if any), the centre."""
-        guesses = []
+    def _guess(self) -> np.ndarray:
+        """Return the first guess of a cold start (6 values), or an empty array for none."""
         if self.initial_guess is not None:
             guess = self.initial_guess(tuple(self._engine.measured.tolist()))
             if guess is not None:
-                guesses.append(('network', guess))
-        guesses.append(('centre', self._start))
-        return guesses
+                return np.ascontiguousarray(guess, dtype=np.float64).ravel()
+        return _NO_GUESS
 
-    def _cold(self, failure: Optional[Outcome], spent: Spent) -> FKResult:
-        """Solve from a cold start within what is left of the budget after ``spent``."""
-        engine = self._engine
-        jump = failure.jump if failure is not None else ''
-        self.reset()
-        last = failure
-        source = 'previous'
-        for source, guess in self._guesses():
-            budget = self.max_iterations - spent.gnrmd_iterations - spent.simplified_iterations
-            if budget <= 0:
-                break
-            engine.pose[:] = guess
-            engine.have_cols = False
-            worst, total = engine.evaluate()
-            last = engine.iterate(worst, total, self._threshold_for_rule(), self._tolerance_m,
-                                  budget, self._rule, self.renew_ratio, True)
-            spent = spent.add(last)
-            if last.status is Status.CONVERGED:
-                if engine.in_workspace():
-                    pose = self._keep()
-                    return self._cold_result(pose, last, spent, source, jump)
-                last = last._replace(
-                    status=Status.OUTSIDE_WORKSPACE,
-                    message=STATUS_CODES[kernel.OUTSIDE_WORKSPACE][1].format(
-                        outside=engine.outside()))
-        return self._cold_result(tuple(engine.pose.tolist()), last, spent, source, jump)
+    def _cold(self, warm: KernelResult, spent: Spent) -> FKResult:
+        """
+        Solve from a cold start within what is left of the budget after ``spent``.
+
+        The compiled cold start, from the guess of an initial guess called from Python (then
+        the centre): L_M is in place. ``warm``: the warm cycle's result (its jump).
+        """
+        out = self._compiled.cold_start(self._guess(), spent.gnrmd_iterations,
+                                        spent.simplified_iterations, spent.factorizations)
+        return self.cold_result(warm, out)
 
     def _cold_compiled(self, warm: KernelResult, values: Sequence[float]
                        ) -> Optional[FKResult]:

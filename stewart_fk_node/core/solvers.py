@@ -288,10 +288,13 @@ class FKSolver(SolverSettings, ColdStarts):
             error, message = self._engine.set_checked(values, code == kernel.BAD_INPUT)
             if error:
                 return self._invalid(error, message)
-            return self._cold(None, Spent())
-        out = self._engine.outcome(self.max_iterations, result)
-        return self._cold(out, Spent(out.gnrmd_iterations, out.simplified_iterations,
-                                     out.factorizations))
+            return self._cold(_NO_WARM_CYCLE, Spent())
+        return self._cold(result, Spent(result.gnrmd_iterations, result.simplified_iterations,
+                                        result.factorizations))
+
+
+# The warm cycle of a cycle without P_pre: nothing spent, no jump.
+_NO_WARM_CYCLE = KernelResult(kernel.NOT_WARM, math.inf, math.inf, math.nan, 0, 0, 0)
 
 
 def solve_once(geometry: Geometry, displacements: Sequence[float],
