@@ -84,7 +84,7 @@ def start_once(system: System, first: bool) -> Dict[str, float]:
             env['PYTHONDONTWRITEBYTECODE'] = '1'
         began = time.monotonic()
         proc = subprocess.Popen(system.command, env=env, cwd=fresh, stdout=subprocess.DEVNULL,
-                                stderr=subprocess.PIPE, text=True)
+                                stderr=subprocess.PIPE)
         try:
             ready_s = _wait_ready(proc, system.ready, began)
             rss = _rss_mb(proc.pid)
@@ -99,17 +99,23 @@ def start_once(system: System, first: bool) -> Dict[str, float]:
 
 
 def _wait_ready(proc: subprocess.Popen, ready: str, began: float) -> float:
-    seen = []
+    """Return the time to ``ready`` in the process' stderr (read unbuffered, as it comes)."""
+    # Unbuffered reads: a buffered readline can take the ready line into its buffer with the
+    # line before it, and select() on the descriptor then waits for more that never comes.
+    fd = proc.stderr.fileno()
+    seen = b''
+    mark = ready.encode()
     while time.monotonic() - began < READY_TIMEOUT_S:
-        if not select.select([proc.stderr], [], [], 1.0)[0]:
+        if not select.select([fd], [], [], 1.0)[0]:
             continue
-        line = proc.stderr.readline()
-        if not line:
+        chunk = os.read(fd, 65536)
+        if not chunk:
             break
-        seen.append(line)
-        if ready in line:
+        seen += chunk
+        if mark in seen:
             return time.monotonic() - began
-    raise RuntimeError(f'no {ready!r} line from {proc.args[:3]}: ' + ''.join(seen[-5:]))
+    last = seen.decode(errors='replace').splitlines()[-5:]
+    raise RuntimeError(f'no {ready!r} line from {proc.args[:3]}: ' + '\n'.join(last))
 
 
 def startup_section(rounds: int, baseline: Optional[str] = None,
