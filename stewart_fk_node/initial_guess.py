@@ -136,7 +136,7 @@ class CompiledNetwork:
     """
     The network stewart_fk_train writes, evaluated by compiled code (:func:`cold.network_guess`).
 
-    :ivar packed: its weights as :func:`cold.cold_cycle` takes them: the solver's cold start
+    :ivar packed: its weights as ``_cold.cold_cycle`` takes them: the solver's cold start
         is one compiled call with it.
     :ivar reference_note: why onnxruntime could not check it at load, else '' (a warning).
     :ivar reference_info: that the check was skipped as onnxruntime is absent, else ''.

@@ -239,27 +239,3 @@ def py_network_guess(const double[::1] net, const double[::1] x, double[::1] out
                      double[::1] scratch):
     """The network's pose for displacements ``x`` into ``out``; whether it is finite."""
     return network_guess(net, x, out, scratch)
-
-
-def py_cold_cycle(const double[:, ::1] legs, double[:, ::1] vectors, const double[::1] settings,
-                  const double[::1] net, const double[::1] start, double[:, ::1] cols,
-                  double[:, ::1] jac, double[:, ::1] work, double threshold, double tolerance,
-                  int64_t max_iterations, int64_t gnrmd_iterations,
-                  int64_t simplified_iterations, int64_t factorizations, bint warm_start):
-    """:func:`cold_cycle` on arrays; its result as a tuple (ColdOut's fields)."""
-    return cold_tuple(cold_cycle(legs, vectors, settings, net, net[:0], start, cols, jac, work,
-                                 threshold, tolerance, max_iterations, gnrmd_iterations,
-                                 simplified_iterations, factorizations, warm_start))
-
-
-def py_after_warm(const double[:, ::1] legs, double[:, ::1] vectors, const double[::1] settings,
-                  const double[::1] values, const int64_t[::1] order, const double[::1] net,
-                  const double[::1] start, double[:, ::1] cols, double[:, ::1] jac,
-                  double[:, ::1] work, double threshold, double tolerance,
-                  int64_t max_iterations, int64_t warm_code, int64_t gnrmd_iterations,
-                  int64_t simplified_iterations, int64_t factorizations, bint warm_start):
-    """:func:`after_warm` on arrays; its result as a tuple (ColdOut's fields)."""
-    return cold_tuple(after_warm(legs, vectors, settings, values, order, net, start, cols, jac,
-                                 work, threshold, tolerance, max_iterations, warm_code,
-                                 gnrmd_iterations, simplified_iterations, factorizations,
-                                 warm_start))

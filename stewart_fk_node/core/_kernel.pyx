@@ -581,37 +581,14 @@ def py_residual(const double[:, ::1] legs, const double[::1] pose, const double[
 
 def py_jacobian(const double[:, ::1] legs, const double[::1] pose, double[:, ::1] jac):
     """J(P) of eq. (8) into ``jac`` (n, 6)."""
-    _check_rows('jacobian', legs, jac)
+    if legs.shape[1] != 7 or jac.shape[0] != legs.shape[0] or jac.shape[1] != 6 \
+            or pose.shape[0] < 6:  # the C code reads them unchecked
+        raise ValueError('jacobian: legs must be (n, 7), jac (n, 6), pose 6 values')
     jacobian(&legs[0, 0], legs.shape[0], &pose[0], &jac[0, 0])
 
 
-def py_pseudoinverse(const double[:, ::1] legs, const double[::1] pose, double[:, ::1] jac,
-                     double[:, ::1] cols, double[:, ::1] work):
-    """C = J+(P) into ``cols`` by columns (eq. 10); return cond(J) (inf: singular)."""
-    _check_rows('pseudoinverse', legs, jac, cols, work)
-    return pseudoinverse(&legs[0, 0], legs.shape[0], &pose[0], &jac[0, 0], &cols[0, 0],
-                         &work[0, 0])
 
 
-def py_step(const double[::1] pose, const double[:, ::1] cols, const double[::1] f,
-            double scale, double[::1] out):
-    """P - scale C F into ``out``, eq. (13)/(16)."""
-    if cols.shape[1] != 6 or f.shape[0] < cols.shape[0] or pose.shape[0] < 6 \
-            or out.shape[0] < 6:
-        raise ValueError('step: cols (n, 6), f n values, pose and out 6')
-    take_step(&pose[0], &cols[0, 0], cols.shape[0], &f[0], scale, &out[0])
-
-
-def py_in_bounds(const double[::1] pose, const double[::1] low, const double[::1] high):
-    """Whether every coordinate of ``pose`` lies in [low, high] (NaN is outside)."""
-    if pose.shape[0] < 6 or low.shape[0] < 6 or high.shape[0] < 6:
-        raise ValueError('in_bounds: pose, low and high need 6 values')
-    return in_bounds(&pose[0], &low[0], &high[0])
-
-
-def py_forget(double[:, ::1] vectors):
-    """No P_pre, no C in the state rows: the next cycle is a cold start."""
-    forget(vectors)
 
 
 def py_branch_jump(const double[::1] pose, const double[::1] previous,
@@ -626,42 +603,3 @@ def py_quaternion(double roll, double pitch, double yaw):
     """(x, y, z, w) of eq. (2)'s R."""
     cdef Quaternion q = quaternion(roll, pitch, yaw)
     return q.x, q.y, q.z, q.w
-
-
-def py_iterate(const double[:, ::1] legs, double[::1] pose, const double[::1] measured,
-               double[::1] f, double worst, double total, double[:, ::1] cols,
-               double[::1] state, double threshold, double tolerance, int64_t budget,
-               int64_t rule, double renew_ratio, bint c_at_handover, double[:, ::1] jac,
-               double[:, ::1] work, double[:, ::1] scratch):
-    """The iteration loop on arrays; return its result as a tuple (KernelResult's fields)."""
-    cdef KernelOut out
-    _check_rows('iterate', legs, jac, cols, work)
-    if scratch.shape[0] < 3 or scratch.shape[1] < max(6, legs.shape[0]):
-        raise ValueError('iterate: scratch needs 3 rows of max(6, n)')
-    out = iterate(&legs[0, 0], legs.shape[0], &pose[0], &measured[0], &f[0], worst, total,
-                  &cols[0, 0], &state[0], threshold, tolerance, budget, rule, renew_ratio,
-                  c_at_handover, &jac[0, 0], &work[0, 0], &scratch[0, 0], scratch.shape[1])
-    return out_tuple(out)
-
-
-def py_warm_cycle(const double[:, ::1] legs, double[:, ::1] vectors, const double[::1] settings,
-                  const double[::1] values, const int64_t[::1] order, double[:, ::1] cols,
-                  double[:, ::1] jac, double[:, ::1] work):
-    """One warm cycle on arrays; return its result as a tuple (KernelResult's fields)."""
-    _check_rows('warm_cycle', legs, jac, cols, work)
-    if vectors.shape[0] < VECTOR_ROWS or vectors.shape[1] < max(6, legs.shape[0]) \
-            or settings.shape[0] < SETTINGS or order.shape[0] < legs.shape[0]:
-        raise ValueError('warm_cycle: vectors, settings or order of the wrong shape')
-    return out_tuple(warm_cycle(legs, vectors, settings, values, order, cols, jac, work))
-
-
-cdef _check_rows(str name, const double[:, ::1] legs, double[:, ::1] jac,
-                 double[:, ::1] cols=None, double[:, ::1] work=None):
-    """Refuse arrays of the wrong shape for n legs (the C code reads them unchecked)."""
-    cdef Py_ssize_t n = legs.shape[0]
-    if legs.shape[1] != 7 or jac.shape[0] != n or jac.shape[1] != 6:
-        raise ValueError(f'{name}: legs must be (n, 7) and jac (n, 6)')
-    if cols is not None and (cols.shape[0] != n or cols.shape[1] != 6):
-        raise ValueError(f'{name}: cols must be (n, 6)')
-    if work is not None and (work.shape[0] != 6 or work.shape[1] != 6 + n):
-        raise ValueError(f'{name}: work must be (6, 6 + n)')

@@ -18,10 +18,11 @@ The cold start in one compiled call: the network's guess (Section III.A), then t
 The compiled code is ``_cold.pyx``; this module is its Python face.
 
 :func:`network_guess` evaluates the n-h-6 initial-guess network (eq. 6) from its weights
-packed in one array (:func:`pack`); :func:`cold_cycle` is :meth:`FKSolver._cold` for a
-network given so (or none): each start in turn, within what is left of the cycle's budget,
-until one converges inside the workspace; :func:`after_warm` takes a warm cycle's result
-(no P_pre, or a failure) to the cold start, reading the inputs when the warm cycle did not.
+packed in one array (:func:`pack`). ``_cold.cold_cycle`` is every solver's cold start: each
+start in turn (a guess given from Python, or the compiled network's; then the centre),
+within what is left of the cycle's budget, until one converges inside the workspace;
+``_cold.after_warm`` takes a warm cycle's result (no P_pre, or a failure) to it, reading the
+inputs when the warm cycle did not, and ``_cold.solve_cycle`` is the whole cycle.
 """
 
 from __future__ import annotations
@@ -52,7 +53,6 @@ def pack(in_offset, in_scale, w1, b1, w2, b2, out_scale, out_offset) -> np.ndarr
     return np.ascontiguousarray(np.concatenate([np.ravel(p) for p in parts]), dtype=float)
 
 
-# The compiled cold start on arrays (see _cold.pyx), for Python callers.
+# The compiled network's guess on arrays (see _cold.pyx), for Python callers (the guess
+# called from Python, the bench). The cold start itself is _cold.cold_cycle / after_warm.
 network_guess = _cold.py_network_guess
-cold_cycle = _cold.py_cold_cycle
-after_warm = _cold.py_after_warm

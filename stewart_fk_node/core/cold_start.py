@@ -17,17 +17,17 @@
 How a solver starts cold: the network's guess, then the workspace centre, in one budget.
 
 A cold start (first cycle, after a reset or a failure, a jump) tries each start in turn
-until one converges inside the workspace; with a compiled network, or none, the whole of it
-is one compiled call (:func:`.cold.after_warm`).
+until one converges inside the workspace, in one compiled call (``_cold.pyx``); a guess
+called from Python only makes its first start.
 """
 
 from __future__ import annotations
 
-from typing import NamedTuple, Optional, Sequence, Tuple
+from typing import NamedTuple, Optional, Tuple
 
 import numpy as np
 
-from . import cold, kernel
+from . import cold
 from .engine import Outcome, Spent
 from .kernel import KernelResult
 from .results import FKResult, jump_of, Status
@@ -37,7 +37,7 @@ _NO_GUESS = np.zeros(0)
 
 
 class ColdArrays(NamedTuple):
-    """What :func:`cold.after_warm` takes beside the kernel arrays (see ``cold_arrays``)."""
+    """What ``_cold.after_warm`` takes beside the kernel arrays (see ``cold_arrays``)."""
 
     net: np.ndarray
     start: np.ndarray
@@ -59,8 +59,8 @@ class ColdStarts:
         """
         Return what a compiled caller needs to go on to a cold start itself, or None.
 
-        With a compiled network, or none, a compiled caller that runs :func:`kernel.warm_cycle`
-        on :attr:`kernel_arrays` may call :func:`cold.after_warm` next with these (the
+        With a compiled network, or none, a compiled caller that runs ``_kernel.warm_cycle``
+        on :attr:`kernel_arrays` may call ``_cold.after_warm`` next with these (the
         thresholds and the budget are in the settings) and hand its result to
         :meth:`cold_result`; None when the guess is called from Python (onnxruntime): then
         every result but a converged one goes to :meth:`resume`. As of the call: a new
@@ -89,36 +89,11 @@ class ColdStarts:
                                         spent.simplified_iterations, spent.factorizations)
         return self.cold_result(warm, out)
 
-    def _cold_compiled(self, warm: KernelResult, values: Sequence[float]
-                       ) -> Optional[FKResult]:
-        """
-        Solve the cold start after ``warm`` in one compiled call (network compiled, or none).
-
-        :return: the result, or None for inputs that cannot be solved (nothing was solved:
-            the caller says why).
-        """
-        engine = self._engine
-        if values.__class__ is not np.ndarray or values.dtype != np.float64 \
-                or not values.flags.c_contiguous or not values.flags.writeable:
-            if engine.take(values)[0]:
-                return None
-            values = engine.values
-        (code, worst, total, condition, gnrmd_iterations, simplified_iterations, factorizations,
-         source, budget) = cold.after_warm(
-            engine.legs, engine.vectors, engine.settings, values, engine.order, self._network,
-            self._start_array, engine.cols, engine.jac, engine.work, self._threshold_for_rule(),
-            self._tolerance_m, self.max_iterations, warm.code, warm.gnrmd_iterations,
-            warm.simplified_iterations, warm.factorizations, self.warm_start)
-        if code == kernel.BAD_INPUT:
-            return None
-        return self.cold_result(warm, (code, worst, total, condition, gnrmd_iterations,
-                                       simplified_iterations, factorizations, source, budget))
-
     def cold_result(self, warm: KernelResult, cold_out: tuple) -> FKResult:
         """
         Return the cycle's result from a warm cycle and the cold start that followed it.
 
-        :param cold_out: what :func:`cold.after_warm` returned (not BAD_INPUT), on the
+        :param cold_out: what ``_cold.after_warm`` returned (not BAD_INPUT), on the
             engine's arrays: by this solver or by a compiled caller (:attr:`cold_arrays`).
         """
         engine = self._engine

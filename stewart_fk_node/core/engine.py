@@ -92,7 +92,7 @@ class Engine:
 
     ``pose``, ``f`` (F at pose), ``cols`` (C by columns, valid when ``have_cols``) and
     ``condition`` are what :meth:`iterate` reads and updates in place. The vectors are rows of
-    one array and the settings entries of another (see :func:`kernel.warm_cycle`); the
+    one array and the settings entries of another (see ``_kernel.warm_cycle``); the
     attributes here are views of them.
     """
 
@@ -114,7 +114,6 @@ class Engine:
         self.high[:] = geometry.workspace_max + WORKSPACE_SLACK
         self.offset = self.vectors[kernel.OFFSET, :n]
         self._state = self.vectors[kernel.STATE]
-        self.scratch = self.vectors[kernel.SCRATCH:kernel.VECTOR_ROWS]
         self.home = self.legs[:, 6]  # L0_i, a view of the leg table
         self.order = np.arange(n, dtype=np.int64)  # leg i's input is values[order[i]]
         self.values = np.zeros(n)  # inputs converted from a list or tuple
@@ -164,8 +163,8 @@ class Engine:
         """
         Set L_M as :meth:`set_measured` does; refuse what no pose solves.
 
-        :param too_large: the compiled checks refused values that passed these (their squares
-            overflow).
+        :param too_large: the compiled warm cycle refused values that passed these (their
+            deviations' squares overflow).
         :return: ('', '') or (error, message).
         """
         problem = self.set_measured(values)
@@ -175,7 +174,9 @@ class Engine:
             return NON_FINITE, 'displacements: NaN or infinite value'
         if np.min(self.measured + self.home) <= 0.0:
             return UNREACHABLE, 'displacements: a leg length L0 + L <= 0 m'
-        if too_large:
+        with np.errstate(over='ignore'):  # the compiled check: squares that overflow
+            overflow = not math.isfinite(float(np.dot(self.measured, self.measured)))
+        if too_large or overflow:
             return UNREACHABLE, 'displacements: a value too large to solve'
         return '', ''
 

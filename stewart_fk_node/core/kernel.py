@@ -95,18 +95,13 @@ GUARD_RATIO = 7
 PREDICTOR = 8
 SETTINGS = 9
 
-# The compiled functions on arrays (see _kernel.pyx), for Python callers: the engine's
-# iteration, the tests. Compiled callers cimport the C functions themselves.
+# Compiled functions on arrays (see _kernel.pyx) for Python callers (kinematics' Residual,
+# the tests). Compiled callers cimport the C functions; the solver's cycle and steps from
+# Python are _solve.CompiledSolver's.
 residual = _kernel.py_residual
 jacobian = _kernel.py_jacobian
-pseudoinverse = _kernel.py_pseudoinverse
-step = _kernel.py_step
-in_bounds = _kernel.py_in_bounds
-forget = _kernel.py_forget
 branch_jump = _kernel.py_branch_jump
 quaternion = _kernel.py_quaternion
-iterate = _kernel.py_iterate
-warm_cycle = _kernel.py_warm_cycle
 
 
 class KernelResult(NamedTuple):

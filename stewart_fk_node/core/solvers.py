@@ -158,7 +158,7 @@ class FKSolver(SolverSettings, ColdStarts):
         Return the cold start's first guess: callable L_M -> pose or None (None: the centre).
 
         One with the weights of a compiled network (``packed``, see :func:`cold.pack`), or
-        none, makes a cold start one compiled call (:func:`cold.cold_cycle`); any other is
+        none, makes a cold start one compiled call (``_cold.cold_cycle``); any other is
         called from Python.
         """
         return self._initial_guess
@@ -197,11 +197,11 @@ class FKSolver(SolverSettings, ColdStarts):
     @property
     def kernel_arrays(self) -> KernelArrays:
         """
-        Return the solver's state as :func:`kernel.warm_cycle` takes it (compiled callers).
+        Return the solver's state as ``_kernel.warm_cycle`` takes it (compiled callers).
 
         The interface of a caller that runs the warm cycle inside its own compiled code (the
         node's serialized path): it writes the inputs into ``values`` (the caller's order, as
-        :meth:`solve` takes them), calls :func:`kernel.warm_cycle` with these arrays (the
+        :meth:`solve` takes them), calls ``_kernel.warm_cycle`` with these arrays (the
         geometry's rows, the carried state, the settings in force) and hands every result
         but a converged one to :meth:`resume`. The arrays are the same objects for the
         solver's whole life, and settings change them in place.
@@ -250,10 +250,9 @@ class FKSolver(SolverSettings, ColdStarts):
                 return got
         warm, cold_out = got
         warm = KernelResult._make(warm)
-        if cold_out is None:  # bad input, or a guess that runs in Python
+        if cold_out is None or cold_out[0] == kernel.BAD_INPUT:
+            # Bad input (the checks below say why), or a guess that runs in Python.
             return self._after_warm(warm, engine.values)
-        if cold_out[0] == kernel.BAD_INPUT:  # refused by the compiled checks: say why
-            return self._after_warm(warm._replace(code=kernel.BAD_INPUT), engine.values)
         return self.cold_result(warm, cold_out)
 
     def solve_batch(self, values: Sequence[Sequence[float]]) -> BatchResult:
@@ -268,7 +267,7 @@ class FKSolver(SolverSettings, ColdStarts):
 
     def resume(self, result: KernelResult) -> FKResult:
         """
-        Turn a :func:`kernel.warm_cycle` result on :attr:`kernel_arrays` into the cycle's.
+        Turn a ``_kernel.warm_cycle`` result on :attr:`kernel_arrays` into the cycle's.
 
         After a failed warm cycle, or without P_pre, the cycle goes on from a cold start
         within the same budget, exactly as in :meth:`solve`.
@@ -279,11 +278,6 @@ class FKSolver(SolverSettings, ColdStarts):
         code = result.code
         if code == kernel.CONVERGED:
             return warm_result(tuple(self._engine.pose.tolist()), result)
-        if self._network is not None and code != kernel.BAD_INPUT:
-            solved = self._cold_compiled(result, values)
-            if solved is not None:
-                return solved
-            code = kernel.BAD_INPUT  # refused by the compiled checks: say why below
         if code == kernel.NOT_WARM or code == kernel.BAD_INPUT:
             error, message = self._engine.set_checked(values, code == kernel.BAD_INPUT)
             if error:

@@ -32,7 +32,7 @@ from ._outputs cimport (DATA_AT, put_doubles, put_pose7, put_stamp, RATES_BAD, R
                         SLOT_TF, SLOT_TWIST, START, WANT, WARM, write_estimates, write_others,
                         WRITTEN)
 from ..core._clock cimport monotonic_ns, realtime_ns
-from ..core._cold cimport cold_tuple, ColdOut, CycleOut, not_run, solve_cycle
+from ..core._cold cimport cold_tuple, ColdOut, CycleOut, NOT_RUN, not_run, solve_cycle
 from ..core._estimates cimport track_push
 from ..core._kernel cimport (BRANCH_JUMP, CONDITION, CONVERGED, HAVE_COLS, INPUT_JUMP,
                              KernelOut, out_tuple, POSE, STATE, THRESHOLD)
@@ -344,9 +344,10 @@ cdef class CompiledCycle:
         :param receipt_ns: its arrival on the node's clock (ns), or -1: the system's clock.
         """
         cdef Answer answer = self.cycle(raw, len(raw), receipt_ns)
+        # No cold start ran in the steady state: None, not a tuple of a result never made.
         return (out_tuple(answer.result), answer.stamp_ns, answer.solve_ns, answer.rates,
                 answer.by_node, answer.velocity_count, answer.velocity_at,
-                cold_tuple(answer.cold_out))
+                None if answer.cold_out.code == NOT_RUN else cold_tuple(answer.cold_out))
 
     def run_batch(self, bytes data, const int64_t[:, ::1] bounds, const int64_t[::1] receipts,
                   unsigned char[::1] out, int64_t[:, ::1] placed, int64_t[:, ::1] sizes,

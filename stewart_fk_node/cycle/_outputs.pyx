@@ -19,7 +19,7 @@ Every output of a converged cycle as CDR bytes, compiled: see :mod:`.outputs` (t
 """
 
 from libc.stdint cimport int64_t
-from libc.string cimport memcpy
+from libc.string cimport memcpy, strlen
 
 from ..core._clock cimport monotonic_ns
 from ..core._estimates cimport (covariance, NO_C, serving_pinv, SOLVER_C, track_interval,
@@ -99,10 +99,7 @@ cdef void put_markers(unsigned char* out, int64_t start, const int64_t[::1] offs
 
 
 cdef int64_t put_word(unsigned char* out, int64_t pos, const char* word) noexcept nogil:
-    cdef int64_t length = 0
-    while word[length]:
-        length += 1
-    return put_text(out, pos, <const unsigned char*>word, length)
+    return put_text(out, pos, <const unsigned char*>word, strlen(word))
 
 
 cdef int64_t put_stats_values(unsigned char* out, int64_t pos, int64_t gnrmd_iterations,
@@ -231,21 +228,6 @@ cdef void write_others(unsigned char* buffer, int64_t[:, ::1] slots, int64_t[::1
 
 # -- Python face (tests) --
 
-def py_put_stats_values(unsigned char[::1] out, int64_t pos, int64_t gnrmd_iterations,
-                        int64_t simplified_iterations, int64_t factorizations,
-                        int64_t solve_ns, double worst, double threshold, double condition,
-                        const unsigned char[::1] keys, const int64_t[::1] key_offsets,
-                        int64_t how):
-    """Append the stats' key-value pairs at ``pos`` of ``out``; return the end."""
-    return put_stats_values(&out[0], pos, gnrmd_iterations, simplified_iterations,
-                            factorizations, solve_ns, worst, threshold, condition, keys,
-                            key_offsets, how)
-
-
-def py_put_pose7(unsigned char[::1] out, int64_t at, const double[::1] pose,
-                 double[::1] numbers):
-    """Write the position and quaternion of ``pose`` at ``at``."""
-    put_pose7(&out[0], at, pose, numbers)
 
 
 def py_markers_due(int64_t[::1] control):

@@ -68,8 +68,8 @@ class CycleAnswer(NamedTuple):
     :ivar by_node: 1 when the stamp is the receipt time, else 0.
     :ivar velocity_count: the velocities in the message.
     :ivar velocity_at: where they start in it.
-    :ivar cold_out: :func:`cold.after_warm`'s result when the cold start ran in the call
-        (converged: the outputs are written), else code :data:`cold.NOT_RUN`.
+    :ivar cold_out: ``_cold.after_warm``'s result when the cold start ran in the call
+        (converged: the outputs are written), else None.
     """
 
     result: tuple

@@ -75,8 +75,6 @@ RATES_NONE = 0
 RATES_BAD = -1  # of the wrong count or not finite: counted, and the twist from poses
 
 # The compiled writers (see _outputs.pyx) on arrays, for Python callers.
-put_stats_values = _outputs.py_put_stats_values
-put_pose7 = _outputs.py_put_pose7
 put_markers = _outputs.py_put_markers
 write_estimates = _outputs.py_write_estimates
 markers_due = _outputs.py_markers_due

@@ -180,8 +180,8 @@ class FKPipeline(PipelineSettings):
 
         :param result: the warm cycle's tuple (:class:`KernelResult` fields): converged, it
             is counted without result objects (the caller pushed the pose on the track).
-        :param cold_out: the cold start's (:func:`cold.after_warm`) the caller ran on
-            :attr:`cold_arrays`, else None or code :data:`cold.NOT_RUN`: the solver resumes.
+        :param cold_out: the cold start's (``_cold.after_warm``) the caller ran on
+            :attr:`cold_arrays`, else None (or code :data:`cold.NOT_RUN`): the solver resumes.
             Converged, it is counted as a converged warm cycle is, with its source and cause.
         :param bad_velocities: the message's velocities could not serve (counted).
         :return: None when the caller's outputs stand (converged), else the Cycle.
@@ -197,7 +197,7 @@ class FKPipeline(PipelineSettings):
             # Solved cold inside the call: counted here too, without result objects (the
             # cycles where latency matters most; building them cost more than the solve).
             _, worst, _, condition, gnrmd_iterations, simplified_iterations, factorizations, \
-                source, _ = cold_out  # cold.after_warm's fields
+                source, _ = cold_out  # _cold.after_warm's fields (ColdOut)
             self.stats.record_cold_start(cold.SOURCES[source], jump_of(code))
         if self._tuner is not None:
             self._tuner.record(gnrmd_iterations + simplified_iterations, factorizations)
