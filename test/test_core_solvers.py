@@ -23,9 +23,11 @@ import pytest
 from stewart_fk_node.core import (FKSolver, inverse_kinematics, jacobian, Method,
                                   paper_preset, solve_once, Status)
 from stewart_fk_node.core import kernel
+from stewart_fk_node.core.cold_start import ColdStarts
 from stewart_fk_node.core.geometry import Geometry
 from stewart_fk_node.core.kernel import KernelResult
 from stewart_fk_node.core.results import FKResult, warm_result
+from stewart_fk_node.core.settings import SolverSettings
 from stewart_fk_node.core.trajectories import sample
 
 
@@ -248,11 +250,43 @@ def test_failed_network_guess_falls_back_to_the_centre():
 @pytest.mark.parametrize('field, value', [
     ('threshold_m', 0.0), ('threshold_m', -1e-3), ('threshold_m', math.nan),
     ('tolerance_m', 0.0), ('max_iterations', 0), ('max_iterations', 2.5),
+    ('renew_ratio', 0.0), ('renew_ratio', math.inf), ('c_at_handover', 'yes'),
+    ('c_at_handover', 2),
 ])
 def test_runtime_settings_validated(field, value):
     solver = FKSolver(paper_preset())
     with pytest.raises(ValueError, match=field):
         setattr(solver, field, value)
+
+
+def test_settings_set_later_are_what_a_solver_built_with_them_does():
+    geometry = paper_preset()
+    disp, _ = _warm_stream(geometry, 40)
+    later = FKSolver(geometry)
+    values = {'renew_ratio': 1.0, 'c_at_handover': True, 'threshold_m': 2e-4,
+              'tolerance_m': 1e-10, 'max_iterations': 40, 'jump_threshold_m': 0.5,
+              'branch_guard_ratio': 0.0}
+    for name, value in values.items():
+        setattr(later, name, value)
+        assert getattr(later, name) == getattr(later.settings, name) == value
+    built = FKSolver(geometry, **values)
+    np.testing.assert_array_equal(later.kernel_arrays.settings, built.kernel_arrays.settings)
+    for row in disp:
+        a, b = later.solve(row), built.solve(row)
+        assert (a.iterations, a.factorizations, a.status) == \
+            (b.iterations, b.factorizations, b.status)
+        np.testing.assert_allclose(a.pose, b.pose, atol=1e-12)
+
+
+def test_the_solver_owns_its_settings_and_cold_starts_instead_of_inheriting_them():
+    assert FKSolver.__bases__ == (object,)
+    solver = FKSolver(paper_preset(), warm_start=False)
+    assert isinstance(solver.settings, SolverSettings)
+    assert isinstance(solver.cold_starts, ColdStarts)
+    assert solver.cold_starts.warm_start is solver.warm_start is False
+    with pytest.raises(AttributeError):
+        solver.predictor = False  # fixed by the method at construction
+    assert FKSolver.threshold_m.__doc__ == SolverSettings.threshold_m.__doc__
 
 
 def test_constructor_arguments_validated():

@@ -368,8 +368,8 @@ def test_cold_starts_inside_the_compiled_call_are_counted_as_the_general_way(net
     guess = load_initial_guess('', geometry)[0] if network else None
     fast, general = (FKPipeline(params, initial_guess=guess) for _ in range(2))
     for pipeline in (fast, general):
-        if pipeline._tuner is not None:  # the same costs: the same thresholds follow
-            pipeline._tuner.step_costs = (1e-6, 3e-6)
+        if pipeline.threshold.tuner is not None:  # the same costs: the same thresholds follow
+            pipeline.threshold.tuner.step_costs = (1e-6, 3e-6)
     reader = cdr.JointStateReader()
     serialized = SerializedCycle(fast, reader, OutputPlan.of(
         'base', 'platform', fast.estimates.variances_m2))

@@ -22,6 +22,7 @@ from stewart_fk_node.core import inverse_kinematics, paper_preset
 from stewart_fk_node.core.kernel import KernelResult
 from stewart_fk_node.params import PARAMS
 from stewart_fk_node.pipeline import FKPipeline, REJECT_REASONS
+from stewart_fk_node.pipeline.threshold import ThresholdControl
 
 NAMES = [f'leg_{i + 1}' for i in range(6)]
 POSE = np.array([0.01, -0.02, 0.03, 0.02, -0.01, 0.22])
@@ -58,6 +59,16 @@ def test_configure_leaves_what_the_pipeline_does_not_own():
 def test_a_value_the_solver_refuses_names_the_attribute():
     with pytest.raises(ValueError, match='tolerance_m'):
         FKPipeline({}).configure('solver.tolerance', -1.0)
+
+
+def test_the_pipeline_owns_its_threshold_control_instead_of_inheriting_it():
+    assert FKPipeline.__bases__ == (object,)
+    pipeline = FKPipeline({})
+    assert isinstance(pipeline.threshold, ThresholdControl)
+    pipeline.configure('solver.threshold', 3e-4)
+    assert pipeline.threshold_m == pipeline.threshold.threshold_m == \
+        pipeline.solver.threshold_m == 3e-4
+    assert not pipeline.auto_threshold and pipeline.threshold.tuner is None
 
 
 def test_a_new_threshold_restarts_the_tuner_there():

@@ -40,26 +40,23 @@ Stopping tests, all on F(P) = f(P) - L_M of eq. (4) in metres:
 from __future__ import annotations
 
 import math
-from typing import Callable, Optional, Sequence, Tuple
+from typing import Optional, Sequence, Tuple
 
 import numpy as np
 
-from . import batch, cold, kernel
+from . import batch, kernel
 from .batch import BatchResult
-from .cold_start import ColdStarts
-from .engine import Engine, RULE_CODES, Spent
+from .cold_start import ColdStarts, InitialGuess
+from .engine import Engine, Spent
 from .geometry import Geometry
 from .kernel import KernelArrays, KernelResult
 from .methods import (BRANCH_GUARD_RATIO, JUMP_THRESHOLD_M, MAX_ITERATIONS, Method, RENEW_RATIO,
-                      RULES, THRESHOLD_M, TOLERANCE_M)
+                      THRESHOLD_M, TOLERANCE_M)
 from .results import FKResult, invalid_result, warm_result
-from .settings import check_positive, SolverSettings
+from .settings import Forwarded, SolverSettings
 
 
-InitialGuess = Callable[[Tuple[float, ...]], Optional[Sequence[float]]]
-
-
-class FKSolver(SolverSettings, ColdStarts):
+class FKSolver:
     """
     Forward kinematics for a stream of measurements, one :meth:`solve` per cycle.
 
@@ -102,6 +99,19 @@ class FKSolver(SolverSettings, ColdStarts):
     :raises ValueError: naming the argument.
     """
 
+    threshold_m = Forwarded('settings', SolverSettings)
+    tolerance_m = Forwarded('settings', SolverSettings)
+    max_iterations = Forwarded('settings', SolverSettings)
+    jump_threshold_m = Forwarded('settings', SolverSettings)
+    branch_guard_ratio = Forwarded('settings', SolverSettings)
+    renew_ratio = Forwarded('settings', SolverSettings)
+    c_at_handover = Forwarded('settings', SolverSettings)
+    predictor = Forwarded('settings', SolverSettings)
+    input_order = Forwarded('settings', SolverSettings)
+    initial_guess = Forwarded('cold_starts', ColdStarts)
+    warm_start = Forwarded('cold_starts', ColdStarts)
+    cold_arrays = Forwarded('cold_starts', ColdStarts)
+
     def __init__(self, geometry: Geometry, method: Method = Method.DEVIATION_DRIVEN,
                  threshold_m: float = THRESHOLD_M, tolerance_m: float = TOLERANCE_M,
                  max_iterations: int = MAX_ITERATIONS, warm_start: bool = True,
@@ -124,61 +134,21 @@ class FKSolver(SolverSettings, ColdStarts):
         # The compiled call itself answers solver.solve(): no Python frame in a cycle that
         # converges (the method below documents it and gives the same results).
         self.solve = self._compiled.solve
-        self._network = None  # the initial_guess setter sets the cold start below
-        self._rule = RULES[self.method]
-        self._rule_code = RULE_CODES[self._rule]
-        self.threshold_m = threshold_m
-        self.tolerance_m = tolerance_m
-        self.max_iterations = max_iterations
-        self._warm_start = bool(warm_start)
-        self._set(kernel.RULE, self._rule_code)
-        self._set(kernel.PREDICTOR, bool(predictor) and self.method is Method.DEVIATION_DRIVEN)
-        if start_pose is None:
-            start_pose = geometry.workspace_centre
-        start = np.asarray(start_pose, dtype=float)
-        if start.shape != (6,) or not np.all(np.isfinite(start)):
-            raise ValueError(f'start_pose: expected 6 finite values, got {start_pose!r}')
-        self._start = tuple(start.tolist())
-        self._start_array = np.ascontiguousarray(start)
-        self.initial_guess = initial_guess
-        self.renew_ratio = check_positive('renew_ratio', renew_ratio)
-        self.c_at_handover = bool(c_at_handover)
-        self._set(kernel.RENEW_RATIO, self.renew_ratio)
-        self._set(kernel.C_AT_HANDOVER, self.c_at_handover)
+        #: The run-time settings (:class:`SolverSettings`); each is an attribute here too.
+        self.settings = SolverSettings(
+            self._engine, self.method, threshold_m=threshold_m, tolerance_m=tolerance_m,
+            max_iterations=max_iterations, predictor=predictor, renew_ratio=renew_ratio,
+            c_at_handover=c_at_handover, jump_threshold_m=jump_threshold_m,
+            branch_guard_ratio=branch_guard_ratio)
+        #: The cold starts (:class:`ColdStarts`): ``initial_guess`` and ``warm_start`` here.
+        self.cold_starts = ColdStarts(
+            self._engine, self.settings,
+            geometry.workspace_centre if start_pose is None else start_pose,
+            initial_guess, warm_start)
         self.input_lengths = bool(input_lengths)
         if self.input_lengths:
             self._engine.offset[:] = self._engine.home
-        self.jump_threshold_m = jump_threshold_m
-        self.branch_guard_ratio = branch_guard_ratio
         self.reset()
-
-    @property
-    def initial_guess(self) -> Optional[InitialGuess]:
-        """
-        Return the cold start's first guess: callable L_M -> pose or None (None: the centre).
-
-        One with the weights of a compiled network (``packed``, see :func:`cold.pack`), or
-        none, makes a cold start one compiled call (``_cold.cold_cycle``); any other is
-        called from Python.
-        """
-        return self._initial_guess
-
-    @initial_guess.setter
-    def initial_guess(self, guess: Optional[InitialGuess]) -> None:
-        self._initial_guess = guess
-        packed = getattr(guess, 'packed', None)
-        self._network = cold.NO_NETWORK if guess is None else packed
-        self._compiled.set_cold(self._network, self._start_array, self._warm_start)
-
-    @property
-    def warm_start(self) -> bool:
-        """Whether a cold solution becomes P_pre, so that the next cycle is warm."""
-        return self._warm_start
-
-    @warm_start.setter
-    def warm_start(self, value: bool) -> None:
-        self._warm_start = bool(value)
-        self._compiled.set_cold(self._network, self._start_array, self._warm_start)
 
     @property
     def previous_pose(self) -> Optional[Tuple[float, ...]]:
@@ -219,7 +189,7 @@ class FKSolver(SolverSettings, ColdStarts):
 
     def _invalid(self, error: str, message: str) -> FKResult:
         self.reset()
-        return invalid_result(self._start, error, message)
+        return invalid_result(self.cold_starts.start_pose, error, message)
 
     def solve(self, values: Sequence[float]) -> FKResult:
         """
@@ -253,7 +223,11 @@ class FKSolver(SolverSettings, ColdStarts):
         if cold_out is None or cold_out[0] == kernel.BAD_INPUT:
             # Bad input (the checks below say why), or a guess that runs in Python.
             return self._after_warm(warm, engine.values)
-        return self.cold_result(warm, cold_out)
+        return self.cold_starts.result(warm, cold_out)
+
+    def cold_result(self, warm: KernelResult, cold_out: tuple) -> FKResult:
+        """Return a compiled caller's cycle that went on to a cold start (see ColdStarts)."""
+        return self.cold_starts.result(warm, cold_out)
 
     def solve_batch(self, values: Sequence[Sequence[float]]) -> BatchResult:
         """
@@ -282,9 +256,10 @@ class FKSolver(SolverSettings, ColdStarts):
             error, message = self._engine.set_checked(values, code == kernel.BAD_INPUT)
             if error:
                 return self._invalid(error, message)
-            return self._cold(_NO_WARM_CYCLE, Spent())
-        return self._cold(result, Spent(result.gnrmd_iterations, result.simplified_iterations,
-                                        result.factorizations))
+            return self.cold_starts.solve(_NO_WARM_CYCLE, Spent())
+        spent = Spent(result.gnrmd_iterations, result.simplified_iterations,
+                      result.factorizations)
+        return self.cold_starts.solve(result, spent)
 
 
 # The warm cycle of a cycle without P_pre: nothing spent, no jump.

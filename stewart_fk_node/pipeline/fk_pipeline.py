@@ -25,25 +25,25 @@ The ROS shell only converts messages.
 from __future__ import annotations
 
 import time
-from typing import Any, Mapping, Optional, Sequence, Tuple
+from typing import Any, Mapping, Optional, Sequence
 
 import numpy as np
 
 from .estimates import PoseEstimates, Twist
 from .legs import LegMatcher
 from .outcome import Cycle
-from .settings import PipelineSettings
 from .statistics import Statistics
+from .threshold import ThresholdControl
 from ..core import cold, FKResult, FKSolver, Status
 from ..core.cold_start import ColdArrays
 from ..core.kernel import BAD_INPUT, CONVERGED, KernelArrays, KernelResult
 from ..core.results import jump_of, NOT_NUMBERS
-from ..core.tuning import AutoThreshold
+from ..core.settings import Forwarded
 from ..initial_guess import load_initial_guess
-from ..params import geometry_from_params, joint_names_of, merged, PARAMS
+from ..params import BY_NAME, geometry_from_params, joint_names_of, merged, PARAMS
 
 
-class FKPipeline(PipelineSettings):
+class FKPipeline:
     """
     Match legs by name, convert lengths, solve, and count.
 
@@ -56,6 +56,8 @@ class FKPipeline(PipelineSettings):
     :ivar solver: the solver, carried across cycles.
     :ivar estimates: the covariance, the twist and the track (:class:`PoseEstimates`).
     :ivar stats: this diagnostics period's counts (:class:`Statistics`).
+    :ivar threshold: epsilon_max, fixed or tuned (:class:`ThresholdControl`); its
+        ``threshold_m`` and ``auto_threshold`` are attributes here too.
     :ivar guess_note: why :meth:`from_params` found no network for cold starts, which then
         begin at the workspace centre ('' otherwise).
     :raises ValueError: naming the parameter, for a bad configuration.
@@ -72,8 +74,7 @@ class FKPipeline(PipelineSettings):
                                input_lengths=self.length_mode == 'length')
         self.estimates = PoseEstimates(self.geometry, values)
         self.stats = Statistics()
-        self._tuner: Optional[AutoThreshold] = None
-        self._step_costs: Optional[Tuple[float, float]] = None  # timed once, when first tuned
+        self.threshold = ThresholdControl(self.solver)
         for spec in PARAMS:  # the run-time settings, by the table
             if spec.sets:
                 self.configure(spec.name, values[spec.name])
@@ -94,6 +95,23 @@ class FKPipeline(PipelineSettings):
         pipeline = cls(values, initial_guess=guess)
         pipeline.guess_note = note
         return pipeline
+
+    threshold_m = Forwarded('threshold', ThresholdControl)
+    auto_threshold = Forwarded('threshold', ThresholdControl)
+
+    def configure(self, name: str, value: Any) -> None:
+        """
+        Apply a run-time parameter by the table: its ``sets`` names the attribute.
+
+        Parameters the pipeline does not own (diagnostics.*, rclpy's) are left alone.
+
+        :raises ValueError: naming the attribute, for a value the solver refuses.
+        """
+        spec = BY_NAME.get(name)
+        if spec is None or not spec.sets:
+            return
+        owner, attribute = spec.sets.split('.')
+        setattr(self if owner == 'pipeline' else self.solver, attribute, value)
 
     @property
     def initial_guess(self):
@@ -159,8 +177,7 @@ class FKPipeline(PipelineSettings):
 
     def finish(self, result: FKResult, elapsed_s: float, stamp_ns: Optional[int]) -> Cycle:
         """Count a solver result (the tuner, rejects, statistics); return the Cycle."""
-        if self._tuner is not None:
-            self._tuner.record(result.iterations, result.factorizations)
+        self.threshold.record(result.iterations, result.factorizations)
         if result.status is Status.INVALID_INPUT:
             reason = 'malformed' if result.input_error == NOT_NUMBERS else result.input_error
             return self.reject(reason, result.message)
@@ -199,8 +216,7 @@ class FKPipeline(PipelineSettings):
             _, worst, _, condition, gnrmd_iterations, simplified_iterations, factorizations, \
                 source, _ = cold_out  # _cold.after_warm's fields (ColdOut)
             self.stats.record_cold_start(cold.SOURCES[source], jump_of(code))
-        if self._tuner is not None:
-            self._tuner.record(gnrmd_iterations + simplified_iterations, factorizations)
+        self.threshold.record(gnrmd_iterations + simplified_iterations, factorizations)
         self.stats.record_solved(gnrmd_iterations, simplified_iterations, factorizations, worst,
                                  condition, solve_time_s)
         return None
@@ -228,10 +244,9 @@ class FKPipeline(PipelineSettings):
 
         :param bad_velocities: how many of them had velocities that could not serve.
         """
-        if self._tuner is not None:
-            for steps, simplified, count in zip(gnrmd_iterations, simplified_iterations,
-                                                factorizations):
-                self._tuner.record(steps + simplified, count)
+        self.threshold.record_many([steps + simplified for steps, simplified
+                                    in zip(gnrmd_iterations, simplified_iterations)],
+                                   factorizations)
         self.stats.bad_velocities += bad_velocities
         self.stats.record_solved_many(stamps_ns, by_node, gnrmd_iterations,
                                       simplified_iterations, factorizations, residuals_max_m,
