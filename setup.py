@@ -25,7 +25,7 @@ PACKAGE = 'stewart_fk_node'
 
 # The compiled modules: C from Cython when the package is built (pip, make setup, colcon
 # build), so that nothing compiles at run time.
-COMPILED = ('core._clock', 'core._kernel', 'core._cold', 'core._estimates', 'core._batch',
+COMPILED = ('core._clock', 'core._kernel', 'core._cold_start', 'core._estimates', 'core._batch',
             'core._solve', 'wire._text', 'cycle._outputs', 'cycle._fast_path')
 DIRECTIVES = {'language_level': 3, 'boundscheck': False, 'wraparound': False,
               'initializedcheck': False, 'cdivision': True}

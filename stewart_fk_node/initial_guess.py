@@ -38,7 +38,7 @@ from typing import Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .core import cold, Geometry
+from .core import cold_start, Geometry
 from .onnx_graph import mlp, read_model
 
 INPUT_NAME = 'displacements'
@@ -134,9 +134,11 @@ class NetworkGuess:
 
 class CompiledNetwork:
     """
-    The network stewart_fk_train writes, evaluated by compiled code (:func:`cold.network_guess`).
+    The network stewart_fk_train writes, evaluated by compiled code.
 
-    :ivar packed: its weights as ``_cold.cold_cycle`` takes them: the solver's cold start
+    Each guess is one :func:`cold_start.network_guess` call.
+
+    :ivar packed: its weights as ``_cold_start.cold_cycle`` takes them: the solver's cold start
         is one compiled call with it.
     :ivar reference_note: why onnxruntime could not check it at load, else '' (a warning).
     :ivar reference_info: that the check was skipped as onnxruntime is absent, else ''.
@@ -149,8 +151,9 @@ class CompiledNetwork:
         self.metadata = dict(metadata)
         self.fingerprint = _fingerprint(path, self.metadata)
         self.n_legs = weights.in_offset.size
-        self.packed = cold.pack(weights.in_offset, weights.in_scale, weights.w1, weights.b1,
-                                weights.w2, weights.b2, weights.out_scale, weights.out_offset)
+        self.packed = cold_start.pack(weights.in_offset, weights.in_scale, weights.w1,
+                                      weights.b1, weights.w2, weights.b2, weights.out_scale,
+                                      weights.out_offset)
         self.reference_note = ''
         self.reference_info = ''
         # How it was held to onnxruntime at load: 'the model file' (its kept verdict), 'the
@@ -166,7 +169,7 @@ class CompiledNetwork:
     def __call__(self, displacements: Sequence[float]) -> Optional[Sequence[float]]:
         """Return the guessed pose, or None when the network's output is not finite."""
         x = np.ascontiguousarray(displacements, dtype=np.float64)
-        if not cold.network_guess(self.packed, x, self._out, self._scratch):
+        if not cold_start.network_guess(self.packed, x, self._out, self._scratch):
             return None
         return self._out.tolist()
 
@@ -175,7 +178,7 @@ class CompiledNetwork:
         batch = np.ascontiguousarray(displacements, dtype=np.float64)
         out = np.zeros((batch.shape[0], 6))
         for row, x in enumerate(batch):
-            cold.network_guess(self.packed, x, out[row], self._scratch)
+            cold_start.network_guess(self.packed, x, out[row], self._scratch)
         return out
 
 

@@ -26,7 +26,7 @@ from stewart_fk_node.core import kernel
 from stewart_fk_node.core.cold_start import ColdStarts
 from stewart_fk_node.core.geometry import Geometry
 from stewart_fk_node.core.kernel import KernelResult
-from stewart_fk_node.core.results import FKResult, warm_result
+from stewart_fk_node.core.results import FKResult, Jump, StartSource, warm_result
 from stewart_fk_node.core.settings import SolverSettings
 from stewart_fk_node.core.trajectories import sample
 
@@ -328,6 +328,21 @@ def test_an_input_jump_is_solved_from_a_cold_start():
     assert solver.solve(np.full(6, 0.17)).jump == ''
 
 
+def test_where_a_start_came_from_and_why_are_members_of_their_enums():
+    geometry = paper_preset()
+    solver = FKSolver(geometry)
+    results = [solver.solve(np.full(6, v)) for v in (0.10, 0.13, 0.135, math.nan)]
+    results += [solver.solve([0.1] * 6), solver.solve([0.1] * 5)]  # a list: the Python path
+    assert [r.guess for r in results] == [StartSource.CENTRE, StartSource.CENTRE,
+                                          StartSource.PREVIOUS, StartSource.NONE,
+                                          StartSource.CENTRE, StartSource.NONE]
+    assert [r.jump for r in results] == [Jump.NONE, Jump.INPUT] + [Jump.NONE] * 4
+    assert all(type(r.guess) is StartSource and type(r.jump) is Jump for r in results)
+    batch = FKSolver(geometry).solve_batch(np.array([[0.10] * 6, [0.13] * 6, [0.135] * 6]))
+    assert batch.guess == (StartSource.CENTRE, StartSource.CENTRE, StartSource.PREVIOUS)
+    assert all(type(g) is StartSource for g in batch.guess)
+
+
 def test_the_branch_guard_solves_a_suspicious_pose_again_cold():
     # A ratio below 1 makes every real motion look like a jump: the guard's re-solve from a
     # cold start must find the very pose the warm solve found.
@@ -468,8 +483,8 @@ def test_a_result_made_in_the_compiled_call_is_an_fkresult_of_python_values(warm
     for row in disp:
         result = solver.solve(row)
     assert type(result) is FKResult and result.success and result.cold_start is not warm
-    assert [type(v) for v in result] == [tuple, Status, int, int, int, float, int, bool, str,
-                                         float, str, str, str]
+    assert [type(v) for v in result] == [tuple, Status, int, int, int, float, int, bool,
+                                         StartSource, float, str, Jump, str]
     assert all(type(v) is float for v in result.pose)
     assert result == FKResult(**result._asdict())
     assert result.guess == ('previous' if warm else 'centre') and result.message == ''

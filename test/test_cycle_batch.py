@@ -17,7 +17,7 @@
 import numpy as np
 import pytest
 from stewart_fk_node.cycle.batch import CycleBatch
-from stewart_fk_node.cycle.fast_path import KIND_MISS, KIND_SOLVED, KIND_WRITTEN, SerializedCycle
+from stewart_fk_node.cycle.fast_path import CycleKind, SerializedCycle
 from stewart_fk_node.cycle.outputs import OutputPlan, SLOT_NAMES
 from stewart_fk_node.initial_guess import load_initial_guess
 from stewart_fk_node.pipeline import FKPipeline
@@ -52,12 +52,12 @@ def _one_by_one(guess, messages):
     seen = []
     for raw in messages:
         run = serialized.run(raw)
-        if run.kind is KIND_MISS:
+        if run.kind is CycleKind.MISS:
             seen.append((_general(pipeline, reader, serialized, raw), {}))
-        elif run.kind is KIND_WRITTEN:
-            seen.append(((KIND_WRITTEN,), dict(serialized.plan.written_to(targets))))
+        elif run.kind is CycleKind.WRITTEN:
+            seen.append(((CycleKind.WRITTEN,), dict(serialized.plan.written_to(targets))))
         else:
-            seen.append(((KIND_SOLVED, run.cycle.success, run.cycle.reject), {}))
+            seen.append(((CycleKind.SOLVED, run.cycle.success, run.cycle.reject), {}))
     return seen, pipeline.stats.snapshot()
 
 
@@ -72,11 +72,11 @@ def _batched(guess, messages, size):
         run = batch.run(chunk, [-1] * len(chunk))
         for k in range(run.count):
             last = run.last if k == run.count - 1 else None
-            if last is None or last.kind is KIND_WRITTEN:
+            if last is None or last.kind is CycleKind.WRITTEN:
                 written = {name: bytes(data) for name, data in batch.written_to(k, targets)}
-                seen.append(((KIND_WRITTEN,), written))
+                seen.append(((CycleKind.WRITTEN,), written))
             else:
-                seen.append(((KIND_SOLVED, last.cycle.success, last.cycle.reject), {}))
+                seen.append(((CycleKind.SOLVED, last.cycle.success, last.cycle.reject), {}))
         first += run.count
         if run.missed:
             seen.append((_general(pipeline, reader, serialized, messages[first]), {}))
@@ -98,7 +98,7 @@ def test_each_message_is_what_the_one_message_cycle_makes_of_it(size, network):
     got, stats, _ = _batched(guess, messages, size)
     assert len(got) == len(expected) == len(messages)
     kinds = {what[0] for what, _ in expected}
-    assert {KIND_WRITTEN, KIND_SOLVED, 'general'} <= kinds
+    assert {CycleKind.WRITTEN, CycleKind.SOLVED, 'general'} <= kinds
     for k, ((what, written), (want, want_written)) in enumerate(zip(got, expected)):
         assert what == want, k
         assert sorted(written) == sorted(want_written), k
@@ -115,9 +115,9 @@ def test_a_batch_stops_before_a_message_of_another_layout_and_after_a_cold_start
     assert (run.count, run.missed) == (0, True)  # not armed yet
     _general(pipeline, reader, serialized, messages[0])
     run = batch.run(messages[1:11], [-1] * 10)
-    assert (run.count, run.last.kind, run.missed) == (10, KIND_WRITTEN, False)
+    assert (run.count, run.last.kind, run.missed) == (10, CycleKind.WRITTEN, False)
     run = batch.run(messages[200:264], [-1] * 64)  # the steps: the first is a jump
-    assert run.count == 1 and run.last.kind is KIND_WRITTEN and not run.missed
+    assert run.count == 1 and run.last.kind is CycleKind.WRITTEN and not run.missed
     assert pipeline.stats.snapshot()['jumps']['input'] == 1
     assert batch.run([], []).count == 0
 

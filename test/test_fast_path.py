@@ -24,7 +24,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from ros_harness import joint_state, pose_vector, start_node
 from stewart_fk_node.core import inverse_kinematics, paper_preset
 from stewart_fk_node.core.trajectories import sample
-from stewart_fk_node.cycle.fast_path import (KIND_SOLVED, names_pattern, RUN_MISS, RUN_WRITTEN,
+from stewart_fk_node.cycle.fast_path import (CycleKind, names_pattern, RUN_MISS, RUN_WRITTEN,
                                              SerializedCycle)
 from stewart_fk_node.cycle.outputs import MARKERS_PERIOD_NS, OutputPlan
 from stewart_fk_node.initial_guess import load_initial_guess
@@ -227,7 +227,7 @@ def test_a_cold_start_is_solved_and_written_inside_the_compiled_call(cycle):
     serialized.arm()
     nan = serialize_message(joint_state(NAMES, [math.nan] + [0.17] * 5))
     rejected = serialized.run(nan)  # an input error: back to the solver, nothing solved
-    assert rejected.kind == KIND_SOLVED and rejected.cycle.reject == 'non_finite'
+    assert rejected.kind == CycleKind.SOLVED and rejected.cycle.reject == 'non_finite'
     assert pipeline.solver.previous_pose is None
     for k, value in enumerate((0.17, 0.02)):  # without P_pre; then a jump from it
         assert serialized.run(serialize_message(joint_state(NAMES, np.full(6, value),
@@ -259,14 +259,14 @@ def test_a_cold_start_goes_back_to_the_solver_when_the_guess_runs_in_python():
     msg = joint_state(NAMES, np.full(6, 0.02))  # a jump: solved cold
     msg.velocity = [0.5, -0.25, 1e-3, 0.0, 2.0, -7.5]
     run = serialized.run(serialize_message(msg))
-    assert run.kind == KIND_SOLVED and run.cycle.success and run.cycle.result.cold_start
+    assert run.kind == CycleKind.SOLVED and run.cycle.success and run.cycle.result.cold_start
     assert run.velocities == list(msg.velocity) and run.stamp_ns == 1_000_000_000
     assert len(calls) == 2  # the first message's cold start, and this one's
 
 
 COMPILED_FACES = {  # each compiled module's constants, and the modules that name them
     'stewart_fk_node.core._kernel': ('stewart_fk_node.core.kernel',),
-    'stewart_fk_node.core._cold': ('stewart_fk_node.core.cold',),
+    'stewart_fk_node.core._cold_start': ('stewart_fk_node.core.cold_start',),
     'stewart_fk_node.core._estimates': ('stewart_fk_node.core.estimates',),
     'stewart_fk_node.cycle._outputs': ('stewart_fk_node.cycle.outputs',),
     'stewart_fk_node.cycle._fast_path': ('stewart_fk_node.cycle.fast_path',

@@ -25,7 +25,7 @@ from libc.math cimport INFINITY
 from libc.stdint cimport int64_t
 
 from ._clock cimport monotonic_ns
-from ._cold cimport after_warm, ColdOut, CycleOut, NOT_RUN, solve_cycle
+from ._cold_start cimport after_warm, ColdOut, CycleOut, NOT_RUN, solve_cycle
 from ._kernel cimport BAD_INPUT, BUDGET, forget, NOT_WARM, POSE, THRESHOLD, TOLERANCE
 
 # Columns of the rows' integer output (batch.py's _CODE ...), and the sources it adds.

@@ -29,7 +29,7 @@ from cpython.tuple cimport PyTuple_SET_ITEM
 from libc.stdint cimport int64_t
 from libc.string cimport memcpy, strcmp
 
-from ._cold cimport cold_cycle, cold_tuple, ColdOut, CycleOut, NOT_RUN, solve_cycle
+from ._cold_start cimport cold_cycle, cold_tuple, ColdOut, CycleOut, NOT_RUN, solve_cycle
 from ._kernel cimport (BRANCH_JUMP, CONDITION, CONVERGED, F, HIGH, in_bounds, INPUT_JUMP,
                        iterate, KernelOut, LOW, MEASURED, out_tuple, POSE, pseudoinverse,
                        residual, SCRATCH, STATE, take_step)
@@ -43,7 +43,13 @@ cdef extern from *:
     """
     object type_alloc "stewart_type_alloc" (object type, Py_ssize_t items)
 
-cdef tuple SOURCE_NAMES = ('network', 'centre')  # cold.SOURCES
+from .results import Jump, StartSource
+
+cdef tuple SOURCE_NAMES = (StartSource.NETWORK, StartSource.CENTRE)  # cold_start.SOURCES
+cdef object PREVIOUS = StartSource.PREVIOUS
+cdef object NO_JUMP = Jump.NONE
+cdef object INPUT = Jump.INPUT
+cdef object BRANCH = Jump.BRANCH
 
 
 cdef class CompiledSolver:
@@ -139,7 +145,7 @@ cdef class CompiledSolver:
         if warm.code == CONVERGED:
             return self.result(warm.gnrmd_iterations, warm.simplified_iterations,
                                warm.factorizations, warm.worst, warm.condition, False,
-                               'previous', '')
+                               PREVIOUS, NO_JUMP)
         if cold.code == NOT_RUN:  # bad input, or a guess that runs in Python
             return out_tuple(warm), None
         if cold.code != CONVERGED:
@@ -147,8 +153,8 @@ cdef class CompiledSolver:
         return self.result(cold.gnrmd_iterations, cold.simplified_iterations,
                            cold.factorizations, cold.worst, self.vectors[STATE, CONDITION],
                            True, SOURCE_NAMES[cold.source],
-                           'input' if warm.code == INPUT_JUMP else
-                           'branch' if warm.code == BRANCH_JUMP else '')
+                           INPUT if warm.code == INPUT_JUMP else
+                           BRANCH if warm.code == BRANCH_JUMP else NO_JUMP)
 
     def cold_start(self, const double[::1] given, int64_t gnrmd_iterations,
                    int64_t simplified_iterations, int64_t factorizations):
@@ -212,7 +218,7 @@ cdef class CompiledSolver:
             renew_ratio, c_at_handover, &self.jac[0, 0], &self.work[0, 0], v + SCRATCH * w, w))
 
     cdef object result(self, int64_t gnrmd, int64_t simplified, int64_t factorizations,
-                       double worst, double condition, bint cold_start, str guess, str jump):
+                       double worst, double condition, bint cold_start, object guess, object jump):
         """The FKResult of a converged cycle, in its field order."""
         cdef double[:, ::1] v = self.vectors
         pose = (v[POSE, 0], v[POSE, 1], v[POSE, 2], v[POSE, 3], v[POSE, 4], v[POSE, 5])

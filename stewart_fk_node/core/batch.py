@@ -28,16 +28,17 @@ from typing import NamedTuple, Tuple
 
 import numpy as np
 
-from . import _batch, cold
+from . import _batch
 from .arrays import PoseRows, RowCounts, RowFlags, RowValues
-from .results import Status, STATUS_CODES
+from .cold_start import SOURCE_CENTRE, SOURCE_NETWORK
+from .results import StartSource, Status, STATUS_CODES
 
 # Columns of the compiled loop's integer output (_batch.pyx writes the same).
 _CODE, _GNRMD, _SIMPLIFIED, _FACTORIZATIONS, _COLD, _SOURCE = range(6)
-_PREVIOUS = -1  # _SOURCE of a row solved from P_pre (cold.SOURCE_* otherwise)
-_INVALID = -2   # _SOURCE of a row not solved (invalid input): FKResult.guess ''
-_GUESSES = {_PREVIOUS: 'previous', cold.SOURCE_NETWORK: 'network',
-            cold.SOURCE_CENTRE: 'centre', _INVALID: ''}
+_PREVIOUS = -1  # _SOURCE of a row solved from P_pre (cold_start.SOURCE_* otherwise)
+_INVALID = -2   # _SOURCE of a row not solved (invalid input)
+_GUESSES = {_PREVIOUS: StartSource.PREVIOUS, SOURCE_NETWORK: StartSource.NETWORK,
+            SOURCE_CENTRE: StartSource.CENTRE, _INVALID: StartSource.NONE}
 
 
 class BatchResult(NamedTuple):
@@ -51,7 +52,7 @@ class BatchResult(NamedTuple):
         the two kinds, ``factorizations`` the pseudoinverses computed.
     :ivar residual_max_m: (m,) max |F_i| at the pose, m (inf for invalid input).
     :ivar cold_start: (m,) whether the row was solved from a guess.
-    :ivar guess: m of 'previous', 'network', 'centre' ('' for invalid input).
+    :ivar guess: m :class:`StartSource` (NONE for invalid input).
     :ivar solve_time_s: (m,) each row's solve time, s.
     """
 

@@ -14,11 +14,17 @@
 
 
 """
-How a solver starts cold: the network's guess, then the workspace centre, in one budget.
+How a solver starts cold: the network's guess (Section III.A), then the workspace centre.
 
-A cold start (first cycle, after a reset or a failure, a jump) tries each start in turn
-until one converges inside the workspace, in one compiled call (``_cold.pyx``); a guess
-called from Python only makes its first start.
+A cold start (first cycle, after a reset or a failure, a jump) tries each start in turn,
+within what is left of the cycle's budget, until one converges inside the workspace, in one
+compiled call: this module is the Python face of ``_cold_start.pyx``. Its
+``cold_cycle`` is every solver's cold start (a guess given from Python, or the compiled
+network's; then the centre), ``after_warm`` takes a warm cycle's result (no P_pre, or a
+failure) to it, reading the inputs when the warm cycle did not, and ``solve_cycle`` is the
+whole cycle. :func:`network_guess` evaluates the n-h-6 initial-guess network (eq. 6) from
+its weights packed in one array (:func:`pack`). :class:`ColdStarts` is the part of a solver
+that holds its guess and starts; a guess called from Python only makes its first start.
 """
 
 from __future__ import annotations
@@ -27,21 +33,48 @@ from typing import Callable, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
-from . import cold
+from . import _cold_start
 from .engine import Engine, Outcome, Spent
 from .kernel import KernelResult
-from .results import FKResult, jump_of, Status
+from .results import FKResult, Jump, jump_of, StartSource, Status
 from .settings import SolverSettings
 
 
 InitialGuess = Callable[[Tuple[float, ...]], Optional[Sequence[float]]]
 
 
+# cold_cycle's source of the last start: none tried (the budget was spent), or which.
+SOURCE_NONE, SOURCE_NETWORK, SOURCE_CENTRE = -1, 0, 1
+# The code of a caller's after_warm result when it ran no cold start (no kernel code).
+NOT_RUN = -100
+SOURCES = (StartSource.NETWORK, StartSource.CENTRE)
+NO_NETWORK = np.zeros(0)
+
+
+def pack(in_offset, in_scale, w1, b1, w2, b2, out_scale, out_offset) -> np.ndarray:
+    """
+    Return a network's weights as :func:`network_guess` takes them: one float64 array.
+
+    y = (sigmoid((x - in_offset) in_scale w1 + b1) w2 + b2) / out_scale + out_offset, with
+    w1 of shape (n, h) and w2 (h, 6). w1 is stored by hidden unit (its transpose), so each
+    unit's weights are contiguous.
+    """
+    n, h = np.shape(w1)
+    parts = [np.array([n, h], dtype=float), in_offset, in_scale, np.transpose(w1), b1,
+             np.ravel(w2), b2, out_scale, out_offset]
+    return np.ascontiguousarray(np.concatenate([np.ravel(p) for p in parts]), dtype=float)
+
+
+# The compiled network's guess on arrays, for Python callers (the guess called from
+# Python, the bench); the cold start itself is _cold_start.cold_cycle / after_warm.
+network_guess = _cold_start.py_network_guess
+
+
 _NO_GUESS = np.zeros(0)
 
 
 class ColdArrays(NamedTuple):
-    """What ``_cold.after_warm`` takes beside the kernel arrays (see ``cold_arrays``)."""
+    """What ``_cold_start.after_warm`` takes beside the kernel arrays (see ``cold_arrays``)."""
 
     net: np.ndarray
     start: np.ndarray
@@ -84,8 +117,8 @@ class ColdStarts:
         """
         Return the cold start's first guess: callable L_M -> pose or None (None: the centre).
 
-        One with the weights of a compiled network (``packed``, see :func:`cold.pack`), or
-        none, makes a cold start one compiled call (``_cold.cold_cycle``); any other is
+        One with the weights of a compiled network (``packed``, see :func:`pack`), or
+        none, makes a cold start one compiled call (``_cold_start.cold_cycle``); any other is
         called from Python.
         """
         return self._initial_guess
@@ -93,7 +126,7 @@ class ColdStarts:
     @initial_guess.setter
     def initial_guess(self, guess: Optional[InitialGuess]) -> None:
         self._initial_guess = guess
-        self._network = cold.NO_NETWORK if guess is None else getattr(guess, 'packed', None)
+        self._network = NO_NETWORK if guess is None else getattr(guess, 'packed', None)
         self._compiled.set_cold(self._network, self._start, self._warm_start)
 
     @property
@@ -112,7 +145,7 @@ class ColdStarts:
         Return what a compiled caller needs to go on to a cold start itself, or None.
 
         With a compiled network, or none, a compiled caller that runs ``_kernel.warm_cycle``
-        on the solver's ``kernel_arrays`` may call ``_cold.after_warm`` next with these (the
+        on the solver's ``kernel_arrays`` may call ``_cold_start.after_warm`` next with these (the
         thresholds and the budget are in the settings) and hand its result to
         :meth:`result`; None when the guess is called from Python (onnxruntime): then
         every result but a converged one goes to the solver's ``resume``. As of the call: a
@@ -145,7 +178,7 @@ class ColdStarts:
         """
         Return the cycle's result from a warm cycle and the cold start that followed it.
 
-        :param cold_out: what ``_cold.after_warm`` returned (not BAD_INPUT), on the
+        :param cold_out: what ``_cold_start.after_warm`` returned (not BAD_INPUT), on the
             engine's arrays: by this object or by a compiled caller (:attr:`cold_arrays`).
         """
         engine = self._engine
@@ -154,7 +187,7 @@ class ColdStarts:
         jump = jump_of(warm.code)
         spent = Spent(gnrmd_iterations, simplified_iterations, factorizations)
         pose = tuple(engine.pose.tolist())
-        name = cold.SOURCES[source] if source >= 0 else 'previous'
+        name = SOURCES[source] if source >= 0 else StartSource.PREVIOUS
         if code < 0:  # the warm cycle spent the budget before a cold start could begin
             last = engine.outcome(self._settings.max_iterations, warm)
         else:
@@ -162,7 +195,7 @@ class ColdStarts:
         return self._result(pose, last, spent, name, jump)
 
     def _result(self, pose: Tuple[float, ...], last: Outcome, spent: Spent,
-                source: str, jump: str) -> FKResult:
+                source: StartSource, jump: Jump) -> FKResult:
         return FKResult(pose=pose, status=last.status,
                         iterations=spent.gnrmd_iterations + spent.simplified_iterations,
                         gnrmd_iterations=spent.gnrmd_iterations,

@@ -48,6 +48,23 @@ class Status(str, enum.Enum):
     OUTSIDE_WORKSPACE = 'outside_workspace'
 
 
+class StartSource(enum.StrEnum):
+    """Where a cycle's last start came from (:attr:`FKResult.guess`)."""
+
+    PREVIOUS = 'previous'  # P_pre: a warm cycle
+    NETWORK = 'network'    # the initial-guess network (Section III.A)
+    CENTRE = 'centre'      # the workspace centre, or the solver's start_pose
+    NONE = ''              # no start: invalid input
+
+
+class Jump(enum.StrEnum):
+    """Why a cycle that had P_pre was solved from a cold start (:attr:`FKResult.jump`)."""
+
+    INPUT = 'input'    # the input changed by more than jump_threshold_m
+    BRANCH = 'branch'  # the branch guard: the pose moved further than the input explains
+    NONE = ''
+
+
 class FKResult(NamedTuple):
     """
     One forward kinematics solution.
@@ -62,12 +79,11 @@ class FKResult(NamedTuple):
     :ivar residual_max_m: max |F_i| at ``pose``, m.
     :ivar factorizations: Jacobian pseudoinverses computed in this solve.
     :ivar cold_start: whether the solve started from a guess rather than the previous pose.
-    :ivar guess: where the first iterate came from: 'previous', 'network', 'centre', 'given'.
+    :ivar guess: where the last start came from (:class:`StartSource`).
     :ivar condition: 2-norm condition number of the Jacobian of the C in use (nan if none).
     :ivar message: why it failed ('' on success).
-    :ivar jump: why a cycle that had a previous pose was solved from a cold start: 'input'
-        (the input changed by more than ``jump_threshold_m``), 'branch' (the branch guard: the
-        warm solution moved further than the input change explains), '' otherwise.
+    :ivar jump: why a cycle that had a previous pose was solved from a cold start
+        (:class:`Jump`).
     :ivar input_error: for ``invalid_input``, one of :data:`INPUT_ERRORS`; '' otherwise.
     """
 
@@ -79,10 +95,10 @@ class FKResult(NamedTuple):
     residual_max_m: float
     factorizations: int
     cold_start: bool
-    guess: str
+    guess: StartSource
     condition: float
     message: str
-    jump: str = ''
+    jump: Jump = Jump.NONE
     input_error: str = ''
 
     @property
@@ -109,38 +125,39 @@ def warm_result(pose: Tuple[float, ...], result: Tuple) -> FKResult:
     _, worst, _, condition, gnrmd_iterations, simplified_iterations, factorizations = result
     return _new(FKResult, (pose, Status.CONVERGED, gnrmd_iterations + simplified_iterations,
                            gnrmd_iterations, simplified_iterations, worst, factorizations,
-                           False, 'previous', condition, '', '', ''))
+                           False, StartSource.PREVIOUS, condition, '', Jump.NONE, ''))
 
 
 def invalid_result(start_pose: Tuple[float, ...], error: str, message: str) -> FKResult:
     """Return the FKResult of inputs no pose solves (``error``: one of INPUT_ERRORS)."""
     return FKResult(pose=start_pose, status=Status.INVALID_INPUT, iterations=0,
                     gnrmd_iterations=0, simplified_iterations=0, residual_max_m=math.inf,
-                    factorizations=0, cold_start=True, guess='', condition=math.nan,
+                    factorizations=0, cold_start=True, guess=StartSource.NONE, condition=math.nan,
                     message=message, input_error=error)
 
 
 # Kernel code -> (status, message template, jump). A jump code is not a final status: the
 # cycle is solved again from a cold start; the status stands only when no budget is left.
 STATUS_CODES = {
-    kernel.CONVERGED: (Status.CONVERGED, '', ''),
+    kernel.CONVERGED: (Status.CONVERGED, '', Jump.NONE),
     kernel.MAX_ITERATIONS: (Status.MAX_ITERATIONS,
                             'no convergence in {budget} iterations (max residual {worst:.3g} m)',
-                            ''),
-    kernel.SINGULAR: (Status.SINGULAR, 'singular Jacobian (condition {condition:.3g})', ''),
+                            Jump.NONE),
+    kernel.SINGULAR: (Status.SINGULAR, 'singular Jacobian (condition {condition:.3g})', Jump.NONE),
     kernel.NO_DESCENT: (Status.NO_DESCENT,
                         'no descent (lambda below {lambda_min:.3g}, max residual {worst:.3g} m)',
-                        ''),
-    kernel.DIVERGED: (Status.NO_DESCENT, 'the iteration diverged (non-finite residual)', ''),
+                        Jump.NONE),
+    kernel.DIVERGED: (Status.NO_DESCENT, 'the iteration diverged (non-finite residual)',
+                      Jump.NONE),
     kernel.OUTSIDE_WORKSPACE: (Status.OUTSIDE_WORKSPACE,
                                'converged outside the workspace bounds: another assembly mode, '
                                'or the platform is outside the configured workspace '
-                               '({outside})', ''),
-    kernel.BAD_INPUT: (Status.INVALID_INPUT, '', ''),
-    kernel.INPUT_JUMP: (Status.MAX_ITERATIONS, 'input jump of {worst:.3g} m', 'input'),
+                               '({outside})', Jump.NONE),
+    kernel.BAD_INPUT: (Status.INVALID_INPUT, '', Jump.NONE),
+    kernel.INPUT_JUMP: (Status.MAX_ITERATIONS, 'input jump of {worst:.3g} m', Jump.INPUT),
     kernel.BRANCH_JUMP: (Status.MAX_ITERATIONS,
                          'the pose jumped further than the input change explains (branch '
-                         'guard) and no iterations were left to solve it again', 'branch'),
+                         'guard) and no iterations were left to solve it again', Jump.BRANCH),
 }
 
 
@@ -163,7 +180,7 @@ def outside_of(pose: Sequence[float], low: Sequence[float], high: Sequence[float
     return text
 
 
-def jump_of(code: int) -> str:
-    """Return FKResult.jump for a warm cycle's kernel code: 'input', 'branch' or ''."""
+def jump_of(code: int) -> Jump:
+    """Return FKResult.jump for a warm cycle's kernel code."""
     entry = STATUS_CODES.get(code)
-    return entry[2] if entry is not None else ''
+    return entry[2] if entry is not None else Jump.NONE

@@ -32,7 +32,7 @@ from ._outputs cimport (DATA_AT, put_doubles, put_pose7, put_stamp, RATES_BAD, R
                         SLOT_TF, SLOT_TWIST, START, WANT, WARM, write_estimates, write_others,
                         WRITTEN)
 from ..core._clock cimport monotonic_ns, realtime_ns
-from ..core._cold cimport cold_tuple, ColdOut, CycleOut, NOT_RUN, not_run, solve_cycle
+from ..core._cold_start cimport cold_tuple, ColdOut, CycleOut, NOT_RUN, not_run, solve_cycle
 from ..core._estimates cimport track_push
 from ..core._kernel cimport (BRANCH_JUMP, CONDITION, CONVERGED, HAVE_COLS, INPUT_JUMP,
                              KernelOut, out_tuple, POSE, STATE, THRESHOLD)

@@ -31,9 +31,9 @@ from typing import Any, Callable, List, NamedTuple, Sequence, Tuple
 
 import numpy as np
 
-from .fast_path import CycleRun, KIND_SOLVED, RUN_MISS, RUN_WRITTEN, SerializedCycle
+from .fast_path import CycleKind, CycleRun, RUN_MISS, RUN_WRITTEN, SerializedCycle
 from .outputs import RATES_BAD
-from ..core import cold, kernel
+from ..core import cold_start, kernel
 
 # Columns of the loop's integer answers per message, then of its float answers
 # (CompiledCycle.run_batch writes them in this order).
@@ -127,7 +127,7 @@ class CycleBatch:
         cold_out = (i[_COLD_CODE], f[_COLD_WORST], f[_COLD_TOTAL], f[_COLD_CONDITION],
                     i[_COLD_GNRMD], i[_COLD_SIMPLIFIED], i[_COLD_FACTORIZATIONS],
                     i[_COLD_SOURCE], i[_COLD_BUDGET])
-        if cold_out[0] == cold.NOT_RUN:
+        if cold_out[0] == cold_start.NOT_RUN:
             cold_out = None
         cycle = self._pipeline.take_kernel_result(result, i[_STAMP], i[_SOLVE_NS] * 1e-9,
                                                   i[_BY_NODE], i[_RATES] == RATES_BAD,
@@ -136,7 +136,7 @@ class CycleBatch:
             return RUN_WRITTEN
         count, at = i[_VELOCITY_COUNT], i[_VELOCITY_AT]
         velocities = np.frombuffer(raw, '<f8', count, at).tolist() if count else []
-        return CycleRun(KIND_SOLVED, cycle, i[_STAMP], velocities)
+        return CycleRun(CycleKind.SOLVED, cycle, i[_STAMP], velocities)
 
     def written_to(self, k: int, targets: List[Tuple[int, Any]]) -> List[Tuple[Any, memoryview]]:
         """

@@ -30,6 +30,7 @@ handling of a kernel result (:meth:`FKPipeline.take_kernel_result`).
 from __future__ import annotations
 
 from collections import namedtuple
+import enum
 import sys
 from typing import NamedTuple, Optional, Sequence, Tuple
 
@@ -37,7 +38,7 @@ import numpy as np
 
 from ._fast_path import CompiledCycle
 from .outputs import OutputPlan, RATES_BAD
-from ..core import cold, estimates
+from ..core import cold_start, estimates
 from ..core.cold_start import ColdArrays
 from ..core.kernel import KernelArrays
 from ..pipeline import Cycle, FKPipeline
@@ -68,7 +69,7 @@ class CycleAnswer(NamedTuple):
     :ivar by_node: 1 when the stamp is the receipt time, else 0.
     :ivar velocity_count: the velocities in the message.
     :ivar velocity_at: where they start in it.
-    :ivar cold_out: ``_cold.after_warm``'s result when the cold start ran in the call
+    :ivar cold_out: ``_cold_start.after_warm``'s result when the cold start ran in the call
         (converged: the outputs are written), else None.
     """
 
@@ -94,7 +95,7 @@ def _cold_arrays(arrays: Optional[ColdArrays]) -> tuple:
     """Return (net, start_pose, cold_flags) of the compiled call from the solver's arrays."""
     flags = np.zeros(2, dtype=np.int64)
     if arrays is None:  # the guess runs in Python: every cold start goes back to the solver
-        return cold.NO_NETWORK, np.zeros(6), flags
+        return cold_start.NO_NETWORK, np.zeros(6), flags
     flags[COLD_HERE] = 1
     flags[WARM_START] = int(arrays.warm_start)
     return arrays.net, arrays.start, flags
@@ -121,31 +122,32 @@ def names_pattern(names_bytes: bytes, names_at: int) -> np.ndarray:
     return pattern
 
 
-# CycleRun.kind: the plan's slots hold every output of the message; read, and solved past a
-# failed warm cycle; not the armed layout, nothing read (decode it the general way).
-KIND_WRITTEN = 'written'
-KIND_SOLVED = 'solved'
-KIND_MISS = 'miss'
+class CycleKind(enum.Enum):
+    """What :meth:`SerializedCycle.run` did with one message (:attr:`CycleRun.kind`)."""
+
+    WRITTEN = 'written'  # the plan's slots hold every output of the message
+    SOLVED = 'solved'    # read, and solved past a failed warm cycle: publish the Cycle
+    MISS = 'miss'        # not the armed layout, nothing read: decode it the general way
 
 
 class CycleRun(NamedTuple):
     """
     What :meth:`SerializedCycle.run` did with one message.
 
-    :ivar kind: :data:`KIND_WRITTEN`, :data:`KIND_SOLVED` or :data:`KIND_MISS`.
+    :ivar kind: :class:`CycleKind`.
     :ivar cycle: the :class:`Cycle` (publish its outputs when ``cycle.success``), SOLVED only.
     :ivar stamp_ns: the stamp of its outputs, ns, SOLVED only.
     :ivar velocities: the message's velocities in its order, SOLVED only.
     """
 
-    kind: str
+    kind: CycleKind
     cycle: Optional[Cycle] = None
     stamp_ns: int = 0
     velocities: Sequence[float] = ()
 
 
-RUN_WRITTEN = CycleRun(KIND_WRITTEN)
-RUN_MISS = CycleRun(KIND_MISS)
+RUN_WRITTEN = CycleRun(CycleKind.WRITTEN)
+RUN_MISS = CycleRun(CycleKind.MISS)
 
 
 class SerializedCycle:
@@ -227,7 +229,7 @@ class SerializedCycle:
         A converged cycle, warm or cold, is counted in the pipeline's statistics and its
         outputs are in the plan's slots (:data:`RUN_WRITTEN`); one that did not converge,
         or whose cold start the solver takes up in Python, is the pipeline's
-        :class:`Cycle` (:data:`KIND_SOLVED`).
+        :class:`Cycle` (:attr:`CycleKind.SOLVED`).
 
         :param receipt_ns: the node's clock at its arrival (ns), for a stamp on arrival under
             /clock; -1: the compiled cycle reads the system's clock, the ROS clock then.
@@ -248,4 +250,4 @@ class SerializedCycle:
             return RUN_WRITTEN
         velocities = (np.frombuffer(raw, '<f8', velocity_count, velocity_at).tolist()
                       if velocity_count else [])
-        return CycleRun(KIND_SOLVED, cycle, stamp_ns, velocities)
+        return CycleRun(CycleKind.SOLVED, cycle, stamp_ns, velocities)

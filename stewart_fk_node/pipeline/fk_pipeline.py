@@ -34,7 +34,7 @@ from .legs import LegMatcher
 from .outcome import Cycle
 from .statistics import Statistics
 from .threshold import ThresholdControl
-from ..core import cold, FKResult, FKSolver, Status
+from ..core import cold_start, FKResult, FKSolver, Status
 from ..core.cold_start import ColdArrays
 from ..core.kernel import BAD_INPUT, CONVERGED, KernelArrays, KernelResult
 from ..core.results import jump_of, NOT_NUMBERS
@@ -197,8 +197,9 @@ class FKPipeline:
 
         :param result: the warm cycle's tuple (:class:`KernelResult` fields): converged, it
             is counted without result objects (the caller pushed the pose on the track).
-        :param cold_out: the cold start's (``_cold.after_warm``) the caller ran on
-            :attr:`cold_arrays`, else None (or code :data:`cold.NOT_RUN`): the solver resumes.
+        :param cold_out: the cold start's (``_cold_start.after_warm``) the caller ran on
+            :attr:`cold_arrays`, else None (or code :data:`cold_start.NOT_RUN`): the solver
+            resumes.
             Converged, it is counted as a converged warm cycle is, with its source and cause.
         :param bad_velocities: the message's velocities could not serve (counted).
         :return: None when the caller's outputs stand (converged), else the Cycle.
@@ -214,8 +215,8 @@ class FKPipeline:
             # Solved cold inside the call: counted here too, without result objects (the
             # cycles where latency matters most; building them cost more than the solve).
             _, worst, _, condition, gnrmd_iterations, simplified_iterations, factorizations, \
-                source, _ = cold_out  # _cold.after_warm's fields (ColdOut)
-            self.stats.record_cold_start(cold.SOURCES[source], jump_of(code))
+                source, _ = cold_out  # _cold_start.after_warm's fields (ColdOut)
+            self.stats.record_cold_start(cold_start.SOURCES[source], jump_of(code))
         self.threshold.record(gnrmd_iterations + simplified_iterations, factorizations)
         self.stats.record_solved(gnrmd_iterations, simplified_iterations, factorizations, worst,
                                  condition, solve_time_s)
@@ -226,7 +227,7 @@ class FKPipeline:
         """Finish a compiled caller's cycle that did not converge: the solver takes it up."""
         start = time.perf_counter()
         warm = KernelResult._make(result)
-        if cold_out is None or cold_out[0] in (cold.NOT_RUN, BAD_INPUT):
+        if cold_out is None or cold_out[0] in (cold_start.NOT_RUN, BAD_INPUT):
             solved = self.solver.resume(warm)
         else:
             solved = self.solver.cold_result(warm, cold_out)

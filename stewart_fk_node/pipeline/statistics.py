@@ -22,6 +22,7 @@ from typing import Any, Dict, Optional, Sequence
 
 from .outcome import Cycle, FAILURE_STATUSES, REJECT_REASONS
 from ..core import Status
+from ..core.results import Jump, StartSource
 
 
 def percentile(values_sorted: Sequence[float], q: float) -> float:
@@ -65,8 +66,8 @@ class Statistics:
         self.simplified_iterations = []
         self.factorizations = 0  # the period's, in all (the sweep's mean)
         self.times_s = []
-        self.cold_starts = {'network': 0, 'centre': 0}
-        self.jumps = {'input': 0, 'branch': 0}  # warm cycles solved cold instead (FKResult.jump)
+        self.cold_starts = {StartSource.NETWORK: 0, StartSource.CENTRE: 0}
+        self.jumps = {Jump.INPUT: 0, Jump.BRANCH: 0}  # warm cycles solved cold instead
         self.max_residual_m = 0.0
         self.last_message = ''
         self.stamps_backwards = 0

@@ -41,7 +41,7 @@ from .markers import MARKER_PERIOD_S, PlatformMarkers
 from .outputs import NodeOutputs
 from .parameters import check_parameters, declare_from_table, report_params_file
 from .threads import pin_process, set_realtime_priority
-from ..cycle.fast_path import KIND_MISS, KIND_WRITTEN, SerializedCycle
+from ..cycle.fast_path import CycleKind, SerializedCycle
 from ..cycle.outputs import OutputPlan
 from ..diagnostics import (diagnostic_fields, LEVEL_OK, LEVEL_WARN, stats_status_name,
                            status_name)
@@ -214,12 +214,12 @@ class FKShell:
             run = serialized.run(raw, receipt_ns)
             self._last_input_ns = time.monotonic_ns()
             kind = run.kind
-            if kind is KIND_MISS:
+            if kind is CycleKind.MISS:
                 self._general(raw, receipt_ns)
                 return
             if serialized.by_node != clock.stamps.last_by_node:
                 clock.follow_stamping(serialized.by_node)
-            if kind is KIND_WRITTEN:
+            if kind is CycleKind.WRITTEN:
                 outputs.publish_written()
             else:  # read, and solved past a failed warm cycle
                 outputs.publish_cycle(run.stamp_ns, run.cycle, run.velocities)

@@ -33,7 +33,7 @@ from typing import Dict, Optional, Tuple
 
 from ..core.transforms import rpy_to_quaternion
 from ..cycle.batch import CycleBatch
-from ..cycle.fast_path import KIND_WRITTEN, SerializedCycle
+from ..cycle.fast_path import CycleKind, SerializedCycle
 from ..cycle.outputs import OutputPlan
 from ..diagnostics import stats_array, stats_status_name
 from ..interface import TF
@@ -283,9 +283,9 @@ def _solve_chunk(chunk: list, batch: CycleBatch, general: '_General', output: _O
     while first < len(chunk):
         run = batch.run(raws[first:], receipts[first:])
         last = run.last
-        written = run.count if last.kind is KIND_WRITTEN else max(run.count - 1, 0)
+        written = run.count if last.kind is CycleKind.WRITTEN else max(run.count - 1, 0)
         output.write_batch(batch, written, timestamps[first:first + written])
-        if run.count and last.kind is not KIND_WRITTEN:  # solved past a failed warm cycle
+        if run.count and last.kind is not CycleKind.WRITTEN:  # solved past a failed warm cycle
             sec, nanosec = divmod(last.stamp_ns, 1_000_000_000)
             output.write(timestamps[first + run.count - 1], sec, nanosec, last.cycle,
                          general.pipeline.solver.threshold_m)

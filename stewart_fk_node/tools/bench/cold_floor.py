@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 
 from .report import table
-from ...core import cold, FKSolver, inverse_kinematics, kernel
+from ...core import cold_start, FKSolver, inverse_kinematics, kernel
 from ...core._batch import three_starts
 from ...core.geometry import Geometry
 from ...initial_guess import load_initial_guess
@@ -53,7 +53,7 @@ def cold_floor_section(geometry: Geometry, count: int, seed: int, rounds: int,
     guesses = np.zeros((count, 6))
     scratch = np.zeros(geometry.n_legs)
     for values, out in zip(rows, guesses):  # displacements: the network's own input
-        cold.network_guess(arrays.net, values, out, scratch)
+        cold_start.network_guess(arrays.net, values, out, scratch)
     k = solver.kernel_arrays
     out = np.zeros((rounds + 1, 3, count, 4), dtype=np.int64)
     for r in range(rounds + 1):  # round 0: the warm-up (compiled code, caches)

@@ -227,7 +227,7 @@ def node_steps_section(geometry: Geometry, seconds: float, rounds: int) -> str:
     from ...params import defaults
     from ...pipeline import FKPipeline
     from ...wire import cdr
-    from ...cycle.fast_path import COLD_HERE, KIND_MISS, SerializedCycle
+    from ...cycle.fast_path import COLD_HERE, CycleKind, SerializedCycle
     from ...cycle.outputs import OutputPlan
     disp = _motion(geometry, 'steps', seconds)
     writer = cdr.JointStateWriter([f'leg_{i + 1}' for i in range(geometry.n_legs)])
@@ -251,7 +251,7 @@ def node_steps_section(geometry: Geometry, seconds: float, rounds: int) -> str:
             for k, raw in enumerate(messages):
                 before = sum(stats.cold_starts.values())
                 start = clock()
-                if serialized.run(raw).kind is KIND_MISS:
+                if serialized.run(raw).kind is CycleKind.MISS:
                     sec, nanosec, names, positions, _ = reader.read(raw)
                     pipeline.process(names, positions, sec * 1_000_000_000 + nanosec)
                     serialized.arm()

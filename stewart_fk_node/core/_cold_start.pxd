@@ -1,5 +1,5 @@
 # cython: language_level=3
-"""Declarations of the compiled cold start (see _cold.pyx)."""
+"""Declarations of the compiled cold start (see _cold_start.pyx)."""
 
 from libc.stdint cimport int64_t
 
