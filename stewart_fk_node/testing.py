@@ -47,8 +47,8 @@ def replay_and_compare(in_bag: str, reference_bag: str, params_file: Optional[st
     :raises ValueError: for a bad parameters file, a bag that cannot be read, or a reference
         without ``pose_topic`` (the message says which).
     """
-    from .params import defaults
-    from .params_file import load_params_file
+    from .params.table import defaults
+    from .params.file import load_params_file
     from .tools.compare import compare_runs, read_poses, read_statuses
     from .tools.replay import replay, ReplayError
     values = defaults()

@@ -21,13 +21,13 @@ import numpy as np
 import pytest
 from stewart_fk_node.core import inverse_kinematics, paper_preset
 from stewart_fk_node.core.geometry import perturbed
-from stewart_fk_node.params import defaults, geometry_from_params
-from stewart_fk_node.params_file import load_params_file
+from stewart_fk_node.params.file import load_params_file
+from stewart_fk_node.params.table import defaults, geometry_from_params
 from stewart_fk_node.ros.check import check_params_file
 from stewart_fk_node.tools.bag_io import write_tracker_bag
 from stewart_fk_node.tools.calibrate_main import main
-from stewart_fk_node.tools.calibration import CalibrationModel, fit
 from stewart_fk_node.tools.calibration_data import pair
+from stewart_fk_node.tools.calibration_fit import CalibrationModel, fit
 
 NOMINAL = "/**:\n  ros__parameters:\n    solver.threshold: 5e-5\n    frame_id: 'rig'\n"
 NOISE_M, NOISE_RAD = 2e-5, np.radians(0.002)

@@ -74,7 +74,7 @@ def test_installed_node_help_runs_from_the_install_space(workspace):
     where = _in_workspace(workspace, f'"{sys.executable}" -c "import os, stewart_fk_node.'
                           'initial_guess as g; print(g.__file__); '
                           'print(os.path.isfile(g.bundled_model_path())); '
-                          'import stewart_fk_node.ros.main as r; '
+                          'import stewart_fk_node.ros.process as r; '
                           'print(os.path.isfile(r.DDS_PROFILE))"')
     assert where.returncode == 0, where.stderr
     module_path, has_model, has_profile = where.stdout.split()

@@ -20,9 +20,9 @@ import sys
 import numpy as np
 import pytest
 from stewart_fk_node.core import FKSolver, inverse_kinematics, paper_preset
-from stewart_fk_node.initial_guess import (bundled_model_path, CompiledNetwork, load_initial_guess,
+from stewart_fk_node.guess.network import (bundled_model_path, CompiledNetwork, load_initial_guess,
                                            NetworkGuess, probe_batch, reference_outputs)
-from stewart_fk_node.onnx_graph import mlp, read_model
+from stewart_fk_node.guess.onnx_graph import mlp, read_model
 
 NEEDS_ONNX = 'onnx (pip install onnx) writes models; the ROS route may lack it'
 
@@ -78,7 +78,7 @@ def test_another_graph_runs_through_onnxruntime(trained, tmp_path):
 def test_a_compiled_network_that_differs_from_onnxruntime_is_not_used(trained):
     compiled, _ = load_initial_guess(trained, paper_preset())
     compiled.packed[-1] += 1e-6  # the last output offset: one weight off by a micron
-    from stewart_fk_node.initial_guess import _checked
+    from stewart_fk_node.guess.network import _checked
     guess = _checked(compiled, paper_preset())
     assert isinstance(guess, NetworkGuess)
     assert 'differs from onnxruntime by' in guess.reference_note
@@ -141,7 +141,7 @@ def test_the_compiled_cold_start_is_the_python_one(warm_start, budget):
 def test_a_process_with_the_compiled_network_never_loads_onnxruntime():
     probe = ('import sys\n'
              'from stewart_fk_node.core import paper_preset, FKSolver\n'
-             'from stewart_fk_node.initial_guess import load_initial_guess\n'
+             'from stewart_fk_node.guess.network import load_initial_guess\n'
              "guess, _ = load_initial_guess('', paper_preset())\n"
              'solver = FKSolver(paper_preset(), initial_guess=guess)\n'
              'print(type(guess).__name__, solver.solve([0.17] * 6).guess,'
@@ -155,10 +155,10 @@ def test_a_process_with_the_compiled_network_never_loads_onnxruntime():
 def test_without_onnxruntime_the_check_is_skipped_and_another_graph_refused(
         trained, tmp_path, monkeypatch):
     import onnx
-    from stewart_fk_node import initial_guess
-    monkeypatch.setattr(initial_guess, '_CHECKED', {})  # no verdict kept from another test
+    from stewart_fk_node.guess import network
+    monkeypatch.setattr(network, '_CHECKED', {})  # no verdict kept from another test
     monkeypatch.setitem(sys.modules, 'onnxruntime', None)  # as where it is not installed
-    assert not initial_guess.onnxruntime_installed()
+    assert not network.onnxruntime_installed()
     guess, note = load_initial_guess(trained, paper_preset())
     assert note == '' and guess.reference_note == ''
     assert 'onnxruntime is not installed' in guess.reference_info
@@ -178,21 +178,21 @@ def test_a_verdict_kept_in_the_file_spares_the_probe_while_the_weights_are_the_s
         trained, tmp_path, monkeypatch):
     import json
     import shutil
-    from stewart_fk_node import initial_guess
+    from stewart_fk_node.guess import network
     from stewart_fk_node.tools.train import keep_verdict
-    monkeypatch.setattr(initial_guess, '_CHECKED', {})
+    monkeypatch.setattr(network, '_CHECKED', {})
     bundled, _ = load_initial_guess('', paper_preset())  # its verdict shipped with it
     assert bundled.checked_by == 'the model file' and bundled.reference_note == ''
-    kept = json.loads(bundled.metadata[initial_guess.META_CHECK])
-    fresh = initial_guess.probe_verdict(bundled, paper_preset())  # and it still holds
+    kept = json.loads(bundled.metadata[network.META_CHECK])
+    fresh = network.probe_verdict(bundled, paper_preset())  # and it still holds
     assert fresh['key'] == kept['key']
-    assert fresh['max_relative_difference'] <= initial_guess.REFERENCE_RTOL
+    assert fresh['max_relative_difference'] <= network.REFERENCE_RTOL
     assert kept['max_relative_difference'] == pytest.approx(fresh['max_relative_difference'],
                                                             abs=1e-12)
     path = str(tmp_path / 'model.onnx')
     shutil.copy(trained, path)
     assert 'kept in the file' in keep_verdict(path, paper_preset())  # as stewart_fk_train does
-    monkeypatch.setattr(initial_guess, '_CHECKED', {})
+    monkeypatch.setattr(network, '_CHECKED', {})
     assert load_initial_guess(path, paper_preset())[0].checked_by == 'the model file'
     # Other weights under the same verdict: it is not about them, the probe runs.
     import onnx
@@ -201,6 +201,6 @@ def test_a_verdict_kept_in_the_file_spares_the_probe_while_the_weights_are_the_s
     weights.double_data[:] = [v + 1e-3 for v in onnx.numpy_helper.to_array(weights)]
     weights.ClearField('raw_data')
     onnx.save(model, path)
-    monkeypatch.setattr(initial_guess, '_CHECKED', {})
+    monkeypatch.setattr(network, '_CHECKED', {})
     guess, _ = load_initial_guess(path, paper_preset())
     assert guess.checked_by == 'the probe' and guess.reference_note == ''

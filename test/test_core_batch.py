@@ -21,7 +21,7 @@ from stewart_fk_node.core import (BatchResult, FKSolver, inverse_kinematics, pap
                                   Status)
 from stewart_fk_node.core.batch import batch_of
 from stewart_fk_node.core.trajectories import sample
-from stewart_fk_node.initial_guess import load_initial_guess
+from stewart_fk_node.guess.network import load_initial_guess
 
 
 def _stream(geometry):

@@ -85,9 +85,7 @@ def test_rclpy_is_imported_only_in_ros_and_tools():
 
 # The package's rooms from the ground floor up: a module imports from its own room and the
 # rooms below it only (README's Layout, docs/design.md).
-ROOMS = ('interface', 'stamps', 'onnx_graph', 'core', 'wire', 'params',
-         'onnx_probe', 'initial_guess', 'params_file', 'pipeline', 'diagnostics', 'cycle', 'ros',
-         'tools', 'testing')
+ROOMS = ('core', 'wire', 'params', 'guess', 'pipeline', 'cycle', 'ros', 'tools', 'testing')
 
 
 def _room(module):

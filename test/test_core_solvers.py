@@ -164,7 +164,7 @@ def test_outside_workspace_status_for_the_mirror_image():
 
 @pytest.mark.parametrize('network', [False, True], ids=['centre', 'network'])
 def test_a_platform_outside_its_bounds_is_named_with_the_axis_and_the_bound(network):
-    from stewart_fk_node.initial_guess import load_initial_guess
+    from stewart_fk_node.guess.network import load_initial_guess
     paper = paper_preset()
     narrow = Geometry(paper.base_points, paper.platform_points, paper.home_lengths,
                       workspace_min=paper.workspace_min,

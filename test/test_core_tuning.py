@@ -20,7 +20,7 @@ from stewart_fk_node.core import FKSolver, paper_preset
 from stewart_fk_node.core.trajectories import sample
 from stewart_fk_node.core.tuning import (AutoThreshold, calibrate, GRID_MAX_M, GRID_MIN_M,
                                          ThresholdTuner, work_s)
-from stewart_fk_node.params import defaults
+from stewart_fk_node.params.table import defaults
 from stewart_fk_node.pipeline import FKPipeline
 
 GEOMETRY = paper_preset()

@@ -16,10 +16,10 @@
 
 import numpy as np
 import pytest
-from stewart_fk_node.cycle.batch import CycleBatch
 from stewart_fk_node.cycle.fast_path import CycleKind, SerializedCycle
 from stewart_fk_node.cycle.outputs import OutputPlan, SLOT_NAMES
-from stewart_fk_node.initial_guess import load_initial_guess
+from stewart_fk_node.cycle.replay_batch import CycleBatch
+from stewart_fk_node.guess.network import load_initial_guess
 from stewart_fk_node.pipeline import FKPipeline
 from stewart_fk_node.wire import cdr
 from test_fast_path import _messages, _same_message

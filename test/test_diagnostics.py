@@ -17,10 +17,10 @@
 import math
 
 from stewart_fk_node.core import inverse_kinematics, paper_preset
-from stewart_fk_node.diagnostics import (DIAGNOSTIC_FIELDS, diagnostic_fields, LEVEL_OK,
-                                         LEVEL_STALE, LEVEL_WARN, STATS_FIELDS, stats_fields,
-                                         STATS_KEYS)
 from stewart_fk_node.pipeline import FAILURE_STATUSES, FKPipeline, REJECT_REASONS
+from stewart_fk_node.pipeline.diagnostics import (DIAGNOSTIC_FIELDS, diagnostic_fields, LEVEL_OK,
+                                                  LEVEL_STALE, LEVEL_WARN, STATS_FIELDS,
+                                                  stats_fields, STATS_KEYS)
 
 NAMES = [f'leg_{i + 1}' for i in range(6)]
 

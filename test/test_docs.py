@@ -20,8 +20,8 @@ import subprocess
 
 from package_info import executables
 import pytest
-from stewart_fk_node.params import PARAMS, render_yaml
-from stewart_fk_node.params_file import load_params_file
+from stewart_fk_node.params.file import load_params_file
+from stewart_fk_node.params.table import PARAMS, render_yaml
 from stewart_fk_node.tools.docs import regenerate, SECTIONS
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -82,7 +82,7 @@ def test_the_viewer_configs_show_what_the_node_publishes():
     import json
 
     import yaml
-    from stewart_fk_node.interface import MARKERS, PLATFORM_POSE
+    from stewart_fk_node.params.topics import MARKERS, PLATFORM_POSE
     topics = {'/stewart_fk_node/' + MARKERS.name[2:], '/' + PLATFORM_POSE.name}
     rviz = yaml.safe_load((ROOT / 'config' / 'stewart_fk.rviz').read_text())
     manager = rviz['Visualization Manager']

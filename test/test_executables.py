@@ -33,7 +33,7 @@ import pytest
 from ros_harness import joint_state, pose_vector, values
 from sched_rights import without_realtime_rights
 from stewart_fk_node.core import inverse_kinematics, paper_preset
-from stewart_fk_node.ros.main import DDS_PROFILE
+from stewart_fk_node.ros.process import DDS_PROFILE
 from stewart_fk_node.ros.threads import available_cpus, realtime_refusal
 
 # Seconds each, several processes: `make test-fast` leaves these out.

@@ -27,7 +27,7 @@ from stewart_fk_node.core.trajectories import sample
 from stewart_fk_node.cycle.fast_path import (CycleKind, names_pattern, RUN_MISS, RUN_WRITTEN,
                                              SerializedCycle)
 from stewart_fk_node.cycle.outputs import MARKERS_PERIOD_NS, OutputPlan
-from stewart_fk_node.initial_guess import load_initial_guess
+from stewart_fk_node.guess.network import load_initial_guess
 from stewart_fk_node.pipeline import FKPipeline
 from stewart_fk_node.wire import cdr
 from visualization_msgs.msg import MarkerArray
@@ -270,7 +270,7 @@ COMPILED_FACES = {  # each compiled module's constants, and the modules that nam
     'stewart_fk_node.core._estimates': ('stewart_fk_node.core.estimates',),
     'stewart_fk_node.cycle._outputs': ('stewart_fk_node.cycle.outputs',),
     'stewart_fk_node.cycle._fast_path': ('stewart_fk_node.cycle.fast_path',
-                                         'stewart_fk_node.stamps'),
+                                         'stewart_fk_node.pipeline.stamps'),
 }
 
 

@@ -31,7 +31,7 @@ from rosgraph_msgs.msg import Clock
 from stewart_fk_node.core import paper_preset
 from stewart_fk_node.core.trajectories import sample
 from stewart_fk_node.cycle.fast_path import RUN_WRITTEN
-from stewart_fk_node.stamps import InputStamps
+from stewart_fk_node.pipeline.stamps import InputStamps
 
 NAMES = [f'leg_{i + 1}' for i in range(6)]
 BIN = os.path.join(sys.prefix, 'lib', 'stewart_fk_node')

@@ -158,7 +158,7 @@ def _cut_bag(path, raw, whole):
 @pytest.mark.parametrize('missing', [3, 2, 1], ids=['153', '154', '155'])
 def test_a_message_cut_inside_its_effort_count_is_refused_on_every_path(graph, tmp_path,
                                                                         missing):
-    from stewart_fk_node.cycle.batch import CycleBatch
+    from stewart_fk_node.cycle.replay_batch import CycleBatch
     from stewart_fk_node.tools.replay_main import main as replay_main
     raw = CUT + b'\0' * (3 - missing)
     whole = CUT + b'\0' * 3

@@ -19,9 +19,9 @@ import math
 
 import numpy as np
 import pytest
-from stewart_fk_node import initial_guess
 from stewart_fk_node.core import FKSolver, inverse_kinematics, paper_preset, symmetric_geometry
-from stewart_fk_node.initial_guess import (bundled_model_path, load_initial_guess, META_CHECK,
+from stewart_fk_node.guess import network
+from stewart_fk_node.guess.network import (bundled_model_path, load_initial_guess, META_CHECK,
                                            NetworkGuess)
 from stewart_fk_node.tools.mlp import train, training_data, validation_errors
 from stewart_fk_node.tools.train import to_onnx, train_model
@@ -144,7 +144,7 @@ def test_training_command_reproduces_the_bundled_model(tmp_path, monkeypatch):
     # The kept verdict names the weights by their hash: the same on this CPU only; each
     # file's is about its own weights.
     for guess in (again, bundled):
-        monkeypatch.setattr(initial_guess, '_CHECKED', {})  # none checked in this process
+        monkeypatch.setattr(network, '_CHECKED', {})  # none checked in this process
         compiled, _ = load_initial_guess(guess.path, paper_preset())
         assert compiled.checked_by == 'the model file'
         assert json.loads(guess.metadata.pop(META_CHECK))['max_relative_difference'] <= 1e-9

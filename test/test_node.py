@@ -467,7 +467,7 @@ TF_INSTALLED = importlib.util.find_spec('tf2_msgs') is not None
 
 
 def test_the_node_creates_exactly_the_documented_topics(graph):
-    from stewart_fk_node.interface import TOPICS
+    from stewart_fk_node.params.topics import TOPICS
     start_node(graph)
     standard = {'/rosout', '/parameter_events'}
 
@@ -505,7 +505,7 @@ def test_the_standard_qos_overrides_set_the_input_and_outputs(graph):
 
 
 def test_descriptors_carry_the_constraints_a_range_cannot_say():
-    from stewart_fk_node.params import BY_NAME
+    from stewart_fk_node.params.table import BY_NAME
     from stewart_fk_node.ros.parameters import descriptor_of
     assert descriptor_of(BY_NAME['input.length_mode']).additional_constraints == \
         'one of: displacement, length'

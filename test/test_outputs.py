@@ -22,8 +22,8 @@ from stewart_fk_node.core import Status
 from stewart_fk_node.core.transforms import rpy_to_quaternion
 from stewart_fk_node.cycle.fast_path import RUN_WRITTEN, SerializedCycle
 from stewart_fk_node.cycle.outputs import OutputPlan, STATS_MESSAGE
-from stewart_fk_node.diagnostics import LEVEL_OK, STATS_KEYS
 from stewart_fk_node.pipeline import FKPipeline
+from stewart_fk_node.pipeline.diagnostics import LEVEL_OK, STATS_KEYS
 from stewart_fk_node.wire import cdr
 from stewart_fk_node.wire.text import general_text
 

@@ -19,8 +19,8 @@ import inspect
 import numpy as np
 import pytest
 from stewart_fk_node.core import FKSolver, inverse_kinematics, paper_preset
-from stewart_fk_node.params import (BY_NAME, check_limits, check_value, defaults,
-                                    geometry_from_params, merged, PARAMS)
+from stewart_fk_node.params.table import (BY_NAME, check_limits, check_value, defaults,
+                                          geometry_from_params, merged, PARAMS)
 from stewart_fk_node.pipeline import FKPipeline
 
 RUNTIME = [spec for spec in PARAMS if spec.sets]

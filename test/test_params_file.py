@@ -19,7 +19,7 @@ import math
 import pytest
 import rclpy
 from rclpy.node import Node
-from stewart_fk_node.params_file import (load_params_file, rcl_scalar, read_params_file,
+from stewart_fk_node.params.file import (load_params_file, rcl_scalar, read_params_file,
                                          section_applies)
 
 NAMES = ('/stewart_fk_node', '/robot1/stewart_fk_node', '/a/b/stewart_fk_node')

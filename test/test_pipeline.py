@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 from stewart_fk_node.core import inverse_kinematics, paper_preset
 from stewart_fk_node.core.kernel import KernelResult
-from stewart_fk_node.params import PARAMS
+from stewart_fk_node.params.table import PARAMS
 from stewart_fk_node.pipeline import FKPipeline, REJECT_REASONS
 from stewart_fk_node.pipeline.threshold import ThresholdControl
 

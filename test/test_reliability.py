@@ -29,8 +29,8 @@ from rcl_interfaces.srv import SetParameters
 from ros_harness import Harness, joint_state, pose_vector, start_node, values
 from stewart_fk_node.core import inverse_kinematics, paper_preset
 from stewart_fk_node.core.trajectories import sample
-from stewart_fk_node.initial_guess import load_initial_guess
-from stewart_fk_node.params import defaults
+from stewart_fk_node.guess.network import load_initial_guess
+from stewart_fk_node.params.table import defaults
 from stewart_fk_node.pipeline import FKPipeline
 from stewart_fk_node.tools.bench.fuzz import check_live_node, check_pipeline, KINDS
 

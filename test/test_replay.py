@@ -24,8 +24,8 @@ import numpy as np
 import pytest
 from ros_harness import pose_vector
 from stewart_fk_node.core import paper_preset
-from stewart_fk_node.initial_guess import load_initial_guess
-from stewart_fk_node.params import defaults
+from stewart_fk_node.guess.network import load_initial_guess
+from stewart_fk_node.params.table import defaults
 from stewart_fk_node.pipeline import FKPipeline
 from stewart_fk_node.tools.replay_main import main
 

@@ -37,8 +37,8 @@ from rcl_interfaces.srv import GetParameters, ListParameters, SetParameters
 from rclpy.parameter import Parameter, parameter_value_to_python
 from ros_harness import joint_state, pose_vector
 from stewart_fk_node.core import inverse_kinematics
-from stewart_fk_node.interface import TRAJECTORY_NAMES
-from stewart_fk_node.params import BY_NAME
+from stewart_fk_node.params.table import BY_NAME
+from stewart_fk_node.params.topics import TRAJECTORY_NAMES
 from stewart_fk_node.ros.node import StewartFKNode
 from stewart_fk_node.ros.node_main import main as node_main
 from stewart_fk_node.ros.sim import SimNode

@@ -70,8 +70,8 @@ def test_a_row_counts_the_work_the_general_way_does(bag, name, value):
     # The row comes from the node's compiled cycle; its counts are those of the general way.
     import numpy as np
     from stewart_fk_node.core import paper_preset
-    from stewart_fk_node.initial_guess import load_initial_guess
-    from stewart_fk_node.params import defaults
+    from stewart_fk_node.guess.network import load_initial_guess
+    from stewart_fk_node.params.table import defaults
     from stewart_fk_node.pipeline import FKPipeline
     from stewart_fk_node.tools.sweep import read_inputs, solve_with
     from stewart_fk_node.wire import cdr

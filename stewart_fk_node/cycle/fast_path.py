@@ -42,7 +42,7 @@ from ..core import cold_start, estimates
 from ..core.cold_start import ColdArrays
 from ..core.kernel import KernelArrays
 from ..pipeline import Cycle, FKPipeline
-from ..stamps import STAMP_HEADER, STAMP_RECEIPT
+from ..pipeline.stamps import STAMP_HEADER, STAMP_RECEIPT
 from ..wire import cdr
 
 # The result's code when the bytes are not the armed layout: nothing was read

@@ -37,7 +37,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _outputs
-from ..diagnostics import LEVEL_OK, STATS_KEYS
+from ..pipeline.diagnostics import LEVEL_OK, STATS_KEYS
 from ..wire import cdr
 
 POSE, TF, COV, TWIST, STATS, MARKERS = range(6)

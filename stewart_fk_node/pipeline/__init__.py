@@ -20,8 +20,9 @@ The node and the replay tool both run it; the compiled cycle (:mod:`stewart_fk_n
 works on its solver and track and hands it every kernel result.
 """
 
-from .estimates import PoseEstimates, Twist, TWIST_FROM_POSES, TWIST_FROM_VELOCITY  # noqa: F401
 from .fk_pipeline import FKPipeline  # noqa: F401
 from .legs import LegMatcher  # noqa: F401
 from .outcome import Cycle, FAILURE_STATUSES, REJECT_REASONS  # noqa: F401
+from .pose_estimates import (PoseEstimates, Twist, TWIST_FROM_POSES,  # noqa: F401
+                             TWIST_FROM_VELOCITY)
 from .statistics import percentile, Statistics  # noqa: F401

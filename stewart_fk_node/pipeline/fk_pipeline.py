@@ -29,9 +29,9 @@ from typing import Any, Mapping, Optional, Sequence
 
 import numpy as np
 
-from .estimates import PoseEstimates, Twist
 from .legs import LegMatcher
 from .outcome import Cycle
+from .pose_estimates import PoseEstimates, Twist
 from .statistics import Statistics
 from .threshold import ThresholdControl
 from ..core import cold_start, FKResult, FKSolver, Status
@@ -39,8 +39,8 @@ from ..core.cold_start import ColdArrays
 from ..core.kernel import BAD_INPUT, CONVERGED, KernelArrays, KernelResult
 from ..core.results import jump_of, NOT_NUMBERS
 from ..core.settings import Forwarded
-from ..initial_guess import load_initial_guess
-from ..params import BY_NAME, geometry_from_params, joint_names_of, merged, PARAMS
+from ..guess.network import load_initial_guess
+from ..params.table import BY_NAME, geometry_from_params, joint_names_of, merged, PARAMS
 
 
 class FKPipeline:

@@ -27,8 +27,8 @@ import numpy as np
 
 from .threads import check_cpus, realtime_refusal
 from ..core import inverse_kinematics
-from ..params import defaults, PARAMS, yaml_value
-from ..params_file import DEFAULT_NODE_NAME, read_params_file
+from ..params.file import DEFAULT_NODE_NAME, read_params_file
+from ..params.table import defaults, PARAMS, yaml_value
 from ..pipeline import FKPipeline
 
 

@@ -31,7 +31,7 @@ from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 
-from ..stamps import InputStamps
+from ..pipeline.stamps import InputStamps
 from ..wire import cdr
 
 # (sec, nanosec, names, positions, velocities) of one JointState

@@ -36,19 +36,19 @@ from sensor_msgs.msg import JointState
 
 from .cli import params_files_of
 from .inputs import decode_joint_state, InputClock
-from .main import run_node
 from .markers import MARKER_PERIOD_S, PlatformMarkers
-from .outputs import NodeOutputs
 from .parameters import check_parameters, declare_from_table, report_params_file
+from .process import run_node
+from .publishers import NodeOutputs
 from .threads import pin_process, set_realtime_priority
 from ..cycle.fast_path import CycleKind, SerializedCycle
 from ..cycle.outputs import OutputPlan
-from ..diagnostics import (diagnostic_fields, LEVEL_OK, LEVEL_WARN, stats_status_name,
-                           status_name)
-from ..interface import JOINT_STATES
-from ..params import hardware_id_of
+from ..params.table import hardware_id_of
+from ..params.topics import JOINT_STATES
 from ..pipeline import FKPipeline
-from ..stamps import InputStamps
+from ..pipeline.diagnostics import (diagnostic_fields, LEVEL_OK, LEVEL_WARN, stats_status_name,
+                                    status_name)
+from ..pipeline.stamps import InputStamps
 from ..wire import cdr
 
 

@@ -64,7 +64,7 @@ def main(args: Optional[Sequence[str]] = None) -> int:
     with exit_on_sigint(f'{PROG}: interrupted before the node started'):
         if options.check_params:
             return _check(options.check_params, options.node_name)
-        from .main import end_process_quietly
+        from .process import end_process_quietly
         from .node import run
     return end_process_quietly(run(argv, options))
 

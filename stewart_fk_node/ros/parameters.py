@@ -24,8 +24,8 @@ import rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from ..params import check_value, default_joint_names, defaults, PARAMS, ParamSpec
-from ..params_file import read_params_file
+from ..params.file import read_params_file
+from ..params.table import check_value, default_joint_names, defaults, PARAMS, ParamSpec
 
 _TYPES = {
     'double': (ParameterType.PARAMETER_DOUBLE, Parameter.Type.DOUBLE),

@@ -40,9 +40,9 @@ from ..core import FKSolver, Geometry, Status
 from ..core.geometry import perturbed
 from ..core.trajectories import outside_workspace, sample, TRAJECTORIES
 from ..core.transforms import rpy_to_quaternion
-from ..interface import SIM_PARAMS
-from ..params import geometry_from_params, joint_names_of, NODE_NAME
-from ..params_file import read_params_file
+from ..params.file import read_params_file
+from ..params.table import geometry_from_params, joint_names_of, NODE_NAME
+from ..params.topics import SIM_PARAMS
 from ..wire import cdr
 
 # The node's parameters the driver takes too (by these prefixes): the platform it simulates.

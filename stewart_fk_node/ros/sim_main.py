@@ -21,7 +21,7 @@ import sys
 from typing import Optional, Sequence
 
 from .cli import make_parser, strip_ros_args
-from ..interface import SIM_PARAMS
+from ..params.topics import SIM_PARAMS
 
 PROG = 'stewart_fk_sim'
 
@@ -36,7 +36,7 @@ def main(args: Optional[Sequence[str]] = None) -> int:
     """Parse the options, then run the simulated driver."""
     argv = list(sys.argv if args is None else args)
     options = make_parser(PROG, DESCRIPTION).parse_args(strip_ros_args(argv)[1:])
-    from .main import end_process_quietly, run_node
+    from .process import end_process_quietly, run_node
     from .sim import SimNode
     return end_process_quietly(run_node(PROG, DESCRIPTION, SimNode, argv, options=options))
 

@@ -34,7 +34,7 @@ import os
 import threading
 from typing import List, Sequence
 
-from ..params import cpus_problem
+from ..params.table import cpus_problem
 
 
 def available_cpus() -> List[int]:

@@ -89,8 +89,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 
 def _nominal(args):
     """Return (values, geometry) of the nominal parameters file."""
-    from ..params import defaults, geometry_from_params, joint_names_of
-    from ..params_file import load_params_file, warn_on_stderr
+    from ..params.table import defaults, geometry_from_params, joint_names_of
+    from ..params.file import load_params_file, warn_on_stderr
     values = defaults()
     values.update(load_params_file(args.params_file, args.node_name, warn=warn_on_stderr(PROG)))
     geometry = geometry_from_params(values)
@@ -102,7 +102,7 @@ def calibrate(args: argparse.Namespace) -> str:
     """Read, pair, fit, check and write; return the summary printed on stdout."""
     import numpy as np
     from . import calibration_report as report
-    from .calibration import CalibrationModel, DISTINCT_POSE, distinct_poses, fit
+    from .calibration_fit import CalibrationModel, DISTINCT_POSE, distinct_poses, fit
     from .calibration_data import CalibrationError, pair, read_recording
     values, nominal = _nominal(args)
     data = pair(*read_recording(args.bag, args.truth_topic, args.input_topic,

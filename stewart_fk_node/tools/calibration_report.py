@@ -26,7 +26,7 @@ from typing import Any, Dict, List, Sequence
 
 import numpy as np
 
-from .calibration import CalibrationModel, Fit
+from .calibration_fit import CalibrationModel, Fit
 from .compare import pose_errors
 from ..core import FKSolver, Geometry, solve_once
 from ..core.transforms import rpy_to_quaternion
@@ -139,7 +139,7 @@ def calibrated_yaml(path: str, node_name: str, geometry: Geometry, header: str,
     home lengths (and bounds) go into the last of them.
     """
     import yaml
-    from ..params_file import section_applies
+    from ..params.file import section_applies
     with open(path, encoding='utf-8') as handle:
         document = yaml.compose(handle, Loader=yaml.SafeLoader)
     applied = [params for key, body in document.value

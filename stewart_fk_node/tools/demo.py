@@ -41,7 +41,7 @@ from rclpy.parameter import Parameter
 
 from .plot import plot_run, Run
 from ..core.transforms import quaternion_to_rpy
-from ..ros.main import apply_dds_profile, quiet_sigint
+from ..ros.process import apply_dds_profile, quiet_sigint
 from ..ros.sim import SimNode
 
 Stamp = Tuple[int, int]

@@ -21,7 +21,7 @@ import argparse
 import sys
 from typing import Optional, Sequence
 
-from ..interface import TRAJECTORY_NAMES
+from ..params.topics import TRAJECTORY_NAMES
 from ..ros.cli import add_dds_profile_option
 
 
@@ -49,7 +49,7 @@ def parse(argv: Optional[Sequence[str]] = None) -> argparse.Namespace:
     if not args.duration > 0 or not args.rate > 0:
         parser.error('--duration and --rate must be > 0')
     if args.params_file:
-        from ..params_file import load_params_file, warn_on_stderr
+        from ..params.file import load_params_file, warn_on_stderr
         try:
             load_params_file(args.params_file, warn=warn_on_stderr('stewart_fk_demo'))
         except ValueError as exc:

@@ -27,11 +27,12 @@ import re
 import sys
 from typing import Callable, Dict, Optional, Sequence
 
-from .. import diagnostics, interface, params
+from ..params import table, topics
+from ..pipeline import diagnostics
 
 SECTIONS: Dict[str, Callable[[], str]] = {
-    'topics': interface.render_markdown,
-    'parameters': params.render_markdown,
+    'topics': topics.render_markdown,
+    'parameters': table.render_markdown,
     'solver_stats': diagnostics.render_stats_table,
     'diagnostics': diagnostics.render_diagnostics_table,
 }
@@ -78,7 +79,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except (OSError, ValueError) as exc:
         print(f'docs: {exc}', file=sys.stderr)
         return 2
-    stale = [path for path, new in ((readme, text), (config, params.render_yaml()))
+    stale = [path for path, new in ((readme, text), (config, table.render_yaml()))
              if _update(path, new, args.check)]
     for path in stale:
         print(f'docs: {path} {"differs from the code" if args.check else "regenerated"}')

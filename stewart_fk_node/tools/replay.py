@@ -32,14 +32,14 @@ import time
 from typing import Dict, Optional, Tuple
 
 from ..core.transforms import rpy_to_quaternion
-from ..cycle.batch import CycleBatch
 from ..cycle.fast_path import CycleKind, SerializedCycle
 from ..cycle.outputs import OutputPlan
-from ..diagnostics import stats_array, stats_status_name
-from ..interface import TF
-from ..params import hardware_id_of, NODE_NAME
+from ..cycle.replay_batch import CycleBatch
+from ..params.table import hardware_id_of, NODE_NAME
+from ..params.topics import TF
 from ..pipeline import Cycle, FKPipeline
-from ..stamps import InputStamps
+from ..pipeline.diagnostics import stats_array, stats_status_name
+from ..pipeline.stamps import InputStamps
 from ..wire import cdr
 
 JOINT_STATE = 'sensor_msgs/msg/JointState'

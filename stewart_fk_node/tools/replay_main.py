@@ -138,10 +138,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         parser.error('give IN_BAG OUT_BAG, or --output-dir DIR IN_BAG [IN_BAG ...] (with '
                      '--jobs or --scheduler)')
     _check_comparisons(parser, args)
-    from .fleet import FleetError, run_batch
+    from .replay_fleet import FleetError, run_batch
     from .replay import check_configuration, format_summary, replay, ReplayError
-    from ..params import defaults
-    from ..params_file import load_params_file, warn_on_stderr
+    from ..params.table import defaults
+    from ..params.file import load_params_file, warn_on_stderr
     values = defaults()
     options = {'input_topic': args.input_topic, 'pose_topic': args.pose_topic,
                'stats_topic': args.stats_topic, 'storage': args.storage}
@@ -173,8 +173,8 @@ def _sweep(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     import json
     from .replay import ReplayError
     from .sweep import parse_sweep, plot, recommended, report, sweep, table
-    from ..params import defaults
-    from ..params_file import load_params_file, warn_on_stderr
+    from ..params.table import defaults
+    from ..params.file import load_params_file, warn_on_stderr
     try:
         name, candidates = parse_sweep(args.sweep)
         values = defaults()

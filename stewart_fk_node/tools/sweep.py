@@ -33,8 +33,8 @@ from typing import Any, Dict, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..params import BY_NAME, check_value
-from ..params_file import rcl_scalar
+from ..params.file import rcl_scalar
+from ..params.table import BY_NAME, check_value
 
 
 @dataclass(frozen=True)
@@ -138,7 +138,7 @@ def solve_with(values: Dict[str, Any], inputs: Sequence[Tuple[int, bytes, str]],
     each solve time is the one the node reports: the solve's own, not a Python call's.
     """
     from .replay import _pipeline, _typestore, solve_messages
-    from ..stamps import InputStamps
+    from ..pipeline.stamps import InputStamps
     pipeline = _pipeline(values)
     messages = ((_Connection(msgtype), timestamp, raw) for timestamp, raw, msgtype in inputs)
     solve_messages(pipeline, messages, InputStamps(values['input.stamp'], 0.0), _typestore())

@@ -29,7 +29,7 @@ import numpy as np
 
 from .mlp import Network, train, training_data, validation_errors
 from ..core import Geometry
-from ..initial_guess import INPUT_NAME, META_FINGERPRINT, OUTPUT_NAME
+from ..guess.network import INPUT_NAME, META_FINGERPRINT, OUTPUT_NAME
 
 OPSET = 17
 IR_VERSION = 8
@@ -83,9 +83,9 @@ def keep_verdict(path: str, geometry: Geometry) -> str:
     node's load need not run the probe again for these weights. Return a line for the log.
     """
     import onnx
-    from ..initial_guess import (CompiledNetwork, META_CHECK, onnxruntime_installed,
+    from ..guess.network import (CompiledNetwork, META_CHECK, onnxruntime_installed,
                                  probe_verdict)
-    from ..onnx_graph import mlp, read_model
+    from ..guess.onnx_graph import mlp, read_model
     if not onnxruntime_installed():
         return 'onnxruntime is not installed: the node checks the network when it loads it'
     read = read_model(path)

@@ -51,8 +51,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         parser.error('--samples must be >= 10')
     if args.hidden < 1:
         parser.error('--hidden must be >= 1')
-    from ..params import defaults, geometry_from_params
-    from ..params_file import load_params_file, warn_on_stderr
+    from ..params.table import defaults, geometry_from_params
+    from ..params.file import load_params_file, warn_on_stderr
     from .train import keep_verdict, META_FINGERPRINT, sweep, to_onnx, train_model
     values = defaults()
     try:

@@ -53,7 +53,7 @@ def _irregular(seed: int) -> Geometry:
 
 def _row(label: str, nominal: Geometry, motion: str, seconds: float, seed: int) -> list:
     from ..calibrate_main import EQUATIONS_PER_PARAMETER
-    from ..calibration import CalibrationModel, distinct_poses, fit
+    from ..calibration_fit import CalibrationModel, distinct_poses, fit
     from ..calibration_data import pair, read_recording
     from ..calibration_report import held_out_errors, summary
     from ..bag_io import DEFAULT_NAMES, write_tracker_bag

@@ -30,7 +30,7 @@ from .report import table
 from ...core import cold_start, FKSolver, inverse_kinematics, kernel
 from ...core._batch import three_starts
 from ...core.geometry import Geometry
-from ...initial_guess import load_initial_guess
+from ...guess.network import load_initial_guess
 
 STARTS = ("the network's guess (compiled)",
           'the same guesses computed beforehand (a network that costs nothing)',

@@ -33,7 +33,7 @@ from .report import table
 from ...core import FKSolver, inverse_kinematics
 from ...core.geometry import Geometry
 from ...core.trajectories import sample
-from ...initial_guess import load_initial_guess
+from ...guess.network import load_initial_guess
 
 
 def _per_call(solver: FKSolver, rows: np.ndarray) -> List[float]:

@@ -24,8 +24,8 @@ from typing import List, Tuple
 
 from .report import table
 from ..bag_io import write_joint_state_bag
-from ..fleet import run_cluster, run_local
-from ...params import defaults
+from ..replay_fleet import run_cluster, run_local
+from ...params.table import defaults
 
 TRAJECTORIES = ('eq23', 'all_axes', 'actuators_1_3', 'steps')
 

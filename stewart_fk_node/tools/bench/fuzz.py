@@ -264,8 +264,8 @@ def check_live_node(count: int, seed: int, domain_id: Optional[int] = None,
     be dropped: the poses received must be exactly those the pipeline solves of the same
     sequence offline, each finite and inside the workspace.
     """
-    from ...initial_guess import load_initial_guess
-    from ...params import defaults
+    from ...guess.network import load_initial_guess
+    from ...params.table import defaults
     from ...pipeline import FKPipeline
 
     rig = _LiveRig(domain_id, burst)

@@ -36,7 +36,7 @@ import numpy as np
 
 from .report import table
 from ...ros.cli import EXECUTORS
-from ...ros.main import make_executor, spin_until
+from ...ros.process import make_executor, spin_until
 from ...ros.threads import available_cpus, pin_process, realtime_refusal, set_realtime_priority
 from ...wire import cdr
 

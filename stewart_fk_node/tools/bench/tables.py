@@ -33,7 +33,7 @@ from .report import table
 from ...core import FKSolver, inverse_kinematics, jacobian, Method, paper_preset, solve_once
 from ...core.geometry import Geometry, POSE_NAMES
 from ...core.trajectories import sample, START_HEAVE_M
-from ...initial_guess import load_initial_guess
+from ...guess.network import load_initial_guess
 
 RATE_HZ = 500.0
 THRESHOLDS_M = (1e-5, 5e-5, 1e-4, 5e-4, 1e-3)
@@ -224,7 +224,7 @@ def node_steps_section(geometry: Geometry, seconds: float, rounds: int) -> str:
     jump's). The compiled network's row is also run with the cold start sent back to the
     solver in Python (interleaved).
     """
-    from ...params import defaults
+    from ...params.table import defaults
     from ...pipeline import FKPipeline
     from ...wire import cdr
     from ...cycle.fast_path import COLD_HERE, CycleKind, SerializedCycle
@@ -517,7 +517,7 @@ def replay_section(seconds: float, rounds: int = 3) -> str:
     import tempfile
 
     from ..bag_io import write_joint_state_bag
-    from ...params import defaults
+    from ...params.table import defaults
     from ..replay import replay
 
     rows, per_message = [], {'copy floor (read + 3 raw writes)': [], 'replay': [],
@@ -556,7 +556,7 @@ def replay_section(seconds: float, rounds: int = 3) -> str:
 def fuzz_section(count: int, live_count: int, seed: int) -> Tuple[str, int]:
     """Issue 8's fuzzing, long: return the table and the number of problems found."""
     from .fuzz import check_live_node, check_pipeline
-    from ...params import defaults
+    from ...params.table import defaults
     from ...pipeline import FKPipeline
     guess, _ = load_initial_guess('', paper_preset())
     reports = [('pipeline (FKPipeline, no ROS)',

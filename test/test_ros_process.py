@@ -24,8 +24,8 @@ import rclpy
 from rclpy.task import Future
 from sensor_msgs.msg import JointState
 from stewart_fk_node.ros.cli import EXECUTORS
-from stewart_fk_node.ros.main import (apply_dds_profile, choose_dds_profile, DDS_PROFILE,
-                                      make_executor, PROFILE_VARIABLE, spin_until)
+from stewart_fk_node.ros.process import (apply_dds_profile, choose_dds_profile, DDS_PROFILE,
+                                         make_executor, PROFILE_VARIABLE, spin_until)
 
 
 @pytest.fixture
@@ -158,7 +158,7 @@ _SIGINT_UNDER_LOAD = """
 import os, signal, sys, threading, time
 import rclpy
 from sensor_msgs.msg import JointState
-from stewart_fk_node.ros.main import make_executor, quiet_sigint, spin_until
+from stewart_fk_node.ros.process import make_executor, quiet_sigint, spin_until
 
 interrupted = quiet_sigint('sigint_probe', repeat_window_s=2.0)
 rclpy.init()
@@ -199,7 +199,7 @@ def test_ctrl_c_shuts_down_the_spin_without_a_keyboard_interrupt(ros_domain_id, 
 _SIGINT_BEFORE_INIT = """
 import os, signal, sys, time
 import rclpy
-from stewart_fk_node.ros import main as ros_main
+from stewart_fk_node.ros import process as ros_process
 
 init = rclpy.init
 
@@ -212,7 +212,7 @@ def late_init(*args, **kwargs):
 
 rclpy.init = late_init
 start = time.monotonic()
-code = ros_main.run_node('probe', 'probe', lambda: rclpy.create_node('sigint_probe'), ['probe'])
+code = ros_process.run_node('probe', 'probe', lambda: rclpy.create_node('sigint_probe'), ['probe'])
 print(code, time.monotonic() - start < 10.0)
 """
 
@@ -230,7 +230,7 @@ _TEARDOWN_HANGS = """
 import sys, time
 import rclpy
 from rclpy.node import Node
-from stewart_fk_node.ros import main as ros_main
+from stewart_fk_node.ros import process as ros_process
 
 
 class Stuck(Node):
@@ -243,7 +243,7 @@ class Stuck(Node):
 
 
 start = time.monotonic()
-sys.exit(ros_main.run_node('probe', 'probe', Stuck, ['probe', '--executor', sys.argv[1]]))
+sys.exit(ros_process.run_node('probe', 'probe', Stuck, ['probe', '--executor', sys.argv[1]]))
 """
 
 

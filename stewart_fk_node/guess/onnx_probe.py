@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-``python -m stewart_fk_node.onnx_probe MODEL N``: onnxruntime's outputs for a probe batch.
+``python -m stewart_fk_node.guess.onnx_probe MODEL N``: onnxruntime's outputs for a probe batch.
 
 Reads float64 rows of N displacements from stdin and writes the model's (rows, 6) outputs to
 stdout, as raw little-endian float64: the reference the compiled network is held to at load

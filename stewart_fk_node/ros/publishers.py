@@ -38,10 +38,10 @@ from visualization_msgs.msg import MarkerArray
 from .markers import PlatformMarkers
 from ..core.transforms import rpy_to_quaternion
 from ..cycle.outputs import markers_due, OutputPlan, WRITTEN
-from ..diagnostics import stats_array
-from ..interface import (DIAGNOSTICS, MARKERS, PLATFORM_POSE, PLATFORM_POSE_COV,
-                         PLATFORM_TWIST, SOLVER_STATS, TF)
+from ..params.topics import (DIAGNOSTICS, MARKERS, PLATFORM_POSE, PLATFORM_POSE_COV,
+                             PLATFORM_TWIST, SOLVER_STATS, TF)
 from ..pipeline import Cycle, FKPipeline
+from ..pipeline.diagnostics import stats_array
 from ..wire import cdr
 
 

@@ -24,10 +24,10 @@ from __future__ import annotations
 import math
 from typing import Any, Callable, Dict, List, NamedTuple, Optional, Tuple
 
-from .core import FKResult, Status
-from .pipeline import Cycle, FAILURE_STATUSES, REJECT_REASONS
-from .wire.cdr import diagnostic_array
-from .wire.text import fixed_text, general_text
+from .outcome import Cycle, FAILURE_STATUSES, REJECT_REASONS
+from ..core import FKResult, Status
+from ..wire.cdr import diagnostic_array
+from ..wire.text import fixed_text, general_text
 
 # diagnostic_msgs/DiagnosticStatus levels (its byte constants).
 LEVEL_OK = b'\x00'

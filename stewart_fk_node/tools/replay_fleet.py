@@ -103,12 +103,12 @@ def run_local(pairs, values: Dict, options: Dict, jobs: int,
         for in_bag, out_bag in pairs:
             done(replay_one(in_bag, out_bag, values, options))
         return
-    from .. import initial_guess
+    from ..guess import network
     # The model this process checked against onnxruntime: the workers need not again.
     with concurrent.futures.ProcessPoolExecutor(
             min(jobs, len(pairs)), mp_context=_context(),
-            initializer=initial_guess.trust_checked,
-            initargs=(initial_guess.checked_models(),)) as pool:
+            initializer=network.trust_checked,
+            initargs=(network.checked_models(),)) as pool:
         futures = [pool.submit(replay_one, i, o, values, options) for i, o in pairs]
         for future in concurrent.futures.as_completed(futures):
             done(future.result())

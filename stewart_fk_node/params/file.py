@@ -35,7 +35,7 @@ import re
 import sys
 from typing import Any, Callable, Dict, Iterator, List, NamedTuple, Optional, Tuple
 
-from .params import BY_NAME, check_limits, check_value, NODE_NAME
+from .table import BY_NAME, check_limits, check_value, NODE_NAME
 
 # Parameters every rclpy node declares itself, or that rclpy declares for QoS overriding.
 RCLPY_PARAMETERS = ('use_sim_time', 'start_type_description_service')

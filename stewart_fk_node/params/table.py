@@ -28,12 +28,12 @@ from dataclasses import dataclass
 import math
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
-from .core.geometry import (Geometry, PAPER_BASE_PAIR_ANGLE_RAD, PAPER_BASE_RADIUS_M,
-                            PAPER_HOME_LENGTH_M, PAPER_PLATFORM_PAIR_ANGLE_RAD,
-                            PAPER_PLATFORM_RADIUS_M, PAPER_WORKSPACE_MAX, PAPER_WORKSPACE_MIN,
-                            symmetric_geometry)
-from .core.methods import (BRANCH_GUARD_RATIO, JUMP_THRESHOLD_M, MAX_ITERATIONS, THRESHOLD_M,
-                           TOLERANCE_M)
+from ..core.geometry import (Geometry, PAPER_BASE_PAIR_ANGLE_RAD, PAPER_BASE_RADIUS_M,
+                             PAPER_HOME_LENGTH_M, PAPER_PLATFORM_PAIR_ANGLE_RAD,
+                             PAPER_PLATFORM_RADIUS_M, PAPER_WORKSPACE_MAX, PAPER_WORKSPACE_MIN,
+                             symmetric_geometry)
+from ..core.methods import (BRANCH_GUARD_RATIO, JUMP_THRESHOLD_M, MAX_ITERATIONS, THRESHOLD_M,
+                            TOLERANCE_M)
 
 NODE_NAME = 'stewart_fk_node'
 

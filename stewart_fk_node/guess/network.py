@@ -38,8 +38,8 @@ from typing import Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .core import cold_start, Geometry
 from .onnx_graph import mlp, read_model
+from ..core import cold_start, Geometry
 
 INPUT_NAME = 'displacements'
 OUTPUT_NAME = 'pose'
@@ -199,7 +199,7 @@ def onnxruntime_installed() -> bool:
 
 def probe_batch(geometry: Geometry) -> np.ndarray:
     """Return the displacements (m) both evaluations of a network are held equal on."""
-    from .core import inverse_kinematics
+    from ..core import inverse_kinematics
     rng = np.random.default_rng(PROBE_SEED)
     low, high = geometry.workspace_min, geometry.workspace_max
     poses = low + (high - low) * rng.random((PROBE_SIZE, 6))
@@ -214,7 +214,7 @@ def reference_outputs(path: str, batch: np.ndarray) -> np.ndarray:
     """
     batch = np.ascontiguousarray(batch, dtype='<f8')
     done = subprocess.run(
-        [sys.executable, '-m', 'stewart_fk_node.onnx_probe', path, str(batch.shape[1])],
+        [sys.executable, '-m', 'stewart_fk_node.guess.onnx_probe', path, str(batch.shape[1])],
         input=batch.tobytes(), capture_output=True, timeout=120, check=False)
     if done.returncode != 0:
         raise RuntimeError(done.stderr.decode(errors='replace').strip().splitlines()[-1:]

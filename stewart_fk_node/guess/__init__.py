@@ -1,0 +1,22 @@
+# Copyright 2026 stewart_fk_node developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+
+"""
+The initial guess of a cold start: the network's ONNX file, read and checked (Section III.A).
+
+``network`` loads a model (compiled when it is the network stewart_fk_train writes, else
+onnxruntime), ``onnx_graph`` reads its graph without onnx, and ``onnx_probe`` is the child
+process that holds the compiled network to onnxruntime.
+"""
