@@ -72,7 +72,7 @@ def test_installed_node_help_runs_from_the_install_space(workspace):
     assert done.returncode == 0, done.stderr
     assert 'usage: stewart_fk_node' in done.stdout
     where = _in_workspace(workspace, f'"{sys.executable}" -c "import os, stewart_fk_node.'
-                          'initial_guess as g; print(g.__file__); '
+                          'guess.network as g; print(g.__file__); '
                           'print(os.path.isfile(g.bundled_model_path())); '
                           'import stewart_fk_node.ros.process as r; '
                           'print(os.path.isfile(r.DDS_PROFILE))"')

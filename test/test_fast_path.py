@@ -377,7 +377,7 @@ def test_cold_starts_inside_the_compiled_call_are_counted_as_the_general_way(net
     written = 0
     for raw in _jumping_messages():
         run = serialized.run(raw)
-        if run.kind == 'miss':
+        if run.kind is CycleKind.MISS:
             _general(fast, reader, raw)
             serialized.arm()
         written += run is RUN_WRITTEN
