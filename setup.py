@@ -38,7 +38,7 @@ EXECUTABLES = {
     'stewart_fk_demo': 'stewart_fk_node.tools.demo_main:main',
     'stewart_fk_replay': 'stewart_fk_node.tools.replay_main:main',
     'stewart_fk_train': 'stewart_fk_node.tools.train_main:main',
-    'stewart_fk_bench': 'stewart_fk_node.tools.bench.options:main',
+    'stewart_fk_bench': 'stewart_fk_node.tools.bench.command:main',
     'stewart_fk_plot': 'stewart_fk_node.tools.plot_main:main',
     'stewart_fk_calibrate': 'stewart_fk_node.tools.calibrate_main:main',
 }

@@ -15,8 +15,8 @@
 """The benchmark's markdown file: one section per mode, each replaced by its latest run."""
 
 import pytest
-from stewart_fk_node.tools.bench.main import _without_markdown, MODES
-from stewart_fk_node.tools.bench.options import make_parser
+from stewart_fk_node.tools.bench.command import parse, without_markdown
+from stewart_fk_node.tools.bench.modes import MODES
 from stewart_fk_node.tools.bench.report import SECTIONS, table, write_section
 
 
@@ -60,7 +60,7 @@ def test_an_unknown_section_is_refused(tmp_path):
     ([], []),
 ])
 def test_the_command_line_of_a_section_leaves_out_the_file(argv, kept):
-    assert _without_markdown(argv) == kept
+    assert without_markdown(argv) == kept
 
 
 def test_a_table_pads_its_columns():
@@ -71,19 +71,46 @@ def test_a_table_pads_its_columns():
 
 
 @pytest.mark.parametrize('argv, key', [([], 'tables'), (['--quick'], 'tables'),
-                                       (['--node'], 'node'), (['--fuzz', '10'], 'fuzz'),
+                                       (['--node'], 'node'), (['--startup'], 'startup'),
                                        (['--soak'], 'soak'), (['--fleet'], 'fleet'),
                                        (['--calibration'], 'calibration')])
 def test_each_mode_writes_its_own_section(argv, key):
-    args = make_parser().parse_args(argv)
-    assert [mode.key for mode in MODES if mode.chosen(args)][0] == key
+    mode, _ = parse(argv)
+    assert mode.key == key
     assert key in SECTIONS
+    assert [m.key for m in MODES] == list(SECTIONS)  # one section per mode, in its order
 
 
-@pytest.mark.parametrize('argv', [['--node', '--fleet'], ['--soak', '--fuzz', '5'],
+@pytest.mark.parametrize('argv', [['--node', '--fleet'], ['--soak', '--startup'],
                                   ['--fleet', '--node', '--node-rate', '2000']])
 def test_two_modes_at_once_are_refused(argv, capsys):
     with pytest.raises(SystemExit) as refused:
-        make_parser().parse_args(argv)
+        parse(argv)
     assert refused.value.code == 2
-    assert 'not allowed with argument' in capsys.readouterr().err
+    assert 'one mode per run' in capsys.readouterr().err
+
+
+@pytest.mark.parametrize('argv, owner', [
+    (['--fleet', '--node-rate', '2000'], 'an option of --node, not of --fleet'),
+    (['--baseline', '/usr/bin/python3'], 'an option of --startup, not of the tables'),
+    (['--node', '--seed', '3'], 'an option of the tables (no mode), not of --node'),
+    (['--node', '--systems=relay_raw', '--no-scipy'], '--no-scipy is an option of the tables'),
+])
+def test_an_option_of_another_mode_is_refused_by_name(argv, owner, capsys):
+    with pytest.raises(SystemExit) as refused:
+        parse(argv)
+    assert refused.value.code == 2 and owner in capsys.readouterr().err
+
+
+def test_each_mode_lists_its_own_options_only(capsys):
+    with pytest.raises(SystemExit):
+        parse(['--node', '--help'])
+    node = capsys.readouterr().out
+    assert '--node-rate' in node and '--systems' in node and '--quick' in node
+    assert '--baseline' not in node and '--seed' not in node
+    with pytest.raises(SystemExit):
+        parse(['--help'])
+    overview = capsys.readouterr().out
+    assert all(mode.flag in overview for mode in MODES if mode.flag)
+    assert '--seed' in overview and '--node-rate' not in overview
+    assert 'stewart_fk_bench MODE --help' in overview

@@ -48,7 +48,7 @@ def test_a_process_that_never_says_ready_is_an_error_naming_the_line(ros_domain_
 
 
 def test_a_baseline_that_is_not_a_python_is_refused():
-    done = subprocess.run([sys.executable, '-m', 'stewart_fk_node.tools.bench.options',
+    done = subprocess.run([sys.executable, '-m', 'stewart_fk_node.tools.bench.command',
                            '--startup', '--baseline', '/nonexistent/python'],
                           capture_output=True, text=True, timeout=60)
     assert done.returncode == 2 and "--baseline: '/nonexistent/python'" in done.stderr

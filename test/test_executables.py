@@ -221,20 +221,16 @@ def test_bad_configuration_stops_the_node_with_a_clear_error(tmp_path, body, mes
     assert 'Traceback' not in err
 
 
-@pytest.mark.parametrize('system, pinned, harness, realtime', [
-    ('node', False, 'current', False), ('relay_raw', True, 'current', False),
-    ('node', False, 'former', False), ('node', False, 'current', True),
+@pytest.mark.parametrize('system, pinned, realtime', [
+    ('node', False, False), ('relay_raw', True, False), ('node', False, True),
 ])
-def test_load_bench_harness_measures_the_node(ros_domain_id, system, pinned, harness,
-                                              realtime):
-    from stewart_fk_node.tools.bench.load import HARNESSES, measure, REALTIME_PRIORITY
+def test_load_bench_harness_measures_the_node(ros_domain_id, system, pinned, realtime):
+    from stewart_fk_node.tools.bench.load import measure, REALTIME_PRIORITY
     refusal = realtime_refusal(REALTIME_PRIORITY) if realtime else ''
     if refusal:
         pytest.skip(f'this OS refuses real-time scheduling here: {refusal}')
-    _, poll_s, objects = HARNESSES[harness]
     result = measure(system, rate=100.0, seconds=2.0, executor_kind='events', settle=2.0,
-                     cpu=available_cpus()[-1] if pinned else None, listener_poll_s=poll_s,
-                     driver_objects=objects,
+                     cpu=available_cpus()[-1] if pinned else None,
                      realtime_priority=REALTIME_PRIORITY if realtime else None)
     assert result['sent'] == 200
     # A smoke test of the harness, not a performance test: latencies in ms from one clock

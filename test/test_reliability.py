@@ -22,6 +22,7 @@ import time
 from types import SimpleNamespace
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from fuzz import check_live_node, check_pipeline, KINDS
 import numpy as np
 import pytest
 from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterType, ParameterValue
@@ -32,7 +33,6 @@ from stewart_fk_node.core.trajectories import sample
 from stewart_fk_node.guess.network import load_initial_guess
 from stewart_fk_node.params.table import defaults
 from stewart_fk_node.pipeline import FKPipeline
-from stewart_fk_node.tools.bench.fuzz import check_live_node, check_pipeline, KINDS
 
 # Seconds each, several processes: `make test-fast` leaves these out.
 pytestmark = pytest.mark.slow

@@ -52,14 +52,14 @@ def _spin(executor, seconds: float) -> None:
         pass  # terminated by the bench
 
 
-def run_driver(rate: float, seconds: float, settle: float, serialized: bool = True,
-               priority: int = 0) -> None:
+def run_driver(rate: float, seconds: float, settle: float, priority: int = 0) -> None:
     """
     Publish eq. (23) JointStates at ``rate`` Hz once subscribed; print the count.
 
-    :param serialized: publish bytes from :class:`cdr.JointStateWriter` (as cheap as a C++
-        driver's publish, nearly) rather than rclpy message objects, which cost this process
-        ~40 % of a core at 2 kHz here, on the 2 cores it shares with the system under test.
+    It publishes bytes from :class:`cdr.JointStateWriter` (nearly as cheap as a C++ driver's
+    publish) rather than rclpy message objects, whose cost would be taken from the cores it
+    shares with the system under test.
+
     :param priority: run this process's threads under SCHED_FIFO at this priority (0: not).
     """
     import rclpy
@@ -87,20 +87,14 @@ def run_driver(rate: float, seconds: float, settle: float, serialized: bool = Tr
     period = 1.0 / rate
     start = time.perf_counter()
     cpu_start = time.process_time()  # all threads: the DDS ones too
-    clock = node.get_clock()
     writer = cdr.JointStateWriter(names)
     for k in range(count):
         target = start + k * period
         delay = target - time.perf_counter()
         if delay > 0:
             time.sleep(delay)  # timer-paced: no busy loop
-        if serialized:
-            now = time.time_ns()  # the system clock, as a ROS clock's now() and the listener
-            pub.publish(writer.write(now // 1_000_000_000, now % 1_000_000_000, rows[k % block]))
-        else:
-            msg = JointState(name=names, position=rows[k % block])
-            msg.header.stamp = clock.now().to_msg()
-            pub.publish(msg)
+        now = time.time_ns()  # the system clock, as a ROS clock's now() and the listener
+        pub.publish(writer.write(now // 1_000_000_000, now % 1_000_000_000, rows[k % block]))
     print(json.dumps({'sent': count, 'seconds': time.perf_counter() - start,
                       'cpu_seconds': time.process_time() - cpu_start}), flush=True)
     time.sleep(0.5)
@@ -158,21 +152,18 @@ def run_relay(seconds: float, executor_kind: str, raw: bool = False,
 LISTENER_POLL_S = 0.002
 
 
-def run_listener(seconds: float, expected: int, poll_s: float = LISTENER_POLL_S,
-                 priority: int = 0, subscribe: Sequence[str] = ()) -> None:
+def run_listener(seconds: float, expected: int, priority: int = 0,
+                 subscribe: Sequence[str] = ()) -> None:
     """
     Record the latency of each pose, stamp to arrival; print the figures as JSON.
 
     The measuring side shares the 2 cores with the system under test, so it does as little
-    per message as it can: it takes the poses serialized and reads only their stamps, and
-    with ``poll_s`` > 0 it spins no executor but takes whatever arrived every ``poll_s``
-    seconds. Arrival is then Fast DDS's reception timestamp (system clock, taken by its
-    receive thread as the sample reaches this process), so the polling delays no figure; an
-    executor's callback per pose would add this process's own wake-up to each, at about
-    twice this listener's CPU (``--compare-harness`` measures both). With ``poll_s``
-    0 it is the former listener: an EventsExecutor callback per pose, arrival = its clock.
-    ``priority`` > 0 runs its threads under SCHED_FIFO, the receive thread that stamps the
-    arrival among them.
+    per message as it can: it takes the poses serialized and reads only their stamps, and it
+    spins no executor but takes whatever arrived every :data:`LISTENER_POLL_S` seconds.
+    Arrival is Fast DDS's reception timestamp (system clock, taken by its receive thread as
+    the sample reaches this process), so the polling delays no figure; an executor's callback
+    per pose would add this process's own wake-up to each. ``priority`` > 0 runs its threads
+    under SCHED_FIFO, the receive thread that stamps the arrival among them.
     """
     import rclpy
     from geometry_msgs.msg import PoseStamped
@@ -211,13 +202,7 @@ def run_listener(seconds: float, expected: int, poll_s: float = LISTENER_POLL_S,
         time.sleep(0.05)
     print(json.dumps({'ready': subscription.get_publisher_count() > 0}), flush=True)
     end = time.monotonic() + seconds
-    if poll_s > 0:
-        _poll(subscription, record, lambda: stop or time.monotonic() >= end, poll_s)
-    else:
-        executor = make_executor('events')
-        executor.add_node(node)
-        while not stop and time.monotonic() < end:
-            executor.spin_once(timeout_sec=0.1)
+    _poll(subscription, record, lambda: stop or time.monotonic() >= end, LISTENER_POLL_S)
     n = min(received[0], latencies.size)
     lat = latencies[:n]
     print(json.dumps({
@@ -277,8 +262,7 @@ def pinned_cpu() -> Optional[int]:
 def measure(system: str, rate: float, seconds: float, executor_kind: str = 'single',
             settle: float = 3.0, cpu: Optional[int] = None, node_params: Sequence[str] = (),
             stall: Optional[Tuple[float, float]] = None,
-            node_options: Sequence[str] = (), listener_poll_s: float = LISTENER_POLL_S,
-            driver_objects: bool = False, realtime_priority: Optional[int] = None,
+            node_options: Sequence[str] = (), realtime_priority: Optional[int] = None,
             subscribe: Sequence[str] = ()) -> Dict[str, float]:
     """
     One run: driver + system under test + listener; returns the figures.
@@ -290,8 +274,6 @@ def measure(system: str, rate: float, seconds: float, executor_kind: str = 'sing
         long after the driver started, then let it go on (SIGCONT): a stall as a busy machine
         or a VM's stolen time makes one, at a known time and length.
     :param node_options: the node's own options (e.g. ``--no-dds-profile``).
-    :param listener_poll_s: see :func:`run_listener` (0: the former, executor-driven one).
-    :param driver_objects: the driver publishes rclpy messages (the former driver).
     :param realtime_priority: run the driver, the listener and the system under test (the
         node's ``realtime_priority``) under SCHED_FIFO at this priority, as on a real-time
         setup where the platform's driver and the controller are real-time too.
@@ -310,13 +292,12 @@ def measure(system: str, rate: float, seconds: float, executor_kind: str = 'sing
     extra = [arg for topic in subscribe for arg in ('--subscribe', topic)]
     listener = subprocess.Popen([python, '-m', 'stewart_fk_node.tools.bench.load', 'listener',
                                  '--seconds', str(total), '--expected', str(expected),
-                                 '--poll', str(listener_poll_s), *priority, *extra],
+                                 *priority, *extra],
                                 env=env, stdout=subprocess.PIPE, text=True)
     listener.stdout.readline()  # matched with the system under test (or gave up after 60 s)
     driver = subprocess.Popen([python, '-m', 'stewart_fk_node.tools.bench.load', 'driver',
                                '--rate', str(rate), '--seconds', str(seconds), '--settle',
-                               str(settle - 1.0), *priority]
-                              + (['--message-objects'] if driver_objects else []),
+                               str(settle - 1.0), *priority],
                               env=env, stdout=subprocess.PIPE, text=True)
     try:
         driver.stdout.readline()  # the driver starts publishing now
@@ -474,23 +455,12 @@ def available_systems(keys: Sequence[str]) -> List[str]:
             and (realtime_ok or not SYSTEMS[key][5])]
 
 
-# The former harness: rclpy messages from the driver, an executor callback per pose in the
-# listener (--compare-harness measures both). key: (label, listener_poll_s, driver_objects)
-HARNESSES = {
-    'current': ('serialized driver, polling listener', LISTENER_POLL_S, False),
-    'former': ('message-object driver, executor listener', 0.0, True),
-}
-
-
 def node_section(rate: float, seconds: float, rounds: int,
-                 systems: Sequence[str] = tuple(SYSTEMS),
-                 harnesses: Sequence[str] = ('current',), over_time: bool = False,
+                 systems: Sequence[str] = tuple(SYSTEMS), over_time: bool = False,
                  output_sets: Sequence[str] = ('pose',)) -> str:
     """
     Tabulate the node beside the bare relay at one rate, runs interleaved round by round.
 
-    :param harnesses: keys of :data:`HARNESSES`; more than one measures each system with
-        each, interleaved alike (what the measuring side adds to the figures).
     :param over_time: add a table of each system's CPU and resident memory in tenths of
         its first round.
     :param output_sets: keys of :data:`OUTPUT_SETS`: each node system is measured with the
@@ -503,24 +473,22 @@ def node_section(rate: float, seconds: float, rounds: int,
     for label, system, kind, pinned, options, realtime in chosen:
         label = label.replace('[one CPU]', f'[{cpu}]') if pinned else label
         sets = output_sets if system == 'node' else ('pose',)
-        for key in harnesses:
-            harness = HARNESSES[key]
-            for outputs in sets:
-                name = label if len(harnesses) == 1 else f'{label}; {harness[0]}'
-                if len(output_sets) > 1 and system == 'node':
-                    name = f'{name}; subscribed: pose + {outputs}' if outputs != 'pose' \
-                        else f'{name}; subscribed: pose'
-                runs_of.append((name, (system, kind, pinned, options, realtime,
-                                       OUTPUT_SETS[outputs]), harness))
-                base_of[name] = name.replace(f'; subscribed: pose + {outputs}',
-                                             '; subscribed: pose')
-    results: Dict[str, List[Dict]] = {label: [] for label, _, _ in runs_of}
+        for outputs in sets:
+            name = label
+            if len(output_sets) > 1 and system == 'node':
+                name = f'{name}; subscribed: pose + {outputs}' if outputs != 'pose' \
+                    else f'{name}; subscribed: pose'
+            runs_of.append((name, (system, kind, pinned, options, realtime,
+                                   OUTPUT_SETS[outputs])))
+            base_of[name] = name.replace(f'; subscribed: pose + {outputs}',
+                                         '; subscribed: pose')
+    results: Dict[str, List[Dict]] = {label: [] for label, _ in runs_of}
     for k in range(rounds):
-        for label, (system, kind, pinned, options, realtime, subscribe), harness in (
+        for label, (system, kind, pinned, options, realtime, subscribe) in (
                 runs_of if k % 2 == 0 else reversed(runs_of)):
             results[label].append(measure(
                 system, rate, seconds, kind, cpu=cpu if pinned else None,
-                node_options=options, listener_poll_s=harness[1], driver_objects=harness[2],
+                node_options=options,
                 realtime_priority=REALTIME_PRIORITY if realtime else None,
                 subscribe=subscribe))
     rows = []
@@ -614,10 +582,6 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument('--settle', type=float, default=2.0)
     parser.add_argument('--expected', type=int, default=10000)
     parser.add_argument('--executor', choices=EXECUTORS, default='single')
-    parser.add_argument('--poll', type=float, default=LISTENER_POLL_S,
-                        help='listener: take what arrived every POLL s (0: an executor)')
-    parser.add_argument('--message-objects', action='store_true',
-                        help='driver: publish rclpy messages, not serialized bytes')
     parser.add_argument('--cpu', type=int, action='append', default=[],
                         help='relay: bind its threads to this CPU (repeatable)')
     parser.add_argument('--priority', type=int, default=0,
@@ -628,13 +592,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                         help="relay: say 'load_relay: subscribed' on stderr once subscribed")
     args = parser.parse_args(argv)
     if args.role == 'driver':
-        run_driver(args.rate, args.seconds, args.settle, not args.message_objects,
-                   args.priority)
+        run_driver(args.rate, args.seconds, args.settle, args.priority)
     elif args.role in ('relay', 'relay_raw'):
         run_relay(args.seconds, args.executor, raw=args.role == 'relay_raw', cpus=args.cpu,
                   priority=args.priority, say_ready=args.say_ready)
     else:
-        run_listener(args.seconds, args.expected, args.poll, args.priority, args.subscribe)
+        run_listener(args.seconds, args.expected, args.priority, args.subscribe)
     return 0
 
 

@@ -52,7 +52,6 @@ SECTIONS = {
     'tables': "The paper's tables and the solver comparisons",
     'node': 'The node under load',
     'soak': 'Long runs',
-    'fuzz': 'Fuzzing',
     'fleet': 'Fleet replay',
     'calibration': 'Calibration',
     'startup': 'Start-up',
@@ -81,7 +80,8 @@ def write_section(path: str, key: str, command: str, body: str, variant: str = '
     """
     Put one mode's tables into the markdown file ``path``, replacing that mode's last run.
 
-    The other sections stay as they are; the file is made if it does not exist.
+    The other sections stay as they are (but those of a mode no longer in
+    :data:`SECTIONS`); the file is made if it does not exist.
 
     :param variant: a run of the mode kept beside the others (e.g. the rate of --node).
     :raises ValueError: for a key not in :data:`SECTIONS`.
@@ -93,6 +93,9 @@ def write_section(path: str, key: str, command: str, body: str, variant: str = '
             sections = _sections(handle.read())
     except FileNotFoundError:
         sections = {}
+    # A mode the bench no longer has leaves its section with the next write.
+    sections = {name: text for name, text in sections.items()
+                if name.partition(':')[0] in SECTIONS}
     name = f'{key}:{variant.replace(" ", "_")}' if variant else key
     title = f'{SECTIONS[key]}, {variant}' if variant else SECTIONS[key]
     sections[name] = (f'<!-- bench: {name} -->\n## {title}\n\n'

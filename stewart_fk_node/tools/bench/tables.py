@@ -551,32 +551,3 @@ def replay_section(seconds: float, rounds: int = 3) -> str:
                  "medians; start-up excluded; x copy floor: the median of each round's "
                  'ratio to its floor)',
                  ['run', 'us per message', 'messages/s', 'x copy floor'], rows)
-
-
-def fuzz_section(count: int, live_count: int, seed: int) -> Tuple[str, int]:
-    """Issue 8's fuzzing, long: return the table and the number of problems found."""
-    from .fuzz import check_live_node, check_pipeline
-    from ...params.table import defaults
-    from ...pipeline import FKPipeline
-    guess, _ = load_initial_guess('', paper_preset())
-    reports = [('pipeline (FKPipeline, no ROS)',
-                check_pipeline(FKPipeline(defaults(), initial_guess=guess), count, seed))]
-    if live_count:
-        reports.append(('live node (rclpy, in-process, bursts of 50)',
-                        check_live_node(live_count, seed + 1)))
-    rows = [[label, r.messages, f'{r.poses}/{r.expected_poses}',
-             r.rejected, r.failures,
-             'n/a' if math.isnan(r.max_residual_m) else f'{r.max_residual_m:.3g}',
-             r.problem_count, f'{r.seconds:.0f}'] for label, r in reports]
-    text = table(f'Fuzzing (stewart_fk_node/fuzz.py, seed {seed}): every published pose '
-                 'finite, inside the workspace and (pipeline) solving its input to 1e-8 m; '
-                 'every valid input solved; the live node publishing exactly what the '
-                 'pipeline solves offline',
-                 ['run', 'messages', 'poses / expected', 'rejected', 'failed solves',
-                  'max residual m', 'problems', 'seconds'], rows)
-    kinds = reports[0][1].kinds
-    text += '\nmessage kinds (pipeline run): ' + ', '.join(f'{k} {v}' for k, v in kinds.items())
-    for label, r in reports:
-        for problem in r.problems:
-            text += f'\n{label}: {problem}'
-    return text + '\n', sum(r.problem_count for _, r in reports)

@@ -28,8 +28,8 @@ from typing import Dict, Iterator, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ...core import Geometry, inverse_kinematics
-from ...core.transforms import quaternion_to_rpy
+from stewart_fk_node.core import Geometry, inverse_kinematics
+from stewart_fk_node.core.transforms import quaternion_to_rpy
 
 Message = Tuple[List[str], List[float]]
 
@@ -184,7 +184,7 @@ class _LiveRig:
         from rclpy.parameter import Parameter
         from rclpy.qos import QoSProfile, ReliabilityPolicy
         from sensor_msgs.msg import JointState
-        from ...ros.node import StewartFKNode
+        from stewart_fk_node.ros.node import StewartFKNode
         self._rclpy = rclpy
         self._message = JointState
         self.context = rclpy.Context()
@@ -264,9 +264,9 @@ def check_live_node(count: int, seed: int, domain_id: Optional[int] = None,
     be dropped: the poses received must be exactly those the pipeline solves of the same
     sequence offline, each finite and inside the workspace.
     """
-    from ...guess.network import load_initial_guess
-    from ...params.table import defaults
-    from ...pipeline import FKPipeline
+    from stewart_fk_node.guess.network import load_initial_guess
+    from stewart_fk_node.params.table import defaults
+    from stewart_fk_node.pipeline import FKPipeline
 
     rig = _LiveRig(domain_id, burst)
     try:
