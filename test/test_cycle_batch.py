@@ -22,7 +22,7 @@ from stewart_fk_node.cycle.replay_batch import CycleBatch
 from stewart_fk_node.guess.network import load_initial_guess
 from stewart_fk_node.pipeline import FKPipeline
 from stewart_fk_node.wire import cdr
-from test_fast_path import _messages, _same_message
+from test_fast_path import _messages, _same_message, _without_times
 
 WRITTEN_SLOTS = ('pose', 'cov', 'twist', 'stats')
 
@@ -85,10 +85,6 @@ def _batched(guess, messages, size):
     return seen, pipeline.stats.snapshot(), batch
 
 
-def _without_times(snapshot):
-    return {key: value for key, value in snapshot.items() if 'time' not in key}
-
-
 @pytest.mark.parametrize('size', [1, 7, 64])
 @pytest.mark.parametrize('network', [False, True], ids=['centre', 'network'])
 def test_each_message_is_what_the_one_message_cycle_makes_of_it(size, network):
@@ -118,7 +114,7 @@ def test_a_batch_stops_before_a_message_of_another_layout_and_after_a_cold_start
     assert (run.count, run.last.kind, run.missed) == (10, CycleKind.WRITTEN, False)
     run = batch.run(messages[200:264], [-1] * 64)  # the steps: the first is a jump
     assert run.count == 1 and run.last.kind is CycleKind.WRITTEN and not run.missed
-    assert pipeline.stats.snapshot()['jumps']['input'] == 1
+    assert pipeline.stats.snapshot().input_jumps == 1
     assert batch.run([], []).count == 0
 
 

@@ -21,6 +21,7 @@ from stewart_fk_node.pipeline import FAILURE_STATUSES, FKPipeline, REJECT_REASON
 from stewart_fk_node.pipeline.diagnostics import (DIAGNOSTIC_FIELDS, diagnostic_fields, LEVEL_OK,
                                                   LEVEL_STALE, LEVEL_WARN, STATS_FIELDS,
                                                   stats_fields, STATS_KEYS)
+from stewart_fk_node.pipeline.statistics import PeriodStats
 
 NAMES = [f'leg_{i + 1}' for i in range(6)]
 
@@ -43,6 +44,25 @@ def _period():
     pipeline.process(NAMES, list(disp), 1)
     pipeline.process(NAMES, [math.nan] * 6, 2)
     return pipeline
+
+
+def test_the_period_figures_and_the_diagnostics_keys_are_one_vocabulary():
+    settings = {'input_rate_hz', 'threshold_m', 'tolerance_m', 'auto_threshold',
+                'stamp_source'}  # of the period and the node, not counted
+    keys = [key for key, _ in DIAGNOSTIC_FIELDS if '.<' not in key and key not in settings]
+    fields = [field for field in PeriodStats._fields
+              if field not in ('failures_by_status', 'rejected_by_reason', 'last_message')]
+    assert keys == fields
+    stats = _period().stats.snapshot()
+    _, _, values = diagnostic_fields(stats, 1.0, 0.1, 1.0, 1e-4, 1e-8)
+    by_key = dict(values)
+    for field in fields:  # each key's value is its field's, formatted (us to 0.1)
+        assert math.isclose(float(by_key[field]), getattr(stats, field), rel_tol=1e-3,
+                            abs_tol=0.05), field
+    assert {k: int(v) for k, v in values if k.startswith('failures.')} == {
+        f'failures.{k}': v for k, v in stats.failures_by_status.items()}
+    assert {k: int(v) for k, v in values if k.startswith('rejected.')} == {
+        f'rejected.{k}': v for k, v in stats.rejected_by_reason.items()}
 
 
 def test_diagnostic_keys_are_the_documented_ones_in_order():

@@ -164,20 +164,17 @@ def test_serialized_path_gives_the_general_paths_outputs_and_counts(graph):
     assert sum(taken) > 0.8 * len(messages)  # the steady state took the compiled call
     published = outputs[id(fast)]
     assert all(len(published[name]) > 0.8 * len(messages) for name in OUTPUTS)
-    snapshots = [node.pipeline.stats.snapshot() for node in (fast, general)]
-    for key in ('time_mean_us', 'time_p99_us', 'time_max_us'):
-        for snapshot in snapshots:
-            del snapshot[key]
+    snapshots = [_without_times(node.pipeline.stats.snapshot()) for node in (fast, general)]
     assert snapshots[0] == snapshots[1]
     counted_kinds = snapshots[0]
-    assert counted_kinds['rejected']['non_finite'] == 1
-    assert counted_kinds['rejected']['wrong_count'] == 1
-    assert counted_kinds['rejected']['unknown_names'] == 1
-    assert counted_kinds['rejected']['malformed'] == 1
-    assert counted_kinds['stamps_repeated'] == 1 and counted_kinds['stamps_backwards'] == 1
-    assert counted_kinds['jumps']['input'] > 0
-    assert counted_kinds['bad_velocities'] == 2
-    assert counted_kinds['solves'] > 0.9 * len(messages)
+    assert counted_kinds.rejected_by_reason['non_finite'] == 1
+    assert counted_kinds.rejected_by_reason['wrong_count'] == 1
+    assert counted_kinds.rejected_by_reason['unknown_names'] == 1
+    assert counted_kinds.rejected_by_reason['malformed'] == 1
+    assert counted_kinds.stamps_repeated == 1 and counted_kinds.stamps_backwards == 1
+    assert counted_kinds.input_jumps > 0
+    assert counted_kinds.bad_velocities == 2
+    assert counted_kinds.solves > 0.9 * len(messages)
 
 
 @pytest.fixture
@@ -186,6 +183,11 @@ def cycle():
     reader = cdr.JointStateReader()
     plan = OutputPlan.of('base', 'platform', pipeline.estimates.variances_m2)
     return pipeline, reader, SerializedCycle(pipeline, reader, plan)
+
+
+def _without_times(stats):
+    """Return a period's figures with the solve times left out (they differ run to run)."""
+    return stats._replace(solve_time_mean_us=0.0, solve_time_p99_us=0.0, solve_time_max_us=0.0)
 
 
 def _general(pipeline, reader, raw):
@@ -235,7 +237,7 @@ def test_a_cold_start_is_solved_and_written_inside_the_compiled_call(cycle):
         pose = pose_vector(deserialize_message(serialized.plan.written()['pose'], PoseStamped))
         np.testing.assert_allclose(inverse_kinematics(geometry, pose), value, atol=1e-7)
     snapshot = pipeline.stats.snapshot()
-    assert snapshot['cold_starts']['centre'] == 3 and snapshot['jumps']['input'] == 1
+    assert snapshot.centre_cold_starts == 3 and snapshot.input_jumps == 1
     assert serialized.run(serialize_message(joint_state(NAMES, np.full(6, 0.0201)))) \
         is RUN_WRITTEN  # warm again, from the cold solution
 
@@ -387,15 +389,11 @@ def test_cold_starts_inside_the_compiled_call_are_counted_as_the_general_way(net
                                                    PoseStamped))
             np.testing.assert_allclose(pose, cycle.result.pose, rtol=0, atol=1e-12)
         assert fast.solver.threshold_m == general.solver.threshold_m
-    snapshots = [pipeline.stats.snapshot() for pipeline in (fast, general)]
-    for snapshot in snapshots:
-        for key in ('time_mean_us', 'time_p99_us', 'time_max_us'):
-            del snapshot[key]
+    snapshots = [_without_times(pipeline.stats.snapshot()) for pipeline in (fast, general)]
     assert snapshots[0] == snapshots[1]
-    cold_starts = snapshots[0]['cold_starts']
-    assert cold_starts['network' if network else 'centre'] >= 6
-    assert snapshots[0]['failures']['max_iterations'] + snapshots[0]['failures'][
-        'no_descent'] + snapshots[0]['failures']['outside_workspace'] >= 1
-    jumps = snapshots[0]['jumps']
-    assert jumps['branch' if 'solver.branch_guard_ratio' in params else 'input'] >= 5
+    assert (snapshots[0].network_guesses if network else snapshots[0].centre_cold_starts) >= 6
+    assert snapshots[0].failures_by_status['max_iterations'] + snapshots[0].failures_by_status[
+        'no_descent'] + snapshots[0].failures_by_status['outside_workspace'] >= 1
+    assert (snapshots[0].branch_jumps if 'solver.branch_guard_ratio' in params
+            else snapshots[0].input_jumps) >= 5
     assert written > 0.9 * len(_jumping_messages())

@@ -163,7 +163,7 @@ def test_corrupted_bytes_never_raise_and_publish_only_exact_poses(graph):
         by_name = dict(zip(msg.name, msg.position))
         measured = np.array([by_name[name] for name in NAMES])
         np.testing.assert_allclose(inverse_kinematics(geometry, pose), measured, atol=1e-7)
-    assert node.pipeline.stats.snapshot()['rejected']['malformed'] > 0
+    assert node.pipeline.stats.snapshot().rejected_by_reason['malformed'] > 0
 
 
 def test_big_endian_input_is_solved(graph):

@@ -97,7 +97,7 @@ def test_a_reject_carries_its_reason_as_data(names, positions, reason, words):
     assert not cycle.success
     assert cycle.reject == reason
     assert words in cycle.message
-    assert pipeline.stats.snapshot()['rejected'][reason] == 1
+    assert pipeline.stats.snapshot().rejected_by_reason[reason] == 1
     assert pipeline.solver.previous_pose is None  # the next good input starts cold
 
 
@@ -122,11 +122,11 @@ def test_a_converged_kernel_result_is_counted_like_a_solved_cycle():
                                       ((0, 5e-9, 1e-17, 20.0, 1, 1, 1), 5, 4e-5)):
         assert pipeline.take_kernel_result(result, stamp_ns, seconds) is None
     snapshot = pipeline.stats.snapshot()
-    assert (snapshot['solves'], snapshot['gnrmd_iterations_max'],
-            snapshot['simplified_iterations_max']) == (2, 1, 2)
-    assert snapshot['max_residual_m'] == 5e-9 and snapshot['max_condition'] == 20.0
-    assert snapshot['stamps_backwards'] == 1
-    assert snapshot['time_max_us'] == pytest.approx(40.0)
+    assert (snapshot.solves, snapshot.gnrmd_iterations_max,
+            snapshot.simplified_iterations_max) == (2, 1, 2)
+    assert snapshot.max_residual_m == 5e-9 and snapshot.condition_max == 20.0
+    assert snapshot.stamps_backwards == 1
+    assert snapshot.solve_time_max_us == pytest.approx(40.0)
 
 
 def test_an_aggregate_joint_state_is_solved_when_other_joints_are_ignored():

@@ -46,23 +46,23 @@ def test_snapshot_figures_equal_numpys_and_reset():
     for t, g, s in zip(times_s, gnrmd_iterations, simplified_iterations):
         stats.record_solved(int(g), int(s), 1, 1e-9, 10.0, float(t))
     snap = stats.snapshot()
-    assert snap['inputs'] == snap['solves'] == 500
-    np.testing.assert_allclose(snap['time_mean_us'], 1e6 * times_s.mean(), rtol=1e-12)
-    np.testing.assert_allclose(snap['time_p99_us'], 1e6 * np.percentile(times_s, 99),
+    assert snap.inputs == snap.solves == 500
+    np.testing.assert_allclose(snap.solve_time_mean_us, 1e6 * times_s.mean(), rtol=1e-12)
+    np.testing.assert_allclose(snap.solve_time_p99_us, 1e6 * np.percentile(times_s, 99),
                                rtol=1e-12)
-    np.testing.assert_allclose(snap['time_max_us'], 1e6 * times_s.max(), rtol=1e-12)
+    np.testing.assert_allclose(snap.solve_time_max_us, 1e6 * times_s.max(), rtol=1e-12)
     for name, values in (('gnrmd_iterations', gnrmd_iterations),
                          ('simplified_iterations', simplified_iterations)):
-        np.testing.assert_allclose(snap[f'{name}_mean'], values.mean(), rtol=1e-12)
-        assert snap[f'{name}_max'] == values.max()
+        np.testing.assert_allclose(getattr(snap, f'{name}_mean'), values.mean(), rtol=1e-12)
+        assert getattr(snap, f'{name}_max') == values.max()
     empty = stats.snapshot()  # a new period: nothing counted yet
-    assert empty['inputs'] == 0 and empty['time_p99_us'] == 0.0
-    assert empty['gnrmd_iterations_max'] == 0
+    assert empty.inputs == 0 and empty.solve_time_p99_us == 0.0
+    assert empty.gnrmd_iterations_max == 0
 
 
 def test_lost_inputs_are_counted_per_period_and_in_total():
     stats = Statistics()
     stats.record_lost(3)
     stats.record_lost(2)
-    assert stats.snapshot()['lost'] == 5
-    assert stats.snapshot()['lost'] == 0 and stats.total_lost == 5
+    assert stats.snapshot().inputs_lost == 5
+    assert stats.snapshot().inputs_lost == 0 and stats.total_lost == 5

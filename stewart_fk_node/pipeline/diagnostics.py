@@ -22,9 +22,10 @@ Pure formatting (no ROS import): the node encodes these into ``/diagnostics`` an
 from __future__ import annotations
 
 import math
-from typing import Any, Callable, Dict, List, NamedTuple, Optional, Tuple
+from typing import Any, Callable, List, NamedTuple, Optional, Tuple
 
 from .outcome import Cycle, FAILURE_STATUSES, REJECT_REASONS
+from .statistics import PeriodStats
 from ..core import FKResult, Status
 from ..wire.cdr import diagnostic_array
 from ..wire.text import fixed_text, general_text
@@ -46,54 +47,50 @@ def stats_status_name(node_name: str) -> str:
     return f'{node_name}: solver_stats'
 
 
-def _level(snapshot: Dict[str, Any], failures: int, rejected: int,
-           since_input_s: Optional[float], stale_timeout_s: float,
+def _level(stats: PeriodStats, since_input_s: Optional[float], stale_timeout_s: float,
            condition_warn: float) -> Tuple[bytes, str]:
     """Return the level and message of one period's status (see :func:`diagnostic_fields`)."""
-    inputs = snapshot['inputs']
     if since_input_s is None or since_input_s > stale_timeout_s:
         level = LEVEL_STALE
         message = ('no input yet' if since_input_s is None
                    else f'no input for {since_input_s:.1f} s')
-    elif inputs and not snapshot['solves']:
+    elif stats.inputs and not stats.solves:
         level = LEVEL_ERROR
-        message = f'no pose solved: {snapshot["last_message"]}'
-    elif failures or rejected:
+        message = f'no pose solved: {stats.last_message}'
+    elif stats.failures or stats.rejected:
         level = LEVEL_WARN
-        reasons = ', '.join(k for k, v in {**snapshot['failures'], **snapshot['rejected']}.items()
-                            if v)
-        message = (f'{failures} failed, {rejected} rejected of {inputs} inputs ({reasons}): '
-                   f'{snapshot["last_message"]}')
-    elif snapshot['lost']:
+        reasons = ', '.join(k for k, v in {**stats.failures_by_status,
+                                           **stats.rejected_by_reason}.items() if v)
+        message = (f'{stats.failures} failed, {stats.rejected} rejected of {stats.inputs} '
+                   f'inputs ({reasons}): {stats.last_message}')
+    elif stats.inputs_lost:
         level = LEVEL_WARN
-        message = (f'{snapshot["lost"]} inputs lost on the way to the node (DDS dropped '
+        message = (f'{stats.inputs_lost} inputs lost on the way to the node (DDS dropped '
                    'them, e.g. while the node was stalled); '
-                   f'{snapshot["solves"]} poses solved')
-    elif snapshot['jumps']['branch']:
+                   f'{stats.solves} poses solved')
+    elif stats.branch_jumps:
         level = LEVEL_WARN
-        message = (f'{snapshot["jumps"]["branch"]} branch jumps: warm solutions that moved '
+        message = (f'{stats.branch_jumps} branch jumps: warm solutions that moved '
                    'further than the input explains, solved again from a cold start')
-    elif snapshot['max_condition'] > condition_warn:
+    elif stats.condition_max > condition_warn:
         level = LEVEL_WARN
-        message = (f'condition number {snapshot["max_condition"]:.3g} > {condition_warn:g}: '
+        message = (f'condition number {stats.condition_max:.3g} > {condition_warn:g}: '
                    'near a singularity')
-    elif snapshot['stamps_backwards'] or snapshot['stamps_repeated']:
+    elif stats.stamps_backwards or stats.stamps_repeated:
         level = LEVEL_WARN
-        message = (f'{snapshot["stamps_backwards"]} stamps went backwards, '
-                   f'{snapshot["stamps_repeated"]} repeated (solved as usual)')
+        message = (f'{stats.stamps_backwards} stamps went backwards, '
+                   f'{stats.stamps_repeated} repeated (solved as usual)')
     else:
         level = LEVEL_OK
-        message = f'{snapshot["solves"]} poses solved'
+        message = f'{stats.solves} poses solved'
     return level, message
 
 
 class _Period(NamedTuple):
     """What the /diagnostics values of one period are made from."""
 
-    snapshot: Dict[str, Any]
+    stats: PeriodStats
     period_s: float
-    failures: int
-    rejected: int
     threshold_m: float
     tolerance_m: float
     auto_threshold: bool
@@ -117,63 +114,51 @@ def _key(name: str, meaning: str, value: Callable[[_Period], Any]) -> _Key:
     return _Key(name, meaning, lambda period: [(name, value(period))])
 
 
-def _count(name: str, meaning: str, field: str) -> _Key:
-    """Return the key of the snapshot's own count ``field``."""
-    return _key(name, meaning, lambda period: period.snapshot[field])
+def _stat(name: str, meaning: str, form: str = '') -> _Key:
+    """Return the key of the :class:`PeriodStats` field of the same name (``form``: format)."""
+    return _key(name, meaning, lambda period: format(getattr(period.stats, name), form))
 
 
-def _each(group: str, meaning: str, names: Tuple[str, ...], placeholder: str) -> _Key:
-    """Return one key per entry of the snapshot's ``group`` count, as ``group.<entry>``."""
+def _each(group: str, meaning: str, names: Tuple[str, ...], placeholder: str,
+          field: str) -> _Key:
+    """Return one key per entry of a :class:`PeriodStats` count, as ``group.<entry>``."""
     return _Key(f'{group}.<{placeholder}>',
                 f'{meaning}: ' + ', '.join(f'`{name}`' for name in names),
-                lambda period: [(f'{group}.{k}', v) for k, v in period.snapshot[group].items()])
+                lambda period: [(f'{group}.{k}', v)
+                                for k, v in getattr(period.stats, field).items()])
 
 
-# The keys of a /diagnostics status, in this order.
+# The keys of a /diagnostics status, in this order: each PeriodStats field of the same name
+# (test_diagnostics holds the two to one vocabulary), and the period's settings.
 DIAGNOSTIC_KEYS = (
     _key('input_rate_hz', 'inputs per second over the period',
-         lambda p: f'{p.snapshot["inputs"] / p.period_s:.1f}'),
-    _count('inputs', 'inputs received in the period', 'inputs'),
-    _count('inputs_lost', 'inputs DDS reports lost on the way (message-lost events)', 'lost'),
-    _count('solves', 'poses published', 'solves'),
-    _key('failures', 'solves that failed', lambda p: p.failures),
-    _each('failures', 'failures by status', FAILURE_STATUSES, 'status'),
-    _key('rejected', 'inputs rejected before solving', lambda p: p.rejected),
-    _each('rejected', 'rejects by reason', REJECT_REASONS, 'reason'),
-    _key('gnrmd_iterations_mean', 'full-Jacobian steps per input, mean',
-         lambda p: f'{p.snapshot["gnrmd_iterations_mean"]:.3f}'),
-    _count('gnrmd_iterations_max', 'full-Jacobian steps per input, max',
-           'gnrmd_iterations_max'),
-    _key('simplified_iterations_mean', 'simplified Newton steps per input, mean',
-         lambda p: f'{p.snapshot["simplified_iterations_mean"]:.3f}'),
-    _count('simplified_iterations_max', 'simplified Newton steps per input, max',
-           'simplified_iterations_max'),
-    _key('condition_max', 'largest cond(J) seen; above `diagnostics.condition_warn`: WARN',
-         lambda p: f'{p.snapshot["max_condition"]:.4g}'),
-    _count('bad_velocities',
-           'velocity fields of the wrong count or not finite (twist from poses)',
-           'bad_velocities'),
-    _count('stamps_backwards', 'inputs stamped before the previous one (solved as usual)',
-           'stamps_backwards'),
-    _count('stamps_repeated', 'inputs stamped as the previous one (solved as usual)',
-           'stamps_repeated'),
-    _key('network_guesses', "cold starts from the network's guess",
-         lambda p: p.snapshot['cold_starts']['network']),
-    _key('centre_cold_starts', 'cold starts from the workspace centre',
-         lambda p: p.snapshot['cold_starts']['centre']),
-    _key('input_jumps',
-         'warm cycles solved cold: the input moved more than `solver.jump_threshold`',
-         lambda p: p.snapshot['jumps']['input']),
-    _key('branch_jumps', 'warm cycles solved cold by the branch guard (WARN)',
-         lambda p: p.snapshot['jumps']['branch']),
-    _key('solve_time_mean_us', 'time in the solver per input, mean, us',
-         lambda p: f'{p.snapshot["time_mean_us"]:.1f}'),
-    _key('solve_time_p99_us', 'time in the solver per input, 99th percentile, us',
-         lambda p: f'{p.snapshot["time_p99_us"]:.1f}'),
-    _key('solve_time_max_us', 'time in the solver per input, max, us',
-         lambda p: f'{p.snapshot["time_max_us"]:.1f}'),
-    _key('max_residual_m', 'largest max abs F_i of a published pose, m',
-         lambda p: f'{p.snapshot["max_residual_m"]:.3g}'),
+         lambda p: f'{p.stats.inputs / p.period_s:.1f}'),
+    _stat('inputs', 'inputs received in the period'),
+    _stat('inputs_lost', 'inputs DDS reports lost on the way (message-lost events)'),
+    _stat('solves', 'poses published'),
+    _stat('failures', 'solves that failed'),
+    _each('failures', 'failures by status', FAILURE_STATUSES, 'status', 'failures_by_status'),
+    _stat('rejected', 'inputs rejected before solving'),
+    _each('rejected', 'rejects by reason', REJECT_REASONS, 'reason', 'rejected_by_reason'),
+    _stat('gnrmd_iterations_mean', 'full-Jacobian steps per input, mean', '.3f'),
+    _stat('gnrmd_iterations_max', 'full-Jacobian steps per input, max'),
+    _stat('simplified_iterations_mean', 'simplified Newton steps per input, mean', '.3f'),
+    _stat('simplified_iterations_max', 'simplified Newton steps per input, max'),
+    _stat('condition_max', 'largest cond(J) seen; above `diagnostics.condition_warn`: WARN',
+          '.4g'),
+    _stat('bad_velocities',
+          'velocity fields of the wrong count or not finite (twist from poses)'),
+    _stat('stamps_backwards', 'inputs stamped before the previous one (solved as usual)'),
+    _stat('stamps_repeated', 'inputs stamped as the previous one (solved as usual)'),
+    _stat('network_guesses', "cold starts from the network's guess"),
+    _stat('centre_cold_starts', 'cold starts from the workspace centre'),
+    _stat('input_jumps',
+          'warm cycles solved cold: the input moved more than `solver.jump_threshold`'),
+    _stat('branch_jumps', 'warm cycles solved cold by the branch guard (WARN)'),
+    _stat('solve_time_mean_us', 'time in the solver per input, mean, us', '.1f'),
+    _stat('solve_time_p99_us', 'time in the solver per input, 99th percentile, us', '.1f'),
+    _stat('solve_time_max_us', 'time in the solver per input, max, us', '.1f'),
+    _stat('max_residual_m', 'largest max abs F_i of a published pose, m', '.3g'),
     _key('threshold_m', 'epsilon_max in force, m', lambda p: f'{p.threshold_m:g}'),
     _key('tolerance_m', 'epsilon_min, m', lambda p: f'{p.tolerance_m:g}'),
     _key('auto_threshold', 'whether the threshold is tuned online',
@@ -187,7 +172,7 @@ DIAGNOSTIC_KEYS = (
 DIAGNOSTIC_FIELDS = tuple((key.name, key.meaning) for key in DIAGNOSTIC_KEYS)
 
 
-def diagnostic_fields(snapshot: Dict[str, Any], period_s: float,
+def diagnostic_fields(stats: PeriodStats, period_s: float,
                       since_input_s: Optional[float], stale_timeout_s: float,
                       threshold_m: float, tolerance_m: float,
                       condition_warn: float = math.inf, auto_threshold: bool = False,
@@ -204,12 +189,8 @@ def diagnostic_fields(snapshot: Dict[str, Any], period_s: float,
     backwards or repeated, or the Jacobian's condition number exceeded ``condition_warn``;
     else OK.
     """
-    failures = sum(snapshot['failures'].values())
-    rejected = sum(snapshot['rejected'].values())
-    level, message = _level(snapshot, failures, rejected, since_input_s, stale_timeout_s,
-                            condition_warn)
-    period = _Period(snapshot, period_s, failures, rejected, threshold_m, tolerance_m,
-                     auto_threshold, stamp_source)
+    level, message = _level(stats, since_input_s, stale_timeout_s, condition_warn)
+    period = _Period(stats, period_s, threshold_m, tolerance_m, auto_threshold, stamp_source)
     return level, message, [(name, str(value)) for key in DIAGNOSTIC_KEYS
                             for name, value in key.values(period)]
 

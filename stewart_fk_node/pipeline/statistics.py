@@ -18,7 +18,7 @@
 from __future__ import annotations
 
 import math
-from typing import Any, Dict, Optional, Sequence
+from typing import Dict, NamedTuple, Optional, Sequence
 
 from .outcome import Cycle, FAILURE_STATUSES, REJECT_REASONS
 from ..core import Status
@@ -53,7 +53,7 @@ class Statistics:
         self.total_solves = 0
         self.total_failures = 0
         self.total_rejected = 0
-        self.total_lost = 0
+        self.total_lost = 0  # inputs_lost since the start
         self.last_stamp_ns: Optional[int] = None  # the last input's outputs', ns
         self._reset()
 
@@ -73,8 +73,8 @@ class Statistics:
         self.stamps_backwards = 0
         self.stamps_repeated = 0
         self.bad_velocities = 0
-        self.max_condition = 0.0
-        self.lost = 0
+        self.condition_max = 0.0
+        self.inputs_lost = 0
 
     def note_stamp(self, stamp_ns: Optional[int], by_node: bool = False) -> None:
         """
@@ -96,7 +96,7 @@ class Statistics:
 
     def record_lost(self, count: int) -> None:
         """Count inputs that never reached the node (DDS reported them lost)."""
-        self.lost += count
+        self.inputs_lost += count
         self.total_lost += count
 
     def record(self, cycle: Cycle) -> None:
@@ -148,8 +148,8 @@ class Statistics:
         self.factorizations += factorizations
         if residual_max_m > self.max_residual_m:
             self.max_residual_m = residual_max_m
-        if condition > self.max_condition:  # NaN (no factorization) compares False
-            self.max_condition = condition
+        if condition > self.condition_max:  # NaN (no factorization) compares False
+            self.condition_max = condition
 
     def record_solved_many(self, stamps_ns: Sequence[int], by_node: Sequence[int],
                            gnrmd_iterations: Sequence[int],
@@ -174,40 +174,70 @@ class Statistics:
         if count:
             self.max_residual_m = max(self.max_residual_m, max(residuals_max_m))
         for condition in conditions:
-            if condition > self.max_condition:  # NaN (no factorization) compares False
-                self.max_condition = condition
+            if condition > self.condition_max:  # NaN (no factorization) compares False
+                self.condition_max = condition
 
-    def snapshot(self) -> Dict[str, Any]:
+    def snapshot(self) -> 'PeriodStats':
         """
         Return this period's figures and start a new period.
 
         Plain Python over the period's lists, no numpy: it runs in the executor thread between
-        two messages, and numpy's per-call overheads made it ~0.5 ms with cold caches.
+        two messages, where numpy's per-call overheads cost more than the sums.
         """
         times_s = self.times_s
         n = len(times_s)
         times_sorted = sorted(times_s)
-        out = {
-            'inputs': self.inputs,
-            'solves': self.solves,
-            'failures': dict(self.failures),
-            'rejected': dict(self.rejected),
-            'gnrmd_iterations_mean': _mean(self.gnrmd_iterations),
-            'gnrmd_iterations_max': max(self.gnrmd_iterations, default=0),
-            'simplified_iterations_mean': _mean(self.simplified_iterations),
-            'simplified_iterations_max': max(self.simplified_iterations, default=0),
-            'cold_starts': dict(self.cold_starts),
-            'jumps': dict(self.jumps),
-            'time_mean_us': 1e6 * math.fsum(times_s) / n if n else 0.0,
-            'time_p99_us': 1e6 * percentile(times_sorted, 99.0) if n else 0.0,
-            'time_max_us': 1e6 * times_sorted[-1] if n else 0.0,
-            'max_residual_m': self.max_residual_m,
-            'last_message': self.last_message,
-            'stamps_backwards': self.stamps_backwards,
-            'stamps_repeated': self.stamps_repeated,
-            'bad_velocities': self.bad_velocities,
-            'max_condition': self.max_condition,
-            'lost': self.lost,
-        }
+        out = PeriodStats(
+            inputs=self.inputs, inputs_lost=self.inputs_lost, solves=self.solves,
+            failures=sum(self.failures.values()), rejected=sum(self.rejected.values()),
+            failures_by_status=dict(self.failures), rejected_by_reason=dict(self.rejected),
+            gnrmd_iterations_mean=_mean(self.gnrmd_iterations),
+            gnrmd_iterations_max=max(self.gnrmd_iterations, default=0),
+            simplified_iterations_mean=_mean(self.simplified_iterations),
+            simplified_iterations_max=max(self.simplified_iterations, default=0),
+            condition_max=self.condition_max, bad_velocities=self.bad_velocities,
+            stamps_backwards=self.stamps_backwards, stamps_repeated=self.stamps_repeated,
+            network_guesses=self.cold_starts[StartSource.NETWORK],
+            centre_cold_starts=self.cold_starts[StartSource.CENTRE],
+            input_jumps=self.jumps[Jump.INPUT], branch_jumps=self.jumps[Jump.BRANCH],
+            solve_time_mean_us=1e6 * math.fsum(times_s) / n if n else 0.0,
+            solve_time_p99_us=1e6 * percentile(times_sorted, 99.0) if n else 0.0,
+            solve_time_max_us=1e6 * times_sorted[-1] if n else 0.0,
+            max_residual_m=self.max_residual_m, last_message=self.last_message)
         self._reset()
         return out
+
+
+class PeriodStats(NamedTuple):
+    """
+    One diagnostics period's figures (:meth:`Statistics.snapshot`).
+
+    Each field is the /diagnostics key of the same name (``pipeline.diagnostics``), but for
+    ``failures_by_status`` and ``rejected_by_reason`` (the keys ``failures.<status>`` and
+    ``rejected.<reason>``) and ``last_message`` (the status message's detail).
+    """
+
+    inputs: int
+    inputs_lost: int                 # DDS reported them lost on the way (message-lost events)
+    solves: int
+    failures: int
+    rejected: int
+    failures_by_status: Dict[str, int]
+    rejected_by_reason: Dict[str, int]
+    gnrmd_iterations_mean: float
+    gnrmd_iterations_max: int
+    simplified_iterations_mean: float
+    simplified_iterations_max: int
+    condition_max: float             # 0 before any factorization
+    bad_velocities: int
+    stamps_backwards: int
+    stamps_repeated: int
+    network_guesses: int             # cold starts from the network's guess
+    centre_cold_starts: int
+    input_jumps: int                 # warm cycles solved cold instead (FKResult.jump)
+    branch_jumps: int
+    solve_time_mean_us: float
+    solve_time_p99_us: float
+    solve_time_max_us: float
+    max_residual_m: float
+    last_message: str

@@ -418,9 +418,9 @@ def replay(in_bag: str, out_bag: str, values: Dict, input_topic: str = 'joint_st
         if csv_path and os.path.exists(csv_path + '.partial'):
             os.remove(csv_path + '.partial')
     seconds = time.perf_counter() - start
-    snapshot = pipeline.stats.snapshot()
-    return {'messages': messages, 'poses': solved, 'failures': snapshot['failures'],
-            'rejected': snapshot['rejected'], 'seconds': seconds,
+    stats = pipeline.stats.snapshot()
+    return {'messages': messages, 'poses': solved, 'failures': stats.failures_by_status,
+            'rejected': stats.rejected_by_reason, 'seconds': seconds,
             'startup_seconds': start - began, 'rate': messages / seconds if seconds > 0 else 0.0}
 
 
