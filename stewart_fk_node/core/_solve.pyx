@@ -17,8 +17,8 @@
 """
 FKSolver.solve's compiled face: one cycle from Python, answered with its FKResult.
 
-A typed memoryview costs ~0.4 us per call and a result object built in Python more than the
-warm cycle itself, so :class:`CompiledSolver` holds the solver's arrays (checked once, when
+A typed-memoryview argument costs a sizeable share of a warm cycle per call, and a result
+object built in Python more than the warm cycle itself, so :class:`CompiledSolver` holds the solver's arrays (checked once, when
 it is made), reads the inputs through the buffer protocol and builds the FKResult of a
 converged cycle, warm or cold, in C. Anything else goes back to the solver in Python.
 """
@@ -136,7 +136,7 @@ cdef class CompiledSolver:
         return self.cycle()
 
     cdef object cycle(self):
-        # With the GIL: releasing it would cost a tenth of a warm cycle.
+        # With the GIL: releasing and taking it back costs more than a short call can gain.
         cdef CycleOut cycle = solve_cycle(
             self.legs, self.vectors, self.settings, self.values, self.order, self.net,
             self.start, self.cols, self.jac, self.work, self.cold_here, self.warm_start)

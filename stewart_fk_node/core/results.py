@@ -118,7 +118,7 @@ def warm_result(pose: Tuple[float, ...], result: Tuple) -> FKResult:
         per-cycle path names no tuple it does not keep).
 
     Built from a tuple in :class:`FKResult`'s field order, not by keyword: keyword
-    arguments cost a third of a microsecond more, a tenth of a warm solve.
+    arguments cost a noticeable share of a warm solve more.
     ``test_core_solvers`` holds it equal to the keyword form.
     """
     # KernelResult's order

@@ -36,7 +36,7 @@ from .geometry import Geometry, PAPER_WORKSPACE_MAX, PAPER_WORKSPACE_MIN
 from .kinematics import inverse_kinematics
 from .results import outside_of
 
-# The paper's starting displacement of Section IV.B and the heave it gives (0.2304 m here).
+# The paper's starting displacement of Section IV.B and the heave it gives (0.2304 m).
 START_DISPLACEMENT_M = 0.1702
 START_HEAVE_M = 0.2304
 

@@ -16,8 +16,8 @@
 The node's steady state in one compiled call: serialized JointState in, every output out.
 
 At 500 Hz every message meets cold caches, and each Python call then costs microseconds: the
-CDR decoding, the solver's result objects, the quaternion and the CDR encoding cost ~60 us
-of CPU per message in the node's callback, three times the warm cycle itself. While a driver
+CDR decoding, the solver's result objects, the quaternion and the CDR encoding cost several
+times the warm cycle itself per message in the node's callback. While a driver
 sends the same names in the same layout and the solver is warm, :class:`CompiledCycle`
 (``_fast_path.pyx``) does all of it in one call into C: it reads the positions into the
 solver's input buffer, runs the solver's own warm cycle (the kernel's, not a copy) and writes

@@ -67,7 +67,7 @@ class InputClock:
 
     Without ``use_sim_time`` the ROS clock is the system's (CLOCK_REALTIME), which the
     compiled cycle reads itself; under /clock the node hands the time in (rclpy's
-    ``Clock.now()`` costs ~6 us a call, so only then).
+    ``Clock.now()`` costs more than a warm cycle, so only then).
 
     :param node: the node whose clock, parameter and logger serve.
     :param stamps: the node's ``input.stamp`` rules.

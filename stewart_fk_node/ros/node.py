@@ -267,7 +267,7 @@ class FKShell:
                 raise
 
     def _publish_diagnostics(self) -> None:
-        # Encoded to CDR directly: built as rclpy message objects (~35 KeyValues) the status
+        # Encoded to CDR directly: built as rclpy message objects (a KeyValue a key) the status
         # would stall the executor thread, and so the next input, once per period.
         now_ns = time.monotonic_ns()
         period_s = max((now_ns - self._period_start_ns) * 1e-9, 1e-9)
@@ -385,7 +385,7 @@ def settle_process(node: FKShell) -> None:
     """
     values = node.parameter_values
     # Every object made so far (modules, onnxruntime, numpy) lives as long as the node: keep
-    # the garbage collector from rescanning them, which stalled cycles by ~20 ms.
+    # the garbage collector from rescanning them: its full collections stalled cycles.
     gc.collect()
     gc.freeze()
     cpus = values['cpu_affinity']

@@ -176,9 +176,8 @@ def end_process_quietly(code: int) -> int:
 
 
 # How long the teardown after the spin (executor, node, context) may take. It takes well under
-# a second; rarely (about once in a few hundred Ctrl-Cs under 2 kHz input here) the
-# middleware's node teardown never returned, and a node that does not end is worse than one
-# that ends without finishing it.
+# a second; rarely, under fast input, the middleware's node teardown never returned, and a
+# node that does not end is worse than one that ends without finishing it.
 TEARDOWN_S = 3.0
 
 

@@ -129,7 +129,7 @@ class NodeOutputs:
 
     def publish_written(self) -> None:
         """Publish what the compiled cycle wrote into the plan's slots."""
-        # Once per message: a plain loop (a list of the written ones cost ~0.5 us more).
+        # Once per message: a plain loop (a list of the written ones costs more).
         lengths = self.plan.slots[:, WRITTEN].tolist()
         buffer = self.plan.buffer
         for slot, start, publisher in self._slots:

@@ -120,8 +120,8 @@ def _context():
 
     This process has loaded the package, its compiled kernels and the model (and checked it
     against onnxruntime) for the configuration check, so workers forked from it start at
-    once; a forkserver costs a fresh interpreter loading all that again (~2 s here), longer
-    than a small fleet's work. onnxruntime's thread pools do not survive a fork: where it
+    once; a forkserver costs a fresh interpreter loading all that again, longer than a small
+    fleet's work. onnxruntime's thread pools do not survive a fork: where it
     runs in this process (a model it serves), the workers fork from a fresh single-threaded
     forkserver that preloads the package instead.
     """

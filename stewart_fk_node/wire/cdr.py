@@ -15,8 +15,8 @@
 """
 Little-endian CDR of the node's hot path and the replay tool's messages, with struct.
 
-rosbags' generic serializer takes ~18 us for a PoseStamped and ~25 us for a DiagnosticArray
-here, more than the solve; these fixed layouts take a few us. The node's raw subscription
+rosbags' generic serializer costs more per message than the solve itself for a PoseStamped
+or a DiagnosticArray; these fixed layouts cost a fraction of it. The node's raw subscription
 and serialized pose publishing skip rclpy's message objects likewise (see
 :class:`JointStateReader`). Tests hold the bytes equal to rosbags' and rclpy's.
 """

@@ -83,10 +83,10 @@ def compare_stream(geometry: Geometry, inputs: np.ndarray,
 
     Every method solves cycle k before any solves cycle k + 1, in a new random order each
     cycle, so a change in the machine's speed, and the cold caches after a heavier method, hit
-    all methods alike: run one method's whole stream after another's and the medians differed
-    by 10-15 % between rounds here, more than the methods do; a fixed rotation made one method
-    always follow scipy (2x its median). The first ``warmup`` cycles (the cold start) are not
-    timed.
+    all methods alike: run one method's whole stream after another's and the medians differ
+    between rounds by more than the methods do; a fixed rotation would make one method always
+    follow scipy and pay for its cold caches. The first ``warmup`` cycles (the cold start) are
+    not timed.
     """
     # Rows of a float64 array, as the node's reader hands the solver its input.
     stream = list(np.array(inputs, dtype=float))
@@ -357,8 +357,8 @@ def table5_section(geometry: Geometry, trajectory: str, seconds: float, rounds: 
     }
     stats = compare_stream(geometry, inputs, makers, rounds)
     if with_scipy:
-        # On its own: interleaved, its ~400 us per cycle left the next method's caches cold
-        # (p99 12 -> 29 us); at a 60-70x gap its drift does not matter.
+        # On its own: interleaved, its long cycles leave the next method's caches cold (the
+        # others' p99 grows); at its gap to them the machine's drift does not matter.
         stats.update(compare_stream(geometry, inputs, {
             'scipy.optimize.root hybr': lambda: _Scipy(geometry, TOLERANCE_M)}, rounds))
     ours = stats['ours (threshold 1e-3 m)']['median_us']
@@ -438,7 +438,7 @@ def branch_section(trials: int, seed: int) -> str:
     wide = Geometry(paper.base_points, paper.platform_points, paper.home_lengths,
                     np.array([-3.0, -1.5, -3.0, -3.0, -3.0, -3.0]),
                     np.array([3.0, 1.5, 3.0, 3.0, 3.0, 3.0]))
-    beyond = np.array([0.7, 0.7, 0.9, 0.5, 0.5, 0.3])  # rad, m: up to ~40 deg, 0.5 m
+    beyond = np.array([0.7, 0.7, 0.9, 0.5, 0.5, 0.3])  # rad, m: up to 40-52 deg, 0.3-0.5 m
     rows = []
     for label, far in (('both poses in the paper workspace', False),
                        ('target up to 40 deg / 0.5 m beyond it', True)):
