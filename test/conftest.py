@@ -15,6 +15,7 @@
 """Shared fixtures: a private ROS_DOMAIN_ID for every test that starts DDS participants."""
 
 import fcntl
+import functools
 import os
 import tempfile
 
@@ -64,6 +65,18 @@ def graph(ros_domain_id):
     harness = Harness(ros_domain_id)
     yield harness
     harness.close()
+
+
+@pytest.fixture
+def make_node(graph):
+    """
+    Return a factory of nodes in the test's graph.
+
+    ``make_node(namespace='', params_file=None, **params)`` adds a StewartFKNode with these
+    parameter overrides (dotted names) and returns it (see ``ros_harness.start_node``).
+    """
+    from ros_harness import start_node
+    return functools.partial(start_node, graph)
 
 
 @pytest.fixture

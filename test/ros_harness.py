@@ -110,12 +110,20 @@ def pose_vector(msg):
     return [roll, pitch, yaw, p.x, p.y, p.z]
 
 
-def start_node(graph, **params):
-    """Add a StewartFKNode with these parameters (dotted names) to the harness."""
+def start_node(graph, namespace='', params_file=None, **params):
+    """
+    Add a StewartFKNode to the harness (the ``make_node`` fixture's factory).
+
+    :param namespace: the node's namespace ('' for the root).
+    :param params_file: a ``--params-file`` the node is started with, as from the command line.
+    :param params: parameter overrides by dotted name.
+    """
     from rclpy.parameter import Parameter
     from stewart_fk_node.ros.node import StewartFKNode
     overrides = [Parameter(k, value=v) for k, v in params.items()]
-    return graph.add(StewartFKNode(context=graph.context, parameter_overrides=overrides))
+    cli_args = ['--ros-args', '--params-file', params_file] if params_file else None
+    return graph.add(StewartFKNode(context=graph.context, namespace=namespace,
+                                   cli_args=cli_args, parameter_overrides=overrides))
 
 
 class RunningNode(NamedTuple):

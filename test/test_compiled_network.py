@@ -78,8 +78,8 @@ def test_another_graph_runs_through_onnxruntime(trained, tmp_path):
 def test_a_compiled_network_that_differs_from_onnxruntime_is_not_used(trained):
     compiled, _ = load_initial_guess(trained, paper_preset())
     compiled.packed[-1] += 1e-6  # the last output offset: one weight off by a micron
-    from stewart_fk_node.guess.network import _checked
-    guess = _checked(compiled, paper_preset())
+    from stewart_fk_node.guess.network import held_to_reference
+    guess = held_to_reference(compiled, paper_preset())
     assert isinstance(guess, NetworkGuess)
     assert 'differs from onnxruntime by' in guess.reference_note
     assert 'onnxruntime serves' in guess.reference_note
@@ -156,7 +156,7 @@ def test_without_onnxruntime_the_check_is_skipped_and_another_graph_refused(
         trained, tmp_path, monkeypatch):
     import onnx
     from stewart_fk_node.guess import network
-    monkeypatch.setattr(network, '_CHECKED', {})  # no verdict kept from another test
+    network.forget_checks()  # no verdict kept from another test
     monkeypatch.setitem(sys.modules, 'onnxruntime', None)  # as where it is not installed
     assert not network.onnxruntime_installed()
     guess, note = load_initial_guess(trained, paper_preset())
@@ -180,7 +180,7 @@ def test_a_verdict_kept_in_the_file_spares_the_probe_while_the_weights_are_the_s
     import shutil
     from stewart_fk_node.guess import network
     from stewart_fk_node.tools.train import keep_verdict
-    monkeypatch.setattr(network, '_CHECKED', {})
+    network.forget_checks()
     bundled, _ = load_initial_guess('', paper_preset())  # its verdict shipped with it
     assert bundled.checked_by == 'the model file' and bundled.reference_note == ''
     kept = json.loads(bundled.metadata[network.META_CHECK])
@@ -192,7 +192,7 @@ def test_a_verdict_kept_in_the_file_spares_the_probe_while_the_weights_are_the_s
     path = str(tmp_path / 'model.onnx')
     shutil.copy(trained, path)
     assert 'kept in the file' in keep_verdict(path, paper_preset())  # as stewart_fk_train does
-    monkeypatch.setattr(network, '_CHECKED', {})
+    network.forget_checks()
     assert load_initial_guess(path, paper_preset())[0].checked_by == 'the model file'
     # Other weights under the same verdict: it is not about them, the probe runs.
     import onnx
@@ -201,6 +201,6 @@ def test_a_verdict_kept_in_the_file_spares_the_probe_while_the_weights_are_the_s
     weights.double_data[:] = [v + 1e-3 for v in onnx.numpy_helper.to_array(weights)]
     weights.ClearField('raw_data')
     onnx.save(model, path)
-    monkeypatch.setattr(network, '_CHECKED', {})
+    network.forget_checks()
     guess, _ = load_initial_guess(path, paper_preset())
     assert guess.checked_by == 'the probe' and guess.reference_note == ''

@@ -202,7 +202,7 @@ def test_monitor_renews_a_bad_c():
     disp, _ = sample('eq23', geometry, np.arange(0.0, 0.1, 0.002))
     solver.solve(disp[0])
     # Spoil the carried C (x 3): its first simplified step overshoots, eq. (18) fails.
-    solver._engine.cols *= 3.0
+    solver.kernel_arrays.cols[:] *= 3.0
     before = np.array(solver.previous_pose)
     result = solver.solve(disp[5])
     assert result.success

@@ -21,7 +21,7 @@ from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, TwistStamp
 import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
-from ros_harness import joint_state, pose_vector, start_node
+from ros_harness import joint_state, pose_vector
 from stewart_fk_node.core import inverse_kinematics, paper_preset
 from stewart_fk_node.core.trajectories import sample
 from stewart_fk_node.cycle.fast_path import (CycleKind, names_pattern, RUN_MISS, RUN_WRITTEN,
@@ -136,26 +136,26 @@ def _same_message(name, fast, general):
         assert error <= TWIST_RTOL * np.linalg.norm(np.concatenate(reference)) + 1e-15
 
 
-def test_serialized_path_gives_the_general_paths_outputs_and_counts(graph):
-    fast = start_node(graph, **{'input.length_stddev': [1e-5, 2e-5, 1e-5, 3e-5, 1e-5, 2e-5]})
-    general = start_node(graph, **{'input.length_stddev': [1e-5, 2e-5, 1e-5, 3e-5, 1e-5, 2e-5]})
-    general._serialized.run = lambda raw, receipt_ns=-1: RUN_MISS  # never the compiled call
+def test_serialized_path_gives_the_general_paths_outputs_and_counts(graph, make_node):
+    fast = make_node(**{'input.length_stddev': [1e-5, 2e-5, 1e-5, 3e-5, 1e-5, 2e-5]})
+    general = make_node(**{'input.length_stddev': [1e-5, 2e-5, 1e-5, 3e-5, 1e-5, 2e-5]})
+    general.serialized_cycle.run = lambda raw, receipt_ns=-1: RUN_MISS  # never the compiled call
     taken = []
-    run = fast._serialized.run
+    run = fast.serialized_cycle.run
 
     def counted(raw, receipt_ns=-1):
         out = run(raw, receipt_ns)
         taken.append(out is RUN_WRITTEN)
         return out
 
-    fast._serialized.run = counted
+    fast.serialized_cycle.run = counted
     outputs = {id(node): _capture(node) for node in (fast, general)}
     messages = _messages()
     for k, raw in enumerate(messages):
         before = {id(node): {name: len(out) for name, out in outputs[id(node)].items()}
                   for node in (fast, general)}
-        fast._on_joint_state(raw)
-        general._on_joint_state(raw)
+        fast.on_joint_state(raw)
+        general.on_joint_state(raw)
         for name in OUTPUTS:
             new = [outputs[id(node)][name][before[id(node)][name]:] for node in (fast, general)]
             assert len(new[0]) == len(new[1]), f'message {k}: {name} published {new}'
@@ -303,11 +303,11 @@ def test_the_compiled_cycle_takes_the_cycle_arrays_in_their_order(cycle):
             CompiledCycle(tuple(wrong))
 
 
-def test_names_changed_while_an_optional_output_was_subscribed(graph):
+def test_names_changed_while_an_optional_output_was_subscribed(graph, make_node):
     # Names that change change the leg order, and the compiled way must not read the old
     # names in the new order, whichever outputs are wanted meanwhile.
     geometry = paper_preset()
-    node = start_node(graph)
+    node = make_node()
     published = []
     node.outputs.pose.publish = published.append
     pose = np.array([0.02, -0.01, 0.03, 0.01, 0.02, 0.21])
@@ -318,13 +318,13 @@ def test_names_changed_while_an_optional_output_was_subscribed(graph):
         by_name = dict(zip(NAMES, lengths))
         return serialize_message(joint_state(names, [by_name[n] for n in names], sec=sec))
 
-    node._on_joint_state(message(NAMES, 1))
-    node._on_joint_state(message(NAMES, 2))
+    node.on_joint_state(message(NAMES, 1))
+    node.on_joint_state(message(NAMES, 2))
     node.outputs.plan.want('stats', True)  # a subscriber came
-    node._on_joint_state(message([NAMES[k] for k in order], 3))
+    node.on_joint_state(message([NAMES[k] for k in order], 3))
     node.outputs.plan.want('stats', False)  # ... and went
-    node._on_joint_state(message(NAMES, 4))
-    node._on_joint_state(message(NAMES, 5))
+    node.on_joint_state(message(NAMES, 4))
+    node.on_joint_state(message(NAMES, 5))
     assert len(published) == 5
     for data in published:
         np.testing.assert_allclose(pose_vector(deserialize_message(data, PoseStamped)), pose,

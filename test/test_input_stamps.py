@@ -26,7 +26,7 @@ import numpy as np
 import pytest
 from rclpy.clock import ClockType
 from rclpy.serialization import serialize_message
-from ros_harness import joint_state, start_node, values
+from ros_harness import joint_state, values
 from rosgraph_msgs.msg import Clock
 from stewart_fk_node.core import paper_preset
 from stewart_fk_node.core.trajectories import sample
@@ -97,16 +97,16 @@ def _drive(graph, pub, count, stamp=lambda k: (0, 0), period_s=0.002):
 
 
 @pytest.mark.slow
-def test_an_unstamped_driver_gets_poses_stamped_on_arrival_and_diagnostics_ok(graph):
-    node = start_node(graph, **{'diagnostics.period': 0.25})
-    run, compiled = node._serialized.run, []
+def test_an_unstamped_driver_gets_poses_stamped_on_arrival_and_diagnostics_ok(graph, make_node):
+    node = make_node(**{'diagnostics.period': 0.25})
+    run, compiled = node.serialized_cycle.run, []
 
     def counted(raw, receipt_ns=-1):
         out = run(raw, receipt_ns)
         compiled.append(out is RUN_WRITTEN)
         return out
 
-    node._serialized.run = counted
+    node.serialized_cycle.run = counted
     arrivals = []  # (pose stamp ns, the probe's clock when the pose came)
     clock = graph.probe.get_clock()
     graph.probe.create_subscription(PoseStamped, 'platform_pose', lambda msg: arrivals.append(
@@ -150,8 +150,8 @@ def test_header_mode_keeps_the_zero_stamps_and_counts_them_repeated(graph, runni
     assert sum(int(values(s)['stamps_repeated']) for s in running) >= 180
 
 
-def test_receipt_mode_stamps_a_stamped_driver_on_arrival_with_sim_time(graph):
-    node = start_node(graph, **{'input.stamp': 'receipt', 'use_sim_time': True})
+def test_receipt_mode_stamps_a_stamped_driver_on_arrival_with_sim_time(graph, make_node):
+    node = make_node(**{'input.stamp': 'receipt', 'use_sim_time': True})
     assert node.get_clock().clock_type == ClockType.ROS_TIME
     clock_pub = graph.probe.create_publisher(Clock, '/clock', 10)
     poses = graph.poses()

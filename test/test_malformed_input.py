@@ -28,7 +28,7 @@ import numpy as np
 import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message, serialize_message
-from ros_harness import joint_state, start_node
+from ros_harness import joint_state
 from sensor_msgs.msg import JointState
 from stewart_fk_node.core import inverse_kinematics, paper_preset
 
@@ -71,8 +71,8 @@ def rclpy_decodes(raw):
 
 @pytest.mark.slow
 @pytest.mark.parametrize('shape', SHAPES)
-def test_the_node_refuses_exactly_what_rclpy_refuses(graph, shape):
-    node = start_node(graph)
+def test_the_node_refuses_exactly_what_rclpy_refuses(graph, make_node, shape):
+    node = make_node()
     published = []
     node.outputs.pose.publish = published.append  # the bytes the node would send
     good = _valid(*shape)
@@ -83,24 +83,24 @@ def test_the_node_refuses_exactly_what_rclpy_refuses(graph, shape):
         raw = mutate(good)
         malformed = stats.rejected.get('malformed', 0)
         before = len(published)
-        node._on_joint_state(raw)
+        node.on_joint_state(raw)
         counted = stats.rejected.get('malformed', 0) > malformed
         decodes = rclpy_decodes(raw)
         refused += not decodes
         if counted == decodes or (not decodes and len(published) > before):
             disagree.append(raw)
         before = len(published)
-        node._on_joint_state(good)  # keeps the compiled path armed, and must be answered
+        node.on_joint_state(good)  # keeps the compiled path armed, and must be answered
         answered += len(published) == before + 1
     assert disagree == []
     assert refused > 100 and answered == len(made)
 
 
 @pytest.mark.slow
-def test_raw_bytes_through_dds_publish_no_pose_rclpy_cannot_decode(graph):
+def test_raw_bytes_through_dds_publish_no_pose_rclpy_cannot_decode(graph, make_node):
     # As a driver would send them: each payload made from a message stamped its own second,
     # then a valid one stamped (1, its index); every pose maps back to what it answers.
-    node = start_node(graph)
+    node = make_node()
     poses = graph.poses()
     pub = graph.probe.create_publisher(JointState, 'joint_states',
                                        QoSProfile(depth=1000,
@@ -156,25 +156,25 @@ def _cut_bag(path, raw, whole):
 
 
 @pytest.mark.parametrize('missing', [3, 2, 1], ids=['153', '154', '155'])
-def test_a_message_cut_inside_its_effort_count_is_refused_on_every_path(graph, tmp_path,
+def test_a_message_cut_inside_its_effort_count_is_refused_on_every_path(graph, make_node, tmp_path,
                                                                         missing):
     from stewart_fk_node.cycle.replay_batch import CycleBatch
     from stewart_fk_node.tools.replay_main import main as replay_main
     raw = CUT + b'\0' * (3 - missing)
     whole = CUT + b'\0' * 3
     assert len(raw) == 156 - missing and not rclpy_decodes(raw) and rclpy_decodes(whole)
-    node = start_node(graph)
+    node = make_node()
     published = []
     node.outputs.pose.publish = published.append
     stats = node.pipeline.stats
     for _ in range(3):
-        node._on_joint_state(whole)  # the first goes the general way and arms the compiled one
-    assert len(published) == 3 and node._serialized.armed_layout() is not None
+        node.on_joint_state(whole)  # the first goes the general way and arms the compiled one
+    assert len(published) == 3 and node.serialized_cycle.armed_layout() is not None
     # Many messages per compiled call (the replay's): it stops before the cut one.
-    run = CycleBatch(node._serialized, 8).run([whole, raw, whole], [-1] * 3)
+    run = CycleBatch(node.serialized_cycle, 8).run([whole, raw, whole], [-1] * 3)
     assert (run.count, run.missed) == (1, True)
     malformed = stats.rejected.get('malformed', 0)
-    node._on_joint_state(raw)  # the compiled path's turn, armed for this layout
+    node.on_joint_state(raw)  # the compiled path's turn, armed for this layout
     assert stats.rejected.get('malformed', 0) == malformed + 1 and len(published) == 3
     # A bag holding it: refused with one line naming it, nothing written.
     _cut_bag(tmp_path / 'in', raw, whole)

@@ -144,7 +144,7 @@ def test_training_command_reproduces_the_bundled_model(tmp_path, monkeypatch):
     # The kept verdict names the weights by their hash: the same on this CPU only; each
     # file's is about its own weights.
     for guess in (again, bundled):
-        monkeypatch.setattr(network, '_CHECKED', {})  # none checked in this process
+        network.forget_checks()  # none checked in this process
         compiled, _ = load_initial_guess(guess.path, paper_preset())
         assert compiled.checked_by == 'the model file'
         assert json.loads(guess.metadata.pop(META_CHECK))['max_relative_difference'] <= 1e-9

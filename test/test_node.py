@@ -28,7 +28,7 @@ from rcl_interfaces.srv import SetParameters
 from rclpy.clock import ClockType
 from rclpy.qos import qos_profile_sensor_data, ReliabilityPolicy
 from rclpy.serialization import serialize_message
-from ros_harness import joint_state, pose_vector, start_node, values
+from ros_harness import joint_state, pose_vector, values
 from stewart_fk_node.core import inverse_kinematics, paper_preset
 
 
@@ -61,8 +61,8 @@ def test_names_in_another_order_and_length_mode(graph, running_node):
 
 @pytest.mark.parametrize('reliability', [ReliabilityPolicy.RELIABLE,
                                          ReliabilityPolicy.BEST_EFFORT])
-def test_reliable_and_best_effort_drivers_connect(graph, reliability):
-    start_node(graph)
+def test_reliable_and_best_effort_drivers_connect(graph, make_node, reliability):
+    make_node()
     poses = graph.poses()
     pub = graph.publisher(reliability)
     graph.wait_for_subscriber(pub)
@@ -93,8 +93,8 @@ def _bad_message(kind, good):
 
 
 @pytest.mark.parametrize('kind', sorted(BAD_INPUTS))
-def test_bad_input_publishes_nothing_and_is_counted(graph, kind):
-    start_node(graph, **{'diagnostics.period': 0.2})
+def test_bad_input_publishes_nothing_and_is_counted(graph, make_node, kind):
+    make_node(**{'diagnostics.period': 0.2})
     poses = graph.poses()
     diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
     stats = graph.collect(DiagnosticArray, 'stewart_fk_node/solver_stats')
@@ -125,7 +125,7 @@ def test_bad_input_publishes_nothing_and_is_counted(graph, kind):
     assert re.search(rf'0 failed, 1 rejected of \d inputs \({reason}\): ', warned[0].message)
 
 
-def test_corrupted_bytes_never_raise_and_publish_only_exact_poses(graph):
+def test_corrupted_bytes_never_raise_and_publish_only_exact_poses(graph, make_node):
     # 3,000 seeded corruptions of a valid message straight into the subscription callback
     # (bit flips, cuts, spliced garbage): the callback never raises, and every pose it
     # publishes solves the input as rmw's own deserializer reads the same bytes.
@@ -133,7 +133,7 @@ def test_corrupted_bytes_never_raise_and_publish_only_exact_poses(graph):
     from geometry_msgs.msg import PoseStamped
     from rclpy.serialization import deserialize_message
     from sensor_msgs.msg import JointState
-    node = start_node(graph)
+    node = make_node()
     published = []
     node.outputs.pose.publish = published.append  # the bytes the node would send
     rng = random.Random(11)
@@ -152,7 +152,7 @@ def test_corrupted_bytes_never_raise_and_publish_only_exact_poses(graph):
             at = rng.randrange(len(raw))
             raw[at:at] = bytes(rng.randrange(256) for _ in range(rng.randint(1, 16)))
         before = len(published)
-        node._on_joint_state(bytes(raw))
+        node.on_joint_state(bytes(raw))
         if len(published) > before:
             solved.append((bytes(raw), published[-1]))
     assert len(solved) > 100  # many corruptions hit only padding, the stamp or a value
@@ -166,10 +166,10 @@ def test_corrupted_bytes_never_raise_and_publish_only_exact_poses(graph):
     assert node.pipeline.stats.snapshot().rejected_by_reason['malformed'] > 0
 
 
-def test_big_endian_input_is_solved(graph):
+def test_big_endian_input_is_solved(graph, make_node):
     # The fast reader takes little-endian CDR; others go through rmw's deserializer.
     from rosbags.typesys import get_typestore, Stores
-    start_node(graph)
+    make_node()
     poses = graph.poses()
     pub = graph.publisher()
     graph.wait_for_subscriber(pub)
@@ -187,8 +187,8 @@ def test_big_endian_input_is_solved(graph):
     np.testing.assert_allclose(pose_vector(poses[0]), POSE, atol=1e-6)
 
 
-def test_non_converging_solve_is_a_failure(graph):
-    start_node(graph, **{'solver.max_iterations': 1, 'diagnostics.period': 0.2})
+def test_non_converging_solve_is_a_failure(graph, make_node):
+    make_node(**{'solver.max_iterations': 1, 'diagnostics.period': 0.2})
     poses = graph.poses()
     stats = graph.collect(DiagnosticArray, 'stewart_fk_node/solver_stats')
     diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
@@ -220,8 +220,8 @@ def _set(graph, name, value, type_):
     return future.result().results[0]
 
 
-def test_parameter_set_and_refusal_through_the_service(graph):
-    node = start_node(graph)
+def test_parameter_set_and_refusal_through_the_service(graph, make_node):
+    node = make_node()
     ok = _set(graph, 'solver.threshold', 5e-4, ParameterType.PARAMETER_DOUBLE)
     assert ok.successful
     assert node.pipeline.solver.threshold_m == 5e-4
@@ -241,8 +241,8 @@ def test_parameter_set_and_refusal_through_the_service(graph):
     ('frame_id', 'other', ParameterType.PARAMETER_STRING),
     ('solver.threshold', 'big', ParameterType.PARAMETER_STRING),
 ])
-def test_the_refusals_are_those_the_readme_shows(graph, name, value, type_):
-    start_node(graph)
+def test_the_refusals_are_those_the_readme_shows(graph, make_node, name, value, type_):
+    make_node()
     refused = _set(graph, name, value, type_)
     assert not refused.successful
     readme = open(os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
@@ -250,8 +250,8 @@ def test_the_refusals_are_those_the_readme_shows(graph, name, value, type_):
     assert f'Setting parameter failed: {refused.reason}\n' in readme, refused.reason
 
 
-def test_parameters_the_node_does_not_own_pass_through(graph):
-    node = start_node(graph)
+def test_parameters_the_node_does_not_own_pass_through(graph, make_node):
+    node = make_node()
     ok = _set(graph, 'use_sim_time', True, ParameterType.PARAMETER_BOOL)
     assert ok.successful, ok.reason
     assert node.get_parameter('use_sim_time').value is True
@@ -259,8 +259,8 @@ def test_parameters_the_node_does_not_own_pass_through(graph):
     assert node.get_clock().ros_time_is_active  # /clock drives it now
 
 
-def test_threshold_change_takes_effect_next_cycle(graph):
-    start_node(graph)
+def test_threshold_change_takes_effect_next_cycle(graph, make_node):
+    make_node()
     stats = graph.collect(DiagnosticArray, 'stewart_fk_node/solver_stats')
     pub = graph.publisher()
     graph.wait_for_subscriber(pub)
@@ -273,9 +273,9 @@ def test_threshold_change_takes_effect_next_cycle(graph):
     assert values(stats[1].status[0])['threshold_m'] == '0.002'
 
 
-def test_diagnostics_content_and_stale(graph):
-    start_node(graph, **{'diagnostics.period': 0.2, 'diagnostics.stale_timeout': 0.3,
-                         'diagnostics.hardware_id': 'rig_7'})
+def test_diagnostics_content_and_stale(graph, make_node):
+    make_node(**{'diagnostics.period': 0.2, 'diagnostics.stale_timeout': 0.3,
+                 'diagnostics.hardware_id': 'rig_7'})
     diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
     pub = graph.publisher()
     graph.wait_for_subscriber(pub)
@@ -307,8 +307,8 @@ def test_diagnostics_content_and_stale(graph):
                             timeout=3.0)
 
 
-def test_network_guess_counted_on_cold_start(graph):
-    start_node(graph, **{'diagnostics.period': 0.2})
+def test_network_guess_counted_on_cold_start(graph, make_node):
+    make_node(**{'diagnostics.period': 0.2})
     diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
     stats = graph.collect(DiagnosticArray, 'stewart_fk_node/solver_stats')
     pub = graph.publisher()
@@ -320,8 +320,8 @@ def test_network_guess_counted_on_cold_start(graph):
                                         for d in diagnostics))
 
 
-def test_sensor_data_qos_used_for_input(graph):
-    start_node(graph)
+def test_sensor_data_qos_used_for_input(graph, make_node):
+    make_node()
     infos = graph.probe.get_subscriptions_info_by_topic('joint_states')
     assert graph.spin_until(lambda: graph.probe.get_subscriptions_info_by_topic(
         'joint_states'))
@@ -329,9 +329,9 @@ def test_sensor_data_qos_used_for_input(graph):
     assert infos[0].qos_profile.reliability == qos_profile_sensor_data.reliability
 
 
-def test_model_for_another_geometry_warns_and_falls_back_to_the_centre(graph):
+def test_model_for_another_geometry_warns_and_falls_back_to_the_centre(graph, make_node):
     from stewart_fk_node.core import symmetric_geometry
-    start_node(graph, **{'geometry.home_length': 0.75, 'diagnostics.period': 0.2})
+    make_node(**{'geometry.home_length': 0.75, 'diagnostics.period': 0.2})
     diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
     stats = graph.collect(DiagnosticArray, 'stewart_fk_node/solver_stats')
     poses = graph.poses()
@@ -348,11 +348,11 @@ def test_model_for_another_geometry_warns_and_falls_back_to_the_centre(graph):
     assert 'trained for geometry' in warn.message
 
 
-def test_pose_with_covariance_from_the_leg_noise(graph):
+def test_pose_with_covariance_from_the_leg_noise(graph, make_node):
     from geometry_msgs.msg import PoseWithCovarianceStamped
     from stewart_fk_node.core.uncertainty import (length_variances, pose_covariance,
                                                   pose_sensitivity)
-    start_node(graph, **{'input.length_stddev': [1e-4, 2e-4, 1e-4, 2e-4, 1e-4, 3e-4]})
+    make_node(**{'input.length_stddev': [1e-4, 2e-4, 1e-4, 2e-4, 1e-4, 3e-4]})
     covs = graph.collect(PoseWithCovarianceStamped, 'platform_pose_cov')
     pub = graph.publisher()
     graph.wait_for_subscriber(pub)
@@ -369,10 +369,10 @@ def test_pose_with_covariance_from_the_leg_noise(graph):
                                rtol=1e-5, atol=1e-16)
 
 
-def test_twist_from_velocities_and_from_successive_poses(graph):
+def test_twist_from_velocities_and_from_successive_poses(graph, make_node):
     from geometry_msgs.msg import TwistStamped
     from stewart_fk_node.core.uncertainty import pose_sensitivity, twist_from_rates
-    start_node(graph)
+    make_node()
     twists = graph.collect(TwistStamped, 'platform_twist')
     pub = graph.publisher()
     graph.wait_for_subscriber(pub)
@@ -404,8 +404,8 @@ def test_twist_from_velocities_and_from_successive_poses(graph):
     np.testing.assert_allclose(got.angular.z, 0.1, rtol=1e-3)
 
 
-def test_condition_number_in_stats_and_a_warning(graph):
-    start_node(graph, **{'diagnostics.period': 0.2, 'diagnostics.condition_warn': 1.5})
+def test_condition_number_in_stats_and_a_warning(graph, make_node):
+    make_node(**{'diagnostics.period': 0.2, 'diagnostics.condition_warn': 1.5})
     stats = graph.collect(DiagnosticArray, 'stewart_fk_node/solver_stats')
     diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
     pub = graph.publisher()
@@ -422,8 +422,8 @@ def test_condition_number_in_stats_and_a_warning(graph):
     assert graph.spin_until(warned, timeout=5.0)
 
 
-def test_auto_threshold_switched_on_at_run_time(graph):
-    node = start_node(graph, **{'diagnostics.period': 0.2})
+def test_auto_threshold_switched_on_at_run_time(graph, make_node):
+    node = make_node(**{'diagnostics.period': 0.2})
     diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
     client = graph.probe.create_client(SetParameters, 'stewart_fk_node/set_parameters')
     assert client.wait_for_service(timeout_sec=5.0)
@@ -438,10 +438,10 @@ def test_auto_threshold_switched_on_at_run_time(graph):
                                         for d in diagnostics))
 
 
-def test_jumps_counted_in_stats_and_diagnostics(graph):
+def test_jumps_counted_in_stats_and_diagnostics(graph, make_node):
     # A ratio below 1 makes the branch guard fire on any motion (the core tests show it never
     # does at the default on the paper's motions); every pose is still published.
-    start_node(graph, **{'diagnostics.period': 0.2, 'solver.branch_guard_ratio': 0.5})
+    make_node(**{'diagnostics.period': 0.2, 'solver.branch_guard_ratio': 0.5})
     stats = graph.collect(DiagnosticArray, 'stewart_fk_node/solver_stats')
     diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
     poses = graph.poses()
@@ -466,9 +466,9 @@ def test_jumps_counted_in_stats_and_diagnostics(graph):
 TF_INSTALLED = importlib.util.find_spec('tf2_msgs') is not None
 
 
-def test_the_node_creates_exactly_the_documented_topics(graph):
+def test_the_node_creates_exactly_the_documented_topics(graph, make_node):
     from stewart_fk_node.params.topics import TOPICS
-    start_node(graph)
+    make_node()
     standard = {'/rosout', '/parameter_events'}
 
     def resolved(name):
@@ -487,13 +487,13 @@ def test_the_node_creates_exactly_the_documented_topics(graph):
     assert graph.spin_until(lambda: found() == expected), found() ^ expected
 
 
-def test_the_standard_qos_overrides_set_the_input_and_outputs(graph):
-    node = start_node(graph, **{
+def test_the_standard_qos_overrides_set_the_input_and_outputs(graph, make_node):
+    node = make_node(**{
         'qos_overrides./joint_states.subscription.reliability': 'reliable',
         'qos_overrides./joint_states.subscription.depth': 7,
         'qos_overrides./platform_pose.publisher.depth': 3})
-    assert node._subscription.qos_profile.reliability == ReliabilityPolicy.RELIABLE
-    assert node._subscription.qos_profile.depth == 7
+    assert node.input_subscription.qos_profile.reliability == ReliabilityPolicy.RELIABLE
+    assert node.input_subscription.qos_profile.depth == 7
     assert node.outputs.pose.qos_profile.depth == 3
     assert graph.spin_until(lambda: graph.probe.get_subscriptions_info_by_topic(
         '/joint_states'))
@@ -528,10 +528,10 @@ def test_an_aggregate_joint_state_with_other_joints_when_asked(graph, running_no
 
 
 @pytest.mark.timing
-def test_markers_draw_the_legs_of_the_solved_pose_at_a_viewers_rate(graph):
+def test_markers_draw_the_legs_of_the_solved_pose_at_a_viewers_rate(graph, make_node):
     from stewart_fk_node.core.kinematics import platform_joints
     from visualization_msgs.msg import Marker, MarkerArray
-    start_node(graph)
+    make_node()
     markers = graph.collect(MarkerArray, 'stewart_fk_node/markers')
     poses = graph.poses()
     pub = graph.publisher()

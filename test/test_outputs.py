@@ -106,12 +106,11 @@ def test_no_estimate_is_written_at_a_singular_pose():
     assert plan.written() == {}
 
 
-def test_the_general_way_publishes_no_estimate_at_a_singular_pose(graph):
-    from ros_harness import start_node
+def test_the_general_way_publishes_no_estimate_at_a_singular_pose(graph, make_node):
     from stewart_fk_node.core import paper_preset
     from stewart_fk_node.core.results import warm_result
     from stewart_fk_node.pipeline import Cycle
-    node = start_node(graph)
+    node = make_node()
     published = []
     outputs = node.outputs
     outputs.cov.publish = outputs.twist.publish = published.append

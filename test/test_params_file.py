@@ -41,8 +41,11 @@ def _rclpy_overrides(path, namespace):
     context = rclpy.Context()
     rclpy.init(context=context, args=['x', '--ros-args', '--params-file', path])
     try:
-        node = Node('stewart_fk_node', namespace=namespace, context=context)
-        overrides = {name: p.value for name, p in node._parameter_overrides.items()}
+        # Declared from the overrides: what the node was given, through the public API.
+        node = Node('stewart_fk_node', namespace=namespace, context=context,
+                    automatically_declare_parameters_from_overrides=True)
+        overrides = {name: p.value for name, p in node.get_parameters_by_prefix('').items()
+                     if name != 'use_sim_time'}  # every node declares it
         node.destroy_node()
         return overrides
     finally:

@@ -27,7 +27,7 @@ import numpy as np
 import pytest
 from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
-from ros_harness import Harness, joint_state, pose_vector, start_node, values
+from ros_harness import Harness, joint_state, pose_vector, values
 from stewart_fk_node.core import inverse_kinematics, paper_preset
 from stewart_fk_node.core.trajectories import sample
 from stewart_fk_node.guess.network import load_initial_guess
@@ -86,8 +86,8 @@ def test_the_fuzz_checker_reports_what_must_not_be_published(pipeline, found):
     assert report.problem_count > 0 and any(found in text for text in report.problems)
 
 
-def test_stamps_backwards_and_repeated_are_solved_and_counted(graph):
-    start_node(graph, **{'diagnostics.period': 0.3})
+def test_stamps_backwards_and_repeated_are_solved_and_counted(graph, make_node):
+    make_node(**{'diagnostics.period': 0.3})
     poses = graph.poses()
     diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
     pub = graph.publisher()
@@ -106,8 +106,8 @@ def test_stamps_backwards_and_repeated_are_solved_and_counted(graph):
     assert graph.spin_until(warned, timeout=5.0)
 
 
-def test_driver_stops_and_comes_back(graph):
-    start_node(graph, **{'diagnostics.period': 0.2, 'diagnostics.stale_timeout': 0.3})
+def test_driver_stops_and_comes_back(graph, make_node):
+    make_node(**{'diagnostics.period': 0.2, 'diagnostics.stale_timeout': 0.3})
     poses = graph.poses()
     diagnostics = graph.collect(DiagnosticArray, '/diagnostics')
     pub = graph.publisher()
@@ -130,8 +130,8 @@ def test_driver_stops_and_comes_back(graph):
                                         for d in diagnostics[n:]), timeout=5.0)
 
 
-def test_parameter_changes_at_full_rate(graph):
-    node = start_node(graph, **{'input.queue_depth': 1000})
+def test_parameter_changes_at_full_rate(graph, make_node):
+    node = make_node(**{'input.queue_depth': 1000})
     poses = graph.poses()
     pub = graph.publisher()
     graph.wait_for_subscriber(pub)

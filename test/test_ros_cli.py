@@ -39,7 +39,6 @@ from ros_harness import joint_state, pose_vector
 from stewart_fk_node.core import inverse_kinematics
 from stewart_fk_node.params.table import BY_NAME
 from stewart_fk_node.params.topics import TRAJECTORY_NAMES
-from stewart_fk_node.ros.node import StewartFKNode
 from stewart_fk_node.ros.node_main import main as node_main
 from stewart_fk_node.ros.sim import SimNode
 import yaml
@@ -76,14 +75,8 @@ def _dump(graph, node_name):
     return {node_name: {'ros__parameters': tree}}
 
 
-def _node(graph, namespace='', params_file=None):
-    cli_args = ['--ros-args', '--params-file', params_file] if params_file else None
-    return graph.add(StewartFKNode(context=graph.context, namespace=namespace,
-                                   cli_args=cli_args))
-
-
-def test_every_parameter_answers_a_request_for_all_of_them(graph):
-    node = _node(graph, '/robot1')
+def test_every_parameter_answers_a_request_for_all_of_them(graph, make_node):
+    node = make_node('/robot1')
     dumped = _dump(graph, '/robot1/stewart_fk_node')['/robot1/stewart_fk_node']
     params = dumped['ros__parameters']
     assert params['cpu_affinity'] == [] and params['geometry']['base_points'] == []
@@ -92,12 +85,12 @@ def test_every_parameter_answers_a_request_for_all_of_them(graph):
     assert not refused.successful and 'read-only' in refused.reason
 
 
-def test_a_dump_loads_back_under_its_namespace(graph, tmp_path, capsys):
-    _node(graph, '/robot1', EXAMPLE)
+def test_a_dump_loads_back_under_its_namespace(graph, make_node, tmp_path, capsys):
+    make_node('/robot1', EXAMPLE)
     dump = _dump(graph, '/robot1/stewart_fk_node')
     path = tmp_path / 'dump.yaml'
     path.write_text(yaml.dump(dump, default_flow_style=False))  # as ros2 param dump writes
-    again = _node(graph, '/robot1', str(path))
+    again = make_node('/robot1', str(path))
     assert again.pipeline.joint_names == [f'actuator_{i + 1}' for i in range(6)]
     first = dump['/robot1/stewart_fk_node']['ros__parameters']
     assert _dump(graph, '/robot1/stewart_fk_node')['/robot1/stewart_fk_node'][
@@ -125,14 +118,14 @@ def _launch_defaults():
 
 @pytest.mark.slow
 @pytest.mark.parametrize('trajectory', ['launch', 'default'] + sorted(TRAJECTORY_NAMES))
-def test_a_namespaced_node_and_sim_run_the_platform_of_the_file(graph, trajectory):
+def test_a_namespaced_node_and_sim_run_the_platform_of_the_file(graph, make_node, trajectory):
     # What `ros2 launch ... params_file:=own_platform_example.yaml namespace:=robot1
     # with_sim:=true` starts: both under /robot1, the sim with the launch file's trajectory;
     # and what the Quick start's two `ros2 run` commands start with that file: the sim's
     # default, or any trajectory by name.
     chosen = {'launch': [Parameter('trajectory', value=_launch_defaults()['trajectory'])],
               'default': []}.get(trajectory, [Parameter('trajectory', value=trajectory)])
-    node = _node(graph, '/robot1', EXAMPLE)
+    node = make_node('/robot1', EXAMPLE)
     sim = graph.add(SimNode(context=graph.context, namespace='/robot1', parameter_overrides=[
         Parameter('node_params_file', value=EXAMPLE), Parameter('rate', value=100.0),
         *chosen]))
@@ -145,9 +138,9 @@ def test_a_namespaced_node_and_sim_run_the_platform_of_the_file(graph, trajector
         assert sim.geometry.in_workspace(np.array(pose_vector(pose)))
 
 
-def test_namespaced_nodes_are_told_apart_in_the_diagnostics(graph):
-    _node(graph, '/robot1').set_parameters([Parameter('diagnostics.period', value=0.1)])
-    _node(graph, '/robot2').set_parameters([Parameter('diagnostics.period', value=0.1)])
+def test_namespaced_nodes_are_told_apart_in_the_diagnostics(graph, make_node):
+    make_node('/robot1').set_parameters([Parameter('diagnostics.period', value=0.1)])
+    make_node('/robot2').set_parameters([Parameter('diagnostics.period', value=0.1)])
     arrays = graph.collect(DiagnosticArray, '/diagnostics')
     names = set()
     assert graph.spin_until(lambda: names.update(
@@ -160,13 +153,12 @@ def test_namespaced_nodes_are_told_apart_in_the_diagnostics(graph):
         ('robot2/stewart_fk_node: forward kinematics', 'robot2/stewart_platform')}
 
 
-def test_the_hardware_id_is_the_parameters_when_given_and_stewart_platform_at_the_root(graph):
-    assert _node(graph).hardware_id == 'stewart_platform'
-    node = graph.add(StewartFKNode(context=graph.context, namespace='/lab/robot3',
-                                   parameter_overrides=[
-                                       Parameter('diagnostics.hardware_id', value='rig_7')]))
+def test_the_hardware_id_is_the_parameters_when_given_and_stewart_platform_at_the_root(
+        graph, make_node):
+    assert make_node().hardware_id == 'stewart_platform'
+    node = make_node('/lab/robot3', **{'diagnostics.hardware_id': 'rig_7'})
     assert node.hardware_id == 'rig_7'
-    assert _node(graph, '/lab/robot4').hardware_id == 'lab/robot4/stewart_platform'
+    assert make_node('/lab/robot4').hardware_id == 'lab/robot4/stewart_platform'
 
 
 def _ros2cli_value(text):
@@ -184,8 +176,8 @@ def _ros2cli_value(text):
     return ParameterValue(type=ParameterType.PARAMETER_STRING, string_value=str(value))
 
 
-def test_the_readmes_param_set_commands_are_taken(graph):
-    _node(graph)
+def test_the_readmes_param_set_commands_are_taken(graph, make_node):
+    make_node()
     readme = open(os.path.join(ROOT, 'README.md'), encoding='utf-8').read()
     commands = re.findall(r'^(?:\$ )?ros2 param set (\S+) (\S+) (\S+)(.*)$\n(.*)', readme,
                           re.MULTILINE)
@@ -240,8 +232,8 @@ def test_a_repeated_sigint_ends_quietly(graph, name):
     assert 'Traceback' not in err and 'KeyboardInterrupt' not in err, err
 
 
-def test_the_poses_of_a_namespaced_node_come_from_its_file(graph):
-    node = _node(graph, '/robot1', EXAMPLE)
+def test_the_poses_of_a_namespaced_node_come_from_its_file(graph, make_node):
+    node = make_node('/robot1', EXAMPLE)
     poses = graph.poses('/robot1/platform_pose')
     pub = graph.publisher(topic='/robot1/joint_states')
     graph.wait_for_subscriber(pub)

@@ -18,7 +18,6 @@ import json
 
 import pytest
 from rclpy.parameter import Parameter
-from ros_harness import start_node
 from stewart_fk_node.tools.bag_io import write_joint_state_bag
 from stewart_fk_node.tools.replay_main import main
 from stewart_fk_node.tools.sweep import parse_sweep, recommended, SweepRow
@@ -108,11 +107,11 @@ def test_values_are_read_by_the_parameters_type_as_a_params_file_reads_them(text
 @pytest.mark.parametrize('text', ['solver.tolerance=1.0', 'frame_id=a', 'solver.threshold=big',
                                   'solver.threshold=true', 'solver.max_iterations=1.5',
                                   'solver.max_iterations=0', 'solver.auto_threshold=1'])
-def test_a_refused_value_reads_as_ros2_param_set_refuses_it(graph, text):
+def test_a_refused_value_reads_as_ros2_param_set_refuses_it(graph, make_node, text):
     name, value = text.split('=')
     with pytest.raises(ValueError) as caught:
         parse_sweep(text)
-    node = start_node(graph)
+    node = make_node()
     refused = node.set_parameters([Parameter(name, value=yaml.safe_load(value))])[0]
     assert not refused.successful
     assert str(caught.value) == f'Setting parameter failed: {refused.reason}'

@@ -232,6 +232,11 @@ def checked_models() -> Dict[tuple, float]:
     return dict(_CHECKED)
 
 
+def forget_checks() -> None:
+    """Forget this process's verdicts: the next load of each model checks it again."""
+    _CHECKED.clear()
+
+
 def trust_checked(checked: Dict[tuple, float]) -> None:
     """Take another process's checks of the same model files (a worker's initializer)."""
     _CHECKED.update(checked)
@@ -267,8 +272,13 @@ def _kept_verdict(compiled: CompiledNetwork, geometry: Geometry) -> Optional[flo
     return worst if key == check_key(compiled, geometry) else None
 
 
-def _checked(compiled: CompiledNetwork, geometry: Geometry):
-    """Return the compiled network if it equals onnxruntime on the probe, else onnxruntime."""
+def held_to_reference(compiled: CompiledNetwork, geometry: Geometry):
+    """
+    Return the compiled network if it equals onnxruntime on the probe, else onnxruntime's.
+
+    A verdict is kept per model file, weights and geometry (in this process, and in the file
+    when stewart_fk_train wrote it): a model is probed once.
+    """
     status = os.stat(compiled.path)
     key = (os.path.abspath(compiled.path), status.st_size, status.st_mtime_ns,
            compiled.packed.tobytes(), geometry.fingerprint())
@@ -330,4 +340,6 @@ def load_initial_guess(model_path: str, geometry: Geometry, compiled: bool = Tru
     if weights is not None and weights.in_offset.size != geometry.n_legs:
         return None, (f'initial-guess model {path} takes {weights.in_offset.size} inputs, '
                       f'not {geometry.n_legs}: cold starts from the workspace centre')
-    return (_checked(guess, geometry) if isinstance(guess, CompiledNetwork) else guess), ''
+    if isinstance(guess, CompiledNetwork):
+        guess = held_to_reference(guess, geometry)
+    return guess, ''

@@ -63,6 +63,10 @@ class FKShell:
 
     :ivar pipeline: the pipeline while configured, else None.
     :ivar outputs: the publishers while active (:class:`NodeOutputs`), else None.
+    :ivar serialized_cycle: the compiled cycle while configured (:class:`SerializedCycle`),
+        else None.
+    :ivar input_subscription: the JointState subscription while active, else None (its
+        callback is :meth:`on_joint_state`).
     """
 
     def declare(self, params_files: Sequence[str] = ()) -> None:
@@ -75,12 +79,12 @@ class FKShell:
         # The whole state of the shell; configure() and activate() fill it in.
         self.pipeline: Optional[FKPipeline] = None
         self.outputs: Optional[NodeOutputs] = None
-        self._serialized: Optional[SerializedCycle] = None  # the compiled cycle
+        self.serialized_cycle: Optional[SerializedCycle] = None
         self._plan: Optional[OutputPlan] = None
         self._markers: Optional[PlatformMarkers] = None
         self._input_clock: Optional[InputClock] = None  # input.stamp on the node's clock
         self._joint_states = cdr.JointStateReader()
-        self._subscription = None
+        self.input_subscription = None
         self._diag_timer = None
         self._active = False
         self._last_input_ns: Optional[int] = None  # monotonic
@@ -112,8 +116,8 @@ class FKShell:
             values['frame_id'], values['platform_frame_id'], pipeline.estimates.variances_m2,
             stats_status_name(self.display_name), self.hardware_id,
             (self._markers.template, self._markers.offsets), MARKER_PERIOD_S)
-        self._serialized = SerializedCycle(pipeline, self._joint_states, self._plan,
-                                           self._input_clock.stamps.code)
+        self.serialized_cycle = SerializedCycle(pipeline, self._joint_states, self._plan,
+                                                self._input_clock.stamps.code)
         geometry = pipeline.geometry
         self.get_logger().info(
             f'{geometry.n_legs} legs (fingerprint {geometry.fingerprint()}), joints '
@@ -134,8 +138,8 @@ class FKShell:
                          history=qos_profile_sensor_data.history)
         # Inputs DDS reports lost on the way (the transport's drops) are counted, not
         # silent; those a full queue replaces DDS does not report (docs/design.md).
-        self._subscription = self.create_subscription(
-            JointState, JOINT_STATES.name, self._on_joint_state, qos, raw=True,
+        self.input_subscription = self.create_subscription(
+            JointState, JOINT_STATES.name, self.on_joint_state, qos, raw=True,
             qos_overriding_options=QoSOverridingOptions.with_default_policies(),
             event_callbacks=SubscriptionEventCallbacks(message_lost=self._on_lost))
         self._last_input_ns = None
@@ -143,7 +147,7 @@ class FKShell:
         self._diag_timer = self.create_timer(values['diagnostics.period'],
                                              self._on_diagnostics_timer)
         self._active = True
-        self.get_logger().info(_interface_line(self._subscription, self.outputs))
+        self.get_logger().info(_interface_line(self.input_subscription, self.outputs))
 
     def deactivate(self) -> None:
         """
@@ -155,13 +159,13 @@ class FKShell:
         self._active = False
         outputs, self.outputs = self.outputs, None
         self.destroy_timer(self._diag_timer)
-        self.destroy_subscription(self._subscription)
+        self.destroy_subscription(self.input_subscription)
         outputs.destroy()
 
     def cleanup(self) -> None:
         """Release the pipeline, the model and the serialized path."""
         self.pipeline = None
-        self._serialized = None
+        self.serialized_cycle = None
         self._plan = None
 
     @property
@@ -197,7 +201,12 @@ class FKShell:
 
     # -- the cycle --------------------------------------------------------------------------
 
-    def _on_joint_state(self, raw: bytes) -> None:
+    def on_joint_state(self, raw: bytes) -> None:
+        """
+        Answer one serialized JointState: the input subscription's callback.
+
+        Every input goes through here, from DDS or handed in (a test, an in-process driver).
+        """
         # Raw in, serialized out: in the steady state one compiled call writes every wanted
         # output (cycle.fast_path), stamped as input.stamp says; the rest goes the general
         # way: decode, process, publish.
@@ -210,7 +219,7 @@ class FKShell:
             clock = self._input_clock
             # Under /clock the compiled cycle cannot read the ROS clock: it is handed it.
             receipt_ns = clock.receipt_ns(raw) if clock.receipt_from_ros else -1
-            serialized = self._serialized
+            serialized = self.serialized_cycle
             run = serialized.run(raw, receipt_ns)
             self._last_input_ns = time.monotonic_ns()
             kind = run.kind
@@ -248,7 +257,7 @@ class FKShell:
         cycle = self.pipeline.process(names, positions, stamp_ns, by_node)
         # For these names if the pipeline matched them, else disarmed: the names (and so the
         # leg order) may change from one message to the next.
-        self._serialized.arm()
+        self.serialized_cycle.arm()
         self.outputs.publish_cycle(stamp_ns, cycle, velocities)
 
     def _on_lost(self, info) -> None:
