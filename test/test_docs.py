@@ -115,7 +115,7 @@ def test_every_wall_clock_assert_is_marked_timing():
     # A test that holds an elapsed time to a bound fails on a loaded machine for no fault of
     # the code: it carries the timing marker, so that -m 'not timing' can leave it out there.
     found = {f'{path.name}::{name}': marked
-             for path in sorted(pathlib.Path(__file__).parent.glob('test_*.py'))
+             for path in sorted(pathlib.Path(__file__).parent.rglob('test_*.py'))
              for name, marked in _wall_clock_tests(path.read_text(encoding='utf-8'))}
     assert len(found) >= 5
     assert [name for name, marked in found.items() if not marked] == []

@@ -119,7 +119,7 @@ def warm_result(pose: Tuple[float, ...], result: Tuple) -> FKResult:
 
     Built from a tuple in :class:`FKResult`'s field order, not by keyword: keyword
     arguments cost a noticeable share of a warm solve more.
-    ``test_core_solvers`` holds it equal to the keyword form.
+    ``test/core/test_solvers.py`` holds it equal to the keyword form.
     """
     # KernelResult's order
     _, worst, _, condition, gnrmd_iterations, simplified_iterations, factorizations = result

@@ -16,12 +16,12 @@
 
 import importlib.util
 import math
-import os
 import re
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import numpy as np
+import package_info
 import pytest
 from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
@@ -245,8 +245,7 @@ def test_the_refusals_are_those_the_readme_shows(graph, make_node, name, value, 
     make_node()
     refused = _set(graph, name, value, type_)
     assert not refused.successful
-    readme = open(os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
-                               'README.md')).read()
+    readme = (package_info.ROOT / 'README.md').read_text()
     assert f'Setting parameter failed: {refused.reason}\n' in readme, refused.reason
 
 

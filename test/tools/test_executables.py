@@ -17,7 +17,6 @@
 import contextlib
 import importlib.util
 import os
-import pathlib
 import re
 import signal
 import subprocess
@@ -28,7 +27,7 @@ from bad_configs import for_door, NODE, parameter_of, refused_parameter
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
 import numpy as np
-from package_info import executables
+from package_info import executables, ROOT
 import pytest
 from ros_harness import joint_state, pose_vector, values
 from sched_rights import without_realtime_rights
@@ -40,7 +39,7 @@ from stewart_fk_node.ros.threads import available_cpus, realtime_refusal
 pytestmark = pytest.mark.slow
 
 
-PACKAGE_DIR = pathlib.Path(__file__).resolve().parents[1] / 'stewart_fk_node'
+PACKAGE_DIR = ROOT / 'stewart_fk_node'
 # setup.cfg installs the scripts to <prefix>/lib/stewart_fk_node: what `ros2 run` executes.
 BIN = os.path.join(sys.prefix, 'lib', 'stewart_fk_node')
 EXECUTABLES = sorted(executables())

@@ -23,6 +23,7 @@ import threading
 
 from geometry_msgs.msg import PoseStamped
 import numpy as np
+import package_info
 import pytest
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
@@ -32,7 +33,7 @@ from stewart_fk_node.core import inverse_kinematics
 from stewart_fk_node.core.trajectories import TRAJECTORIES
 from stewart_fk_node.ros.sim import SimNode
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = str(package_info.ROOT)
 
 # Seconds each, several processes: `make test-fast` leaves these out.
 pytestmark = pytest.mark.slow

@@ -31,6 +31,7 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
+import package_info
 import pytest
 from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterType, ParameterValue
 from rcl_interfaces.srv import GetParameters, ListParameters, SetParameters
@@ -43,7 +44,7 @@ from stewart_fk_node.ros.node_main import main as node_main
 from stewart_fk_node.ros.sim import SimNode
 import yaml
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = str(package_info.ROOT)
 EXAMPLE = os.path.join(ROOT, 'config', 'own_platform_example.yaml')
 BIN = os.path.join(sys.prefix, 'lib', 'stewart_fk_node')
 

@@ -15,7 +15,7 @@
 """
 The compiled estimates against the numpy reference, and the accuracy of a reused J+.
 
-The Monte Carlo check of the compiled covariance is test_core_uncertainty's, run for both.
+The Monte Carlo check of the compiled covariance is test_uncertainty's, run for both.
 """
 
 from geometries import irregular, seven_legs

@@ -19,11 +19,12 @@ import subprocess
 import sys
 
 from bad_configs import CHECK, for_door, parameter_of, refused_parameter, write
+import package_info
 import pytest
 from stewart_fk_node.ros.cli import strip_ros_args
 from stewart_fk_node.ros.node_main import main
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = str(package_info.ROOT)
 EXAMPLE = os.path.join(ROOT, 'config', 'own_platform_example.yaml')
 
 
