@@ -280,7 +280,7 @@ def test_a_stalled_node_answers_every_input_queued_meanwhile(ros_domain_id):
 @contextlib.contextmanager
 def _driver(graph, rate, seconds):
     """Run the load bench's driver; the body runs while it publishes, the end waits for it."""
-    driver = subprocess.Popen([sys.executable, '-m', 'stewart_fk_node.tools.bench.load', 'driver',
+    driver = subprocess.Popen([sys.executable, '-m', 'stewart_fk_node.ros.load_rig', 'driver',
                                '--rate', str(rate), '--seconds', str(seconds), '--settle',
                                '1'], stdout=subprocess.PIPE, text=True)
     try:

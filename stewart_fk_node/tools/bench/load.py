@@ -15,15 +15,15 @@
 """
 The node under load from other processes (``stewart_fk_bench --node``).
 
-Three processes per run, as in a real system: a driver publishing JointState at a fixed rate
-(stamped with the send time), the system under test (our node, or a bare rclpy relay that
-republishes each input as a PoseStamped without solving), and a listener that records the
-latency from stamp to arrival of every pose. Node CPU and resident memory come from /proc.
+Three processes per run, as in a real system (:mod:`stewart_fk_node.ros.load_rig`): a driver
+publishing JointState at a fixed rate (stamped with the send time), the system under test
+(our node, or a bare rclpy relay that republishes each input as a PoseStamped without
+solving), and a listener that records the latency from stamp to arrival of every pose. Node
+CPU and resident memory come from /proc.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import signal
@@ -35,210 +35,10 @@ from typing import Dict, Iterator, List, Optional, Sequence, Tuple
 import numpy as np
 
 from .report import table
-from ...ros.cli import EXECUTORS
-from ...ros.process import make_executor, spin_until
-from ...ros.threads import available_cpus, pin_process, realtime_refusal, set_realtime_priority
-from ...wire import cdr
+from ...ros.load_rig import OUTPUT_TYPES
+from ...ros.threads import available_cpus, realtime_refusal
 
-ROLES = ('driver', 'relay', 'relay_raw', 'listener')
-
-
-def _spin(executor, seconds: float) -> None:
-    """Spin as the node does (ros_main.spin_until), for ``seconds`` or until SIGINT."""
-    from rclpy.executors import ExternalShutdownException
-    try:
-        spin_until(executor, seconds=seconds)
-    except (ExternalShutdownException, KeyboardInterrupt):
-        pass  # terminated by the bench
-
-
-def run_driver(rate: float, seconds: float, settle: float, priority: int = 0) -> None:
-    """
-    Publish eq. (23) JointStates at ``rate`` Hz once subscribed; print the count.
-
-    It publishes bytes from :class:`cdr.JointStateWriter` (nearly as cheap as a C++ driver's
-    publish) rather than rclpy message objects, whose cost would be taken from the cores it
-    shares with the system under test.
-
-    :param priority: run this process's threads under SCHED_FIFO at this priority (0: not).
-    """
-    import rclpy
-    from sensor_msgs.msg import JointState
-    from ...core import paper_preset
-    from ...core.trajectories import sample
-
-    rclpy.init()
-    node = rclpy.create_node('load_driver')
-    pub = node.create_publisher(JointState, 'joint_states', 100)
-    if priority:
-        set_realtime_priority(priority, '--priority')
-    count = int(round(rate * seconds))
-    block = min(count, int(rate * 20))
-    disp, _ = sample('eq23', paper_preset(), np.arange(block) / rate)
-    rows = disp.tolist()
-    names = [f'leg_{i + 1}' for i in range(6)]
-    deadline = time.monotonic() + 60.0
-    # The system under test is still starting (imports, model) until it subscribes (the
-    # listener reported its own match before this process was started).
-    while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
-        time.sleep(0.05)
-    time.sleep(settle)
-    print(json.dumps({'start': True}), flush=True)
-    period = 1.0 / rate
-    start = time.perf_counter()
-    cpu_start = time.process_time()  # all threads: the DDS ones too
-    writer = cdr.JointStateWriter(names)
-    for k in range(count):
-        target = start + k * period
-        delay = target - time.perf_counter()
-        if delay > 0:
-            time.sleep(delay)  # timer-paced: no busy loop
-        now = time.time_ns()  # the system clock, as a ROS clock's now() and the listener
-        pub.publish(writer.write(now // 1_000_000_000, now % 1_000_000_000, rows[k % block]))
-    print(json.dumps({'sent': count, 'seconds': time.perf_counter() - start,
-                      'cpu_seconds': time.process_time() - cpu_start}), flush=True)
-    time.sleep(0.5)
-    node.destroy_node()
-    rclpy.try_shutdown()
-
-
-def run_relay(seconds: float, executor_kind: str, raw: bool = False,
-              cpus: Sequence[int] = (), priority: int = 0, say_ready: bool = False) -> None:
-    """
-    Republish each JointState as a PoseStamped with its stamp, no solving.
-
-    :param raw: take and publish serialized messages, copying the stamp's bytes (the node's
-        I/O path without its work: the floor of rclpy and DDS on the machine).
-    :param cpus: bind the relay's threads to these CPUs, as the node's ``cpu_affinity``.
-    :param priority: SCHED_FIFO priority of its threads, as the node's ``realtime_priority``.
-    :param say_ready: say so on stderr once subscribed (the start-up bench's mark).
-    """
-    import rclpy
-    from geometry_msgs.msg import PoseStamped
-    from rclpy.qos import qos_profile_sensor_data, QoSProfile
-    from sensor_msgs.msg import JointState
-
-    rclpy.init()
-    node = rclpy.create_node('load_relay')
-    pub = node.create_publisher(PoseStamped, 'platform_pose', 10)
-    out = PoseStamped()
-    template = bytearray(cdr.pose_stamped(0, 0, '', (0.0,) * 7))
-
-    def relay(msg):
-        out.header.stamp = msg.header.stamp
-        pub.publish(out)
-
-    def relay_raw(data: bytes):
-        template[4:12] = data[4:12]  # the stamp, after the 4-byte encapsulation header
-        pub.publish(bytes(template))
-
-    qos = QoSProfile(depth=10, reliability=qos_profile_sensor_data.reliability,
-                     history=qos_profile_sensor_data.history)
-    node.create_subscription(JointState, 'joint_states', relay_raw if raw else relay, qos,
-                             raw=raw)
-    if say_ready:
-        print('load_relay: subscribed', file=sys.stderr, flush=True)
-    executor = make_executor(executor_kind)
-    executor.add_node(node)
-    if cpus:
-        pin_process(cpus, '--cpu')
-    if priority:
-        set_realtime_priority(priority, '--priority')
-    _spin(executor, seconds)
-    node.destroy_node()
-    rclpy.try_shutdown()
-
-
-LISTENER_POLL_S = 0.002
-
-
-def run_listener(seconds: float, expected: int, priority: int = 0,
-                 subscribe: Sequence[str] = ()) -> None:
-    """
-    Record the latency of each pose, stamp to arrival; print the figures as JSON.
-
-    The measuring side shares the 2 cores with the system under test, so it does as little
-    per message as it can: it takes the poses serialized and reads only their stamps, and it
-    spins no executor but takes whatever arrived every :data:`LISTENER_POLL_S` seconds.
-    Arrival is Fast DDS's reception timestamp (system clock, taken by its receive thread as
-    the sample reaches this process), so the polling delays no figure; an executor's callback
-    per pose would add this process's own wake-up to each. ``priority`` > 0 runs its threads
-    under SCHED_FIFO, the receive thread that stamps the arrival among them.
-    """
-    import rclpy
-    from geometry_msgs.msg import PoseStamped
-    from rclpy.signals import SignalHandlerOptions
-
-    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
-    node = rclpy.create_node('load_listener')
-    latencies = np.zeros(expected + 1000)
-    stamps = np.zeros(expected + 1000, dtype=np.int64)
-    received = [0]
-
-    def record(raw: bytes, arrival_ns: int) -> None:
-        k = received[0]
-        if k < latencies.size:
-            sec, nanosec = cdr.stamp(raw)
-            stamp = sec * 1_000_000_000 + nanosec
-            latencies[k] = (arrival_ns - stamp) * 1e-6  # the driver stamps with this clock
-            stamps[k] = stamp
-        received[0] = k + 1
-
-    subscription = node.create_subscription(
-        PoseStamped, 'platform_pose', lambda raw: record(raw, time.time_ns()), 1000, raw=True)
-    # The other outputs, subscribed as a recorder would (reliable, default depth) so that
-    # the node computes them; their samples are left to the reader's history: the measuring
-    # side pays nothing for them, and latency stays the pose's.
-    extras = [node.create_subscription(OUTPUT_TYPES[topic](), topic, lambda raw: None, 10,
-                                       raw=True) for topic in subscribe]
-    if priority:
-        set_realtime_priority(priority, '--priority')
-    stop = []
-    signal.signal(signal.SIGINT, lambda *_: stop.append(True))  # from measure(): report
-    deadline = time.monotonic() + 60.0
-    # Ready once matched with the system's publisher: poses sent before that are lost to a
-    # volatile subscriber, and the driver must not start until then.
-    while subscription.get_publisher_count() == 0 and time.monotonic() < deadline:
-        time.sleep(0.05)
-    print(json.dumps({'ready': subscription.get_publisher_count() > 0}), flush=True)
-    end = time.monotonic() + seconds
-    _poll(subscription, record, lambda: stop or time.monotonic() >= end, LISTENER_POLL_S)
-    n = min(received[0], latencies.size)
-    lat = latencies[:n]
-    print(json.dumps({
-        'received': received[0], 'unique': int(np.unique(stamps[:n]).size),
-        'p50_ms': float(np.median(lat)) if n else None,
-        'p99_ms': float(np.percentile(lat, 99)) if n else None,
-        'max_ms': float(lat.max()) if n else None,
-        'extras_taken': _drain(subscribe, extras)}), flush=True)
-    node.destroy_node()
-    rclpy.try_shutdown()
-
-
-def _drain(topics: Sequence[str], subscriptions) -> Dict[str, int]:
-    """Take what waits in each other output's reader: proof that the node published it."""
-    taken = {}
-    for topic, subscription in zip(topics, subscriptions):
-        handle = subscription.handle
-        with handle:
-            taken[topic] = sum(1 for _ in iter(
-                lambda: handle.take_message(OUTPUT_TYPES[topic](), True), None))
-    return taken
-
-
-def _poll(subscription, record, done, poll_s: float) -> None:
-    """Every ``poll_s`` s, take what arrived, with Fast DDS's reception time, until done()."""
-    from geometry_msgs.msg import PoseStamped
-    handle = subscription.handle
-    with handle:
-        take = handle.take_message
-        while not done():
-            time.sleep(poll_s)
-            while True:
-                taken = take(PoseStamped, True)
-                if taken is None:
-                    break
-                record(taken[0], taken[1]['received_timestamp'])
+RIG = 'stewart_fk_node.ros.load_rig'  # python -m RIG ROLE: the rig's processes
 
 
 def _proc_cpu_rss(pid: int):
@@ -290,12 +90,12 @@ def measure(system: str, rate: float, seconds: float, executor_kind: str = 'sing
     expected = int(round(rate * seconds))
     sut = subprocess.Popen(sut_cmd, env=env, stdout=subprocess.DEVNULL)
     extra = [arg for topic in subscribe for arg in ('--subscribe', topic)]
-    listener = subprocess.Popen([python, '-m', 'stewart_fk_node.tools.bench.load', 'listener',
+    listener = subprocess.Popen([python, '-m', RIG, 'listener',
                                  '--seconds', str(total), '--expected', str(expected),
                                  *priority, *extra],
                                 env=env, stdout=subprocess.PIPE, text=True)
     listener.stdout.readline()  # matched with the system under test (or gave up after 60 s)
-    driver = subprocess.Popen([python, '-m', 'stewart_fk_node.tools.bench.load', 'driver',
+    driver = subprocess.Popen([python, '-m', RIG, 'driver',
                                '--rate', str(rate), '--seconds', str(seconds), '--settle',
                                str(settle - 1.0), *priority],
                               env=env, stdout=subprocess.PIPE, text=True)
@@ -318,7 +118,7 @@ def _system_command(system: str, executor_kind: str, seconds: float, cpu: Option
     """Return the command line of the system under test: a bare relay or the node."""
     python = sys.executable
     if system in ('relay', 'relay_raw'):
-        command = [python, '-m', 'stewart_fk_node.tools.bench.load', system, '--seconds',
+        command = [python, '-m', RIG, system, '--seconds',
                    str(seconds), '--executor', executor_kind]
         if cpu is not None:
             command += ['--cpu', str(cpu)]
@@ -397,18 +197,6 @@ def timeline(start: Tuple[float, float, float], samples: Sequence[Tuple[float, f
 REALTIME_PRIORITY = 10
 
 
-def _type(module: str, name: str):
-    return lambda: getattr(__import__(module, fromlist=[name]), name)
-
-
-# The node's outputs a listener may subscribe to besides the pose, and their types.
-OUTPUT_TYPES = {
-    'stewart_fk_node/solver_stats': _type('diagnostic_msgs.msg', 'DiagnosticArray'),
-    'platform_pose_cov': _type('geometry_msgs.msg', 'PoseWithCovarianceStamped'),
-    'platform_twist': _type('geometry_msgs.msg', 'TwistStamped'),
-    'stewart_fk_node/markers': _type('visualization_msgs.msg', 'MarkerArray'),
-    '/diagnostics': _type('diagnostic_msgs.msg', 'DiagnosticArray'),
-}
 # Sets of outputs subscribed (--outputs), the pose always.
 OUTPUT_SETS = {
     'pose': (),
@@ -571,35 +359,3 @@ def soak_sections(scale: float = 1.0) -> Iterator[str]:
     for rate, seconds, more in ((500.0, 600.0, ()),
                                 (2000.0, 120.0, ('relay_raw_realtime', 'node_realtime'))):
         yield node_section(rate, seconds * scale, 1, systems + more, over_time=True)
-
-
-def main(argv: Optional[Sequence[str]] = None) -> int:
-    """Run one role (used by ``stewart_fk_bench --node`` to start its processes)."""
-    parser = argparse.ArgumentParser(prog='python -m stewart_fk_node.tools.bench.load')
-    parser.add_argument('role', choices=ROLES)
-    parser.add_argument('--rate', type=float, default=500.0)
-    parser.add_argument('--seconds', type=float, default=10.0)
-    parser.add_argument('--settle', type=float, default=2.0)
-    parser.add_argument('--expected', type=int, default=10000)
-    parser.add_argument('--executor', choices=EXECUTORS, default='single')
-    parser.add_argument('--cpu', type=int, action='append', default=[],
-                        help='relay: bind its threads to this CPU (repeatable)')
-    parser.add_argument('--priority', type=int, default=0,
-                        help='run its threads under SCHED_FIFO at this priority (0: not)')
-    parser.add_argument('--subscribe', action='append', default=[], choices=OUTPUT_TYPES,
-                        help='listener: also subscribe to this output of the node')
-    parser.add_argument('--say-ready', action='store_true',
-                        help="relay: say 'load_relay: subscribed' on stderr once subscribed")
-    args = parser.parse_args(argv)
-    if args.role == 'driver':
-        run_driver(args.rate, args.seconds, args.settle, args.priority)
-    elif args.role in ('relay', 'relay_raw'):
-        run_relay(args.seconds, args.executor, raw=args.role == 'relay_raw', cpus=args.cpu,
-                  priority=args.priority, say_ready=args.say_ready)
-    else:
-        run_listener(args.seconds, args.expected, args.priority, args.subscribe)
-    return 0
-
-
-if __name__ == '__main__':
-    sys.exit(main())

@@ -56,7 +56,7 @@ class System(NamedTuple):
 def systems(baseline: Optional[str]) -> List[System]:
     """Return the node (this install, and ``baseline``'s) and the bare rclpy relay."""
     node = ['-m', 'stewart_fk_node.ros.node_main', '--ros-args', '-r', '__node:=startup_node']
-    relay = ['-m', 'stewart_fk_node.tools.bench.load', 'relay_raw', '--seconds', '60',
+    relay = ['-m', 'stewart_fk_node.ros.load_rig', 'relay_raw', '--seconds', '60',
              '--executor', 'events', '--say-ready']
     found = [System('stewart_fk_node', [sys.executable, *node], 'listening on'),
              System('bare rclpy relay (serialized, EventsExecutor)', [sys.executable, *relay],
