@@ -82,13 +82,17 @@ def apply_dds_profile(enabled: bool = True) -> str:
     Export the bundled Fast DDS profile for this process if :func:`choose_dds_profile` says so.
 
     Call it before ``rclpy.init``: Fast DDS reads its XML when the first participant is made.
-    Processes this one starts inherit the variable.
+    Processes this one starts inherit the variable; so ``enabled=False`` (``--no-dds-profile``)
+    also drops the bundled profile when it came from a parent process of ours, else the child
+    would take it anyway (a user's own XML stays).
 
     :return: the note of :func:`choose_dds_profile`.
     """
     path, note = choose_dds_profile(os.environ, os.getcwd(), enabled)
     if path is not None:
         os.environ[PROFILE_VARIABLE] = path
+    elif not enabled and os.environ.get(PROFILE_VARIABLE) == DDS_PROFILE:
+        del os.environ[PROFILE_VARIABLE]
     return note
 
 

@@ -119,11 +119,23 @@ def test_apply_dds_profile_exports_the_variable(monkeypatch, tmp_path):
     monkeypatch.chdir(tmp_path)
     for variable in ('FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES_FILE',
                      'RMW_FASTRTPS_USE_QOS_FROM_XML', 'RMW_IMPLEMENTATION'):
-        monkeypatch.delenv(variable, raising=False)
+        # Set first, so that monkeypatch restores the variable as it was (absent too):
+        # the profile exported below must not leak into later tests' subprocesses.
+        monkeypatch.setenv(variable, '')
+        monkeypatch.delenv(variable)
     apply_dds_profile(enabled=False)
     assert PROFILE_VARIABLE not in os.environ
     assert DDS_PROFILE in apply_dds_profile()
     assert os.environ[PROFILE_VARIABLE] == DDS_PROFILE
+
+
+def test_no_dds_profile_drops_the_bundled_one_inherited_but_not_the_users(monkeypatch):
+    monkeypatch.setenv(PROFILE_VARIABLE, DDS_PROFILE)  # exported by a parent of ours
+    assert 'not applied (--no-dds-profile)' in apply_dds_profile(enabled=False)
+    assert PROFILE_VARIABLE not in os.environ
+    monkeypatch.setenv(PROFILE_VARIABLE, '/etc/mine.xml')  # the user's
+    apply_dds_profile(enabled=False)
+    assert os.environ[PROFILE_VARIABLE] == '/etc/mine.xml'
 
 
 @pytest.mark.timing
