@@ -16,6 +16,7 @@
 
 import fcntl
 import functools
+import itertools
 import os
 import tempfile
 
@@ -24,6 +25,20 @@ import pytest
 # Fast DDS maps domains 0..232 to ports; 1..100 stays clear of other users' default 0 and of
 # the port ranges of high domain ids.
 _DOMAIN_RANGE = range(1, 101)
+_TESTS = itertools.count()  # tests of this run that took a domain
+
+
+def domain_candidates(pid, taken):
+    """
+    Return the domain ids to try, in order, for this run's ``taken``-th test.
+
+    Each test of a run starts one further along the range: a process a test killed (no DDS
+    goodbye) leaves its endpoints in discovery for the participant's lease, and a test that
+    reused its domain could find that dead node's service ready and wait for an answer
+    that never comes.
+    """
+    start = (pid + taken) % len(_DOMAIN_RANGE)
+    return [_DOMAIN_RANGE[(start + k) % len(_DOMAIN_RANGE)] for k in range(len(_DOMAIN_RANGE))]
 
 
 @pytest.fixture
@@ -32,14 +47,13 @@ def ros_domain_id(monkeypatch):
     Reserve a ROS_DOMAIN_ID no other test or test run on this machine holds, and export it.
 
     A lock file per domain id (flock, released when the test ends) makes parallel runs, also
-    of other checkouts, take different domains. The variable is set in os.environ, so rclpy
+    of other checkouts, take different domains; consecutive tests of a run take different
+    ones too (:func:`domain_candidates`). The variable is set in os.environ, so rclpy
     contexts created in the test and subprocesses it starts both use it.
     """
     lock_dir = os.path.join(tempfile.gettempdir(), 'stewart_fk_node_domains')
     os.makedirs(lock_dir, exist_ok=True)
-    start = os.getpid() % len(_DOMAIN_RANGE)
-    for k in range(len(_DOMAIN_RANGE)):
-        domain = _DOMAIN_RANGE[(start + k) % len(_DOMAIN_RANGE)]
+    for domain in domain_candidates(os.getpid(), next(_TESTS)):
         handle = open(os.path.join(lock_dir, f'{domain}.lock'), 'w')
         try:
             fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
