@@ -75,24 +75,25 @@ def _driver():
     return _process('stewart_fk_sim', '--ros-args', '-p', f'rate:={INPUT_RATE_HZ}')
 
 
-def _call(graph, service_type, name, request, timeout=10.0):
+def _call(graph, node, service_type, name, request, timeout=10.0):
     client = graph.probe.create_client(service_type, f'stewart_fk_node/{name}')
     try:
         assert client.wait_for_service(timeout_sec=timeout), f'no {name} service'
         future = client.call_async(request)
-        assert graph.spin_until(future.done, timeout=timeout), f'{name} did not answer'
+        assert graph.spin_until(future.done, timeout=timeout), \
+            f'{name} did not answer; the node said: {_stderr(node)}'
         return future.result()
     finally:
         graph.probe.destroy_client(client)
 
 
-def _change(graph, transition):
-    return _call(graph, ChangeState, 'change_state',
+def _change(graph, node, transition):
+    return _call(graph, node, ChangeState, 'change_state',
                  ChangeState.Request(transition=Transition(id=transition))).success
 
 
-def _state(graph):
-    return _call(graph, GetState, 'get_state', GetState.Request()).current_state.id
+def _state(graph, node):
+    return _call(graph, node, GetState, 'get_state', GetState.Request()).current_state.id
 
 
 @pytest.mark.parametrize('executor', ['events', 'single'])
@@ -100,14 +101,15 @@ def test_deactivate_and_activate_with_inputs_in_flight(graph, executor):
     poses = graph.collect(PoseStamped, 'platform_pose', qos=10)
     with _driver() as driver, _process('stewart_fk_node', '--lifecycle', '--executor',
                                        executor) as node:
-        assert _change(graph, Transition.TRANSITION_CONFIGURE)
-        assert _change(graph, Transition.TRANSITION_ACTIVATE)
+        assert _change(graph, node, Transition.TRANSITION_CONFIGURE)
+        assert _change(graph, node, Transition.TRANSITION_ACTIVATE)
         assert graph.spin_until(lambda: poses, timeout=30.0), _stderr(node)
         for cycle in range(CYCLES):
-            assert _change(graph, Transition.TRANSITION_DEACTIVATE), (cycle, _stderr(node))
-            assert _change(graph, Transition.TRANSITION_ACTIVATE), (cycle, _stderr(node))
+            assert _change(graph, node, Transition.TRANSITION_DEACTIVATE), \
+                (cycle, _stderr(node))
+            assert _change(graph, node, Transition.TRANSITION_ACTIVATE), (cycle, _stderr(node))
             assert node.poll() is None, (cycle, _stderr(node))
-        assert _state(graph) == State.PRIMARY_STATE_ACTIVE
+        assert _state(graph, node) == State.PRIMARY_STATE_ACTIVE
         before = len(poses)
         assert graph.spin_until(lambda: len(poses) > before, timeout=10.0)  # still solving
         assert driver.poll() is None
