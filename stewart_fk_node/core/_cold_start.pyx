@@ -17,7 +17,7 @@
 """
 The cold start, compiled: the network's guess (Section III.A), then the centre.
 
-See :mod:`.cold` (the Python face: the packing of the weights, the source names).
+See :mod:`.cold_start` (the Python face: the packing of the weights, the source names).
 """
 
 from libc.math cimport exp, fabs, INFINITY, NAN
@@ -30,7 +30,7 @@ from ._kernel cimport (BAD_INPUT, BUDGET, CONVERGED, deviation, F, forget, HAVE_
 
 
 def constants():
-    """Return the sources and codes as this module compiles them (cold's names)."""
+    """Return the sources and codes as this module compiles them (cold_start's names)."""
     return dict(SOURCE_NONE=SOURCE_NONE, SOURCE_NETWORK=SOURCE_NETWORK,
                 SOURCE_CENTRE=SOURCE_CENTRE, NOT_RUN=NOT_RUN)
 
@@ -66,7 +66,7 @@ cdef bint network_guess(const double[::1] net, const double[::1] x, double[::1] 
     """
     Write the network's pose (rad, m) for displacements ``x`` (m) into ``out`` (6); eq. (6).
 
-    ``net``: the weights as cold.pack packs them; ``scratch`` holds the scaled inputs (n).
+    ``net``: the weights as cold_start.pack packs them; ``scratch`` holds the scaled inputs (n).
     Return whether every output is finite.
     """
     cdef Py_ssize_t n = <Py_ssize_t>net[0], h = <Py_ssize_t>net[1]

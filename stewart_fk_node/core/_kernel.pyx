@@ -587,10 +587,6 @@ def py_jacobian(const double[:, ::1] legs, const double[::1] pose, double[:, ::1
     jacobian(&legs[0, 0], legs.shape[0], &pose[0], &jac[0, 0])
 
 
-
-
-
-
 def py_branch_jump(const double[::1] pose, const double[::1] previous,
                    const double[:, ::1] cols, const double[::1] f0, double ratio):
     """The branch guard: whether |P - P_pre| > ratio |J+ dL| + BRANCH_FLOOR."""

@@ -18,9 +18,10 @@
 FKSolver.solve's compiled face: one cycle from Python, answered with its FKResult.
 
 A typed-memoryview argument costs a sizeable share of a warm cycle per call, and a result
-object built in Python more than the warm cycle itself, so :class:`CompiledSolver` holds the solver's arrays (checked once, when
-it is made), reads the inputs through the buffer protocol and builds the FKResult of a
-converged cycle, warm or cold, in C. Anything else goes back to the solver in Python.
+object built in Python more than the warm cycle itself, so :class:`CompiledSolver` holds the
+solver's arrays (checked once, when it is made), reads the inputs through the buffer
+protocol and builds the FKResult of a converged cycle, warm or cold, in C. Anything else
+goes back to the solver in Python.
 """
 
 from cpython.buffer cimport PyBUF_C_CONTIGUOUS, PyBUF_FORMAT, PyBuffer_Release, PyObject_GetBuffer

@@ -91,7 +91,7 @@ class ColdStarts:
 
     :param engine: the solver's :class:`~.engine.Engine` (its compiled solver runs them).
     :param settings: the solver's :class:`~.settings.SolverSettings` (the budget in force).
-    :param start_pose: the last start (6 values: x, y, z in m, roll, pitch, yaw in rad).
+    :param start_pose: the last start (roll, pitch, yaw in rad, x, y, z in m).
     :param initial_guess: callable L_M -> pose or None; None: the centre only.
     :param warm_start: whether a cold solution becomes P_pre.
     :raises ValueError: naming ``start_pose``.

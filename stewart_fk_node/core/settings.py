@@ -160,9 +160,9 @@ class SolverSettings:
         self.engine.order[:] = array
 
 
-# The settings written through to the kernel, in the order they are first set.
-SETTINGS = ('threshold_m', 'tolerance_m', 'max_iterations', 'jump_threshold_m',
-            'branch_guard_ratio', 'renew_ratio', 'c_at_handover')
+# The settings written through to the kernel, in the order they are first set (declared).
+SETTINGS = tuple(name for name, attribute in vars(SolverSettings).items()
+                 if isinstance(attribute, _Setting))
 
 
 class Forwarded:

@@ -17,7 +17,7 @@ The node's compiled cycle: serialized JointState in, every output's CDR bytes ou
 
 Above the pipeline and the diagnostics (whose solver, counts and stats text it serves) and
 below the ROS shell and the replay tool, which feed it raw bytes: :mod:`.fast_path` decodes,
-solves and hands back one :class:`.fast_path.CycleRun`; :mod:`.batch` runs many messages in
+solves and hands back one :class:`.fast_path.CycleRun`; :mod:`.replay_batch` runs many messages in
 one call for a caller that has them at hand (the replay); :mod:`.outputs` holds the slots
 the compiled writers fill.
 """

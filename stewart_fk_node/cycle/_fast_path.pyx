@@ -18,7 +18,7 @@
 The node's steady state, compiled: serialized JointState in, every output out, in one call.
 
 See :mod:`.fast_path` (when the call is taken, what goes the general way) and
-:mod:`.batch` (many messages in one call). :class:`CompiledCycle` holds one node's arrays
+:mod:`.replay_batch` (many messages in one call). :class:`CompiledCycle` holds one node's arrays
 (:class:`fast_path.CycleArrays`), checked once when it is made, so that a message costs
 one call with its bytes.
 """
@@ -353,7 +353,7 @@ cdef class CompiledCycle:
                   unsigned char[::1] out, int64_t[:, ::1] placed, int64_t[:, ::1] sizes,
                   int64_t[:, ::1] ints, double[:, ::1] floats):
         """
-        Run message k = ``data[bounds[k, 0]:bounds[k, 1]]`` in turn (see :mod:`.batch`).
+        Run message k = ``data[bounds[k, 0]:bounds[k, 1]]`` in turn (see :mod:`.replay_batch`).
 
         ``receipts[k]`` is its receipt time (ns, or -1). Its answer goes into ``ints[k]`` and
         ``floats[k]`` (batch's columns); the bytes of each slot it wrote are copied into

@@ -56,7 +56,7 @@ LEGS_POINTS = 3
 PLATFORM_POINTS = 4
 
 # How a converged cycle started, as the stats say it (cold_start, guess, jump): WARM, or a
-# cold start from cold.SOURCE_* s after a jump j (0 none, 1 input, 2 branch), 1 + s + 2 j.
+# cold start from cold_start.SOURCE_* s after a jump j (0 none, 1 input, 2 branch), 1 + s + 2 j.
 WARM = 0
 STATS_MESSAGE = 'converged'  # Status.CONVERGED's value
 STATS_LEVEL = LEVEL_OK[0]

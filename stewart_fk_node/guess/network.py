@@ -16,7 +16,7 @@
 The initial-guess network from its ONNX file (Section III.A).
 
 The network stewart_fk_train writes is recognized from its graph and evaluated by compiled
-code inside the cold start (:class:`CompiledNetwork`, :mod:`.core.cold`); onnxruntime stays
+code inside the cold start (:class:`CompiledNetwork`, :mod:`..core.cold_start`); onnxruntime stays
 the reference: at load the two run on a probe batch in a child process (so that the node's
 own process never loads onnxruntime), and where they differ beyond 1e-9 onnxruntime serves.
 Any other graph runs through onnxruntime (:class:`NetworkGuess`: one InferenceSession with

@@ -17,7 +17,7 @@ The parameter table: one list drives declaration, descriptors, validation and th
 
 Plain data (no ROS import): the node turns each entry into a declared parameter with a
 ParameterDescriptor, the pipeline applies the run-time ones by their ``sets``, the other
-executables read the same names from a ``--params-file`` (:mod:`.params_file`), and
+executables read the same names from a ``--params-file`` (:mod:`.file`), and
 ``make docs`` writes the README's table and config/stewart_fk.yaml from it (a test holds
 them equal).
 """

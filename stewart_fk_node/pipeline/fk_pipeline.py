@@ -17,7 +17,7 @@
 One JointState-to-pose cycle without ROS: used by the node and the replay tool alike.
 
 :class:`FKPipeline` puts the pieces together: the leg matching by name (:mod:`.legs`), the
-solver carried across cycles, the estimates (:mod:`.estimates`), the counts the diagnostics
+solver carried across cycles, the estimates (:mod:`.pose_estimates`), the counts the diagnostics
 report (:mod:`.statistics`) and the threshold tuner (:class:`core.tuning.AutoThreshold`).
 The ROS shell only converts messages.
 """
@@ -217,7 +217,8 @@ class FKPipeline:
             _, worst, _, condition, gnrmd_iterations, simplified_iterations, factorizations, \
                 source, _ = cold_out  # _cold_start.after_warm's fields (ColdOut)
             self.stats.record_cold_start(cold_start.SOURCES[source], jump_of(code))
-        self.threshold.record(gnrmd_iterations + simplified_iterations, factorizations)
+        if self.threshold.tuner is not None:  # per message: no call when not tuning
+            self.threshold.record(gnrmd_iterations + simplified_iterations, factorizations)
         self.stats.record_solved(gnrmd_iterations, simplified_iterations, factorizations, worst,
                                  condition, solve_time_s)
         return None
@@ -245,9 +246,10 @@ class FKPipeline:
 
         :param bad_velocities: how many of them had velocities that could not serve.
         """
-        self.threshold.record_many([steps + simplified for steps, simplified
-                                    in zip(gnrmd_iterations, simplified_iterations)],
-                                   factorizations)
+        if self.threshold.tuner is not None:
+            self.threshold.record_many([steps + simplified for steps, simplified
+                                        in zip(gnrmd_iterations, simplified_iterations)],
+                                       factorizations)
         self.stats.bad_velocities += bad_velocities
         self.stats.record_solved_many(stamps_ns, by_node, gnrmd_iterations,
                                       simplified_iterations, factorizations, residuals_max_m,
