@@ -14,23 +14,27 @@
 
 
 """
-The load rig's ROS processes: a JointState driver, a bare rclpy relay, a latency listener.
+The load rig: a JointState driver, a bare rclpy relay, a latency listener, and their run.
 
-``python -m stewart_fk_node.ros.load_rig ROLE``. ``stewart_fk_bench --node`` and
-``--startup`` start them beside the system under test (the node, or the relay as the floor
-of rclpy and DDS on the machine); tests drive the node with the driver. The driver stamps
-each message with the send time (system clock), the listener records the latency from stamp
-to arrival of every pose, and each prints its figures as JSON lines on stdout.
+Each is a process of its own, ``python -m stewart_fk_node.ros.load_rig ROLE``, as in a real
+system; :func:`measure` starts the three beside the system under test (the node, or the relay
+as the floor of rclpy and DDS on the machine) and returns the figures: ``stewart_fk_bench
+--node`` tabulates them, tests hold the node's behaviour under load with them. The driver
+stamps each message with the send time (system clock), the listener records the latency from
+stamp to arrival of every pose; each prints its figures as JSON lines on stdout, which
+:func:`measure` reads. The system's CPU and resident memory come from /proc.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import signal
+import subprocess
 import sys
 import time
-from typing import Dict, Optional, Sequence
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -40,6 +44,10 @@ from .threads import pin_process, set_realtime_priority
 from ..wire import cdr
 
 ROLES = ('driver', 'relay', 'relay_raw', 'listener')
+RIG = 'stewart_fk_node.ros.load_rig'  # python -m RIG ROLE
+# SCHED_FIFO priority of the real-time runs: low, above every normal thread, below the
+# kernel's own real-time threads (threaded interrupts run at 50).
+REALTIME_PRIORITY = 10
 
 
 def _spin(executor, seconds: float) -> None:
@@ -252,6 +260,130 @@ OUTPUT_TYPES = {
     'stewart_fk_node/markers': _type('visualization_msgs.msg', 'MarkerArray'),
     '/diagnostics': _type('diagnostic_msgs.msg', 'DiagnosticArray'),
 }
+
+
+# -- running the rig ------------------------------------------------------------------
+
+
+def _proc_cpu_rss(pid: int):
+    with open(f'/proc/{pid}/stat') as handle:
+        fields = handle.read().rsplit(')', 1)[1].split()
+    ticks = int(fields[11]) + int(fields[12])  # utime + stime
+    rss_kb = 0
+    with open(f'/proc/{pid}/status') as handle:
+        for line in handle:
+            if line.startswith('VmRSS:'):
+                rss_kb = int(line.split()[1])
+    return ticks / os.sysconf('SC_CLK_TCK'), rss_kb / 1024.0
+
+
+def measure(system: str, rate: float, seconds: float, executor_kind: str = 'single',
+            settle: float = 3.0, cpu: Optional[int] = None, node_params: Sequence[str] = (),
+            stall: Optional[Tuple[float, float]] = None,
+            node_options: Sequence[str] = (), realtime_priority: Optional[int] = None,
+            subscribe: Sequence[str] = ()) -> Dict[str, float]:
+    """
+    One run: driver + system under test + listener; returns the figures.
+
+    :param cpu: bind the system under test's threads to this CPU (the node's
+        ``cpu_affinity``); the driver and the listener run where the OS puts them.
+    :param node_params: ``name:=value`` parameters for the node.
+    :param stall: (after s, for s): stop the system under test (SIGSTOP, every thread) this
+        long after the driver started, then let it go on (SIGCONT): a stall as a busy machine
+        or a VM's stolen time makes one, at a known time and length.
+    :param node_options: the node's own options (e.g. ``--no-dds-profile``).
+    :param realtime_priority: run the driver, the listener and the system under test (the
+        node's ``realtime_priority``) under SCHED_FIFO at this priority, as on a real-time
+        setup where the platform's driver and the controller are real-time too.
+
+    The result holds the driver's and the listener's CPU too (``driver_cpu_percent``,
+    ``listener_cpu_percent``): what the measuring side takes of the 2 cores.
+    """
+    env = dict(os.environ)
+    python = sys.executable
+    total = settle + seconds + 120.0  # upper bounds: the processes are stopped sooner
+    sut_cmd = _system_command(system, executor_kind, total + 1.0, cpu, realtime_priority,
+                              node_params, node_options)
+    priority = ['--priority', str(realtime_priority)] if realtime_priority else []
+    expected = int(round(rate * seconds))
+    sut = subprocess.Popen(sut_cmd, env=env, stdout=subprocess.DEVNULL)
+    extra = [arg for topic in subscribe for arg in ('--subscribe', topic)]
+    listener = subprocess.Popen([python, '-m', RIG, 'listener',
+                                 '--seconds', str(total), '--expected', str(expected),
+                                 *priority, *extra],
+                                env=env, stdout=subprocess.PIPE, text=True)
+    listener.stdout.readline()  # matched with the system under test (or gave up after 60 s)
+    driver = subprocess.Popen([python, '-m', RIG, 'driver',
+                               '--rate', str(rate), '--seconds', str(seconds), '--settle',
+                               str(settle - 1.0), *priority],
+                              env=env, stdout=subprocess.PIPE, text=True)
+    try:
+        driver.stdout.readline()  # the driver starts publishing now
+        return _watch(sut, driver, listener, stall)
+    finally:
+        for proc in (driver, listener, sut):
+            if proc.poll() is None:
+                proc.terminate()
+                try:
+                    proc.wait(timeout=10)
+                except subprocess.TimeoutExpired:
+                    proc.kill()
+
+
+def _system_command(system: str, executor_kind: str, seconds: float, cpu: Optional[int],
+                    realtime_priority: Optional[int], node_params: Sequence[str],
+                    node_options: Sequence[str]) -> List[str]:
+    """Return the command line of the system under test: a bare relay or the node."""
+    python = sys.executable
+    if system in ('relay', 'relay_raw'):
+        command = [python, '-m', RIG, system, '--seconds',
+                   str(seconds), '--executor', executor_kind]
+        if cpu is not None:
+            command += ['--cpu', str(cpu)]
+        if realtime_priority:
+            command += ['--priority', str(realtime_priority)]
+        return command
+    command = [python, '-m', 'stewart_fk_node.ros.node_main', '--executor', executor_kind,
+               *node_options, '--ros-args', '--log-level', 'warn']
+    if cpu is not None:
+        command += ['-p', f'cpu_affinity:=[{cpu}]']
+    if realtime_priority:
+        command += ['-p', f'realtime_priority:={realtime_priority}']
+    for param in node_params:
+        command += ['-p', param]
+    return command
+
+
+def _watch(sut: subprocess.Popen, driver: subprocess.Popen, listener: subprocess.Popen,
+           stall: Optional[Tuple[float, float]]) -> Dict[str, float]:
+    """Sample the system's CPU and memory while the driver runs; collect every figure."""
+    cpu0, rss0 = _proc_cpu_rss(sut.pid)
+    listener_cpu0 = _proc_cpu_rss(listener.pid)[0]
+    t0 = time.monotonic()
+    samples: List[Tuple[float, float, float]] = []  # (s since start, CPU s, RSS MB)
+    if stall is not None:
+        time.sleep(stall[0])
+        sut.send_signal(signal.SIGSTOP)
+        time.sleep(stall[1])
+        sut.send_signal(signal.SIGCONT)
+    while driver.poll() is None:
+        time.sleep(0.5)
+        samples.append((time.monotonic() - t0, *_proc_cpu_rss(sut.pid)))
+    cpu1, rss1 = _proc_cpu_rss(sut.pid)
+    wall = time.monotonic() - t0
+    listener_cpu1 = _proc_cpu_rss(listener.pid)[0]
+    report = json.loads(driver.stdout.read().strip().splitlines()[-1])
+    time.sleep(1.0)  # poses still in flight
+    listener.send_signal(signal.SIGINT)  # it prints its figures and exits
+    out, _ = listener.communicate(timeout=30)
+    result = json.loads(out.strip().splitlines()[-1])
+    # Memory after warm-up: the sample at a tenth of the run (first-call arenas, caches).
+    warm = samples[len(samples) // 10][2] if samples else rss0
+    result.update({'sent': report['sent'], 'cpu_percent': 100.0 * (cpu1 - cpu0) / wall,
+                   'driver_cpu_percent': 100.0 * report['cpu_seconds'] / report['seconds'],
+                   'listener_cpu_percent': 100.0 * (listener_cpu1 - listener_cpu0) / wall,
+                   'rss_start_mb': rss0, 'rss_warm_mb': warm, 'rss_end_mb': rss1})
+    return result
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

@@ -72,7 +72,7 @@ def test_a_table_pads_its_columns():
 
 @pytest.mark.parametrize('argv, key', [([], 'tables'), (['--quick'], 'tables'),
                                        (['--node'], 'node'), (['--startup'], 'startup'),
-                                       (['--soak'], 'soak'), (['--fleet'], 'fleet'),
+                                       (['--fleet'], 'fleet'),
                                        (['--calibration'], 'calibration')])
 def test_each_mode_writes_its_own_section(argv, key):
     mode, _ = parse(argv)
@@ -81,7 +81,7 @@ def test_each_mode_writes_its_own_section(argv, key):
     assert [m.key for m in MODES] == list(SECTIONS)  # one section per mode, in its order
 
 
-@pytest.mark.parametrize('argv', [['--node', '--fleet'], ['--soak', '--startup'],
+@pytest.mark.parametrize('argv', [['--node', '--fleet'], ['--calibration', '--startup'],
                                   ['--fleet', '--node', '--node-rate', '2000']])
 def test_two_modes_at_once_are_refused(argv, capsys):
     with pytest.raises(SystemExit) as refused:

@@ -220,27 +220,6 @@ def test_bad_configuration_stops_the_node_with_a_clear_error(tmp_path, body, mes
     assert 'Traceback' not in err
 
 
-@pytest.mark.parametrize('system, pinned, realtime', [
-    ('node', False, False), ('relay_raw', True, False), ('node', False, True),
-])
-def test_load_bench_harness_measures_the_node(ros_domain_id, system, pinned, realtime):
-    from stewart_fk_node.tools.bench.load import measure, REALTIME_PRIORITY
-    refusal = realtime_refusal(REALTIME_PRIORITY) if realtime else ''
-    if refusal:
-        pytest.skip(f'this OS refuses real-time scheduling here: {refusal}')
-    result = measure(system, rate=100.0, seconds=2.0, executor_kind='events', settle=2.0,
-                     cpu=available_cpus()[-1] if pinned else None,
-                     realtime_priority=REALTIME_PRIORITY if realtime else None)
-    assert result['sent'] == 200
-    # A smoke test of the harness, not a performance test: latencies in ms from one clock
-    # (a unit or clock mix-up gives seconds or years), each process's CPU read.
-    assert result['unique'] >= 190, result
-    assert 0 < result['p50_ms'] <= result['p99_ms'] <= result['max_ms'] < 1000, result
-    assert result['cpu_percent'] > 0 and result['rss_end_mb'] > 10
-    assert result['driver_cpu_percent'] > 0 and result['listener_cpu_percent'] > 0
-    assert result['timeline'] and all(rss > 10 for _, _, rss in result['timeline'])
-
-
 @pytest.mark.parametrize('systems, message', [
     ('relay_raw,nodes', "unknown ['nodes']"),
     (',', 'unknown (none given)'),
@@ -250,31 +229,6 @@ def test_bench_refuses_systems_it_does_not_know(systems, message):
                           capture_output=True, text=True, timeout=60)
     assert done.returncode == 2
     assert f'--systems: {message}; the keys are relay_single' in done.stderr
-
-
-def test_timeline_gives_cpu_and_memory_per_tenth_of_a_run():
-    from stewart_fk_node.tools.bench.load import timeline
-    # 20 s sampled every 0.5 s: 0.2 CPU s per s in the first half, 0.4 after; RSS +1 MB/s
-    samples, cpu = [], 0.0
-    for i in range(1, 41):
-        cpu += 0.1 if i <= 20 else 0.2
-        samples.append((0.5 * i, cpu, 100.0 + 0.5 * i))
-    spans = timeline((0.0, 0.0, 100.0), samples)
-    assert [t for t, _, _ in spans] == [2.0 * k for k in range(1, 11)]
-    assert spans[0][1] == pytest.approx(20.0) and spans[-1][1] == pytest.approx(40.0)
-    assert [rss for _, _, rss in spans] == [100.0 + 2.0 * k for k in range(1, 11)]
-    assert timeline((0.0, 0.0, 1.0), []) == []
-
-
-def test_a_stalled_node_answers_every_input_queued_meanwhile(ros_domain_id):
-    from stewart_fk_node.tools.bench.load import measure
-    # The whole process stopped for 0.3 s at 500 Hz: 150 inputs wait in the subscription's
-    # queue (the default depth holds them; the former default of 100 lost ~50 here).
-    result = measure('node', rate=500.0, seconds=2.0, executor_kind='events', settle=2.0,
-                     stall=(0.5, 0.3))
-    assert result['sent'] == 1000
-    assert result['unique'] == 1000, result
-    assert result['max_ms'] > 250.0  # the stall happened, and the queued inputs came late
 
 
 @contextlib.contextmanager
@@ -400,13 +354,3 @@ def test_the_managed_node_starts_unconfigured(graph, tmp_path):
         assert future.result().current_state.id == State.PRIMARY_STATE_UNCONFIGURED
         assert graph.probe.count_subscribers('/joint_states') == 0
         _stop(proc, signal.SIGINT)
-
-
-def test_load_bench_listener_subscribes_to_every_output_it_is_asked_for(ros_domain_id):
-    from stewart_fk_node.tools.bench.load import measure, OUTPUT_SETS
-    result = measure('node', rate=100.0, seconds=2.0, executor_kind='events', settle=2.0,
-                     subscribe=OUTPUT_SETS['all'])
-    assert result['unique'] >= 190, result
-    taken = result['extras_taken']
-    assert set(taken) == set(OUTPUT_SETS['all'])
-    assert all(count > 0 for count in taken.values()), taken  # the node published each

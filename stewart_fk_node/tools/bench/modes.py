@@ -89,7 +89,6 @@ class Tables(Mode):
         for trajectory in ('actuators_1_3', 'eq23'):
             out(tables.table5_section(geometry, trajectory, seconds, rounds, with_scipy))
         out(tables.auto_threshold_section(6.0 if args.quick else 30.0))
-        out(tables.branch_section(300 if args.quick else 1500, seed))
         out(tables.replay_section(4.0 if args.quick else 20.0))
         return 0
 
@@ -115,7 +114,8 @@ class Node(Mode):
         parser.add_argument('--node-rate', type=float, default=500.0,
                             help='JointState rate, Hz (default %(default)s)')
         parser.add_argument('--node-seconds', type=float, default=None,
-                            help='seconds per run (default 10, quick 3)')
+                            help='seconds per run (default 10, quick 3; a long run, e.g. '
+                                 '600, shows memory growth in its RSS columns)')
         parser.add_argument('--systems', metavar='KEY,...', default=None,
                             help='only these systems, in this order (keys of load.SYSTEMS, '
                                  'e.g. relay_raw,node_events,relay_raw_realtime,'
@@ -156,22 +156,6 @@ class Node(Mode):
         seconds = args.node_seconds or (3.0 if args.quick else 10.0)
         out(node_section(args.node_rate, seconds, args.rounds or 1, args.system_keys,
                          output_sets=args.output_sets))
-        return 0
-
-
-class Soak(Mode):
-    """The node stopped under load, then the long load runs."""
-
-    flag = '--soak'
-    key = 'soak'
-    summary = ('the node stopped for a moment under load, then the long load runs, node and '
-               'bare relay at 500 Hz for 10 min and at 2 kHz for 2 min (--quick: a tenth)')
-
-    def run(self, args: argparse.Namespace, out: Output) -> int:
-        from .load import soak_sections, stall_section
-        out(stall_section())
-        for section in soak_sections(0.1 if args.quick else 1.0):
-            out(section)
         return 0
 
 
@@ -229,4 +213,4 @@ class Startup(Mode):
 
 
 # In the markdown file's order; the first is the default.
-MODES = (Tables(), Node(), Soak(), Fleet(), Calibration(), Startup())
+MODES = (Tables(), Node(), Fleet(), Calibration(), Startup())
