@@ -376,6 +376,50 @@ def test_the_branch_guard_rule():
     assert kernel.branch_jump(np.full(6, 1e-4), previous, cols, np.zeros(6), 5.0)
 
 
+def _wide_bounds(geometry: Geometry) -> Geometry:
+    """Return the platform with bounds of +-3 rad / +-3 m: only the guards catch a wrong mode."""
+    return Geometry(geometry.base_points, geometry.platform_points, geometry.home_lengths,
+                    np.array([-3.0, -1.5, -3.0, -3.0, -3.0, -3.0]),
+                    np.array([3.0, 1.5, 3.0, 3.0, 3.0, 3.0]))
+
+
+@pytest.mark.parametrize('far', [False, True], ids=['within', 'beyond'])
+def test_another_mode_a_warm_jump_lands_in_is_outside_the_workspace(far):
+    # Guards off. A jump between poses of the workspace finds its own mode; a jump to a pose
+    # up to 40-52 deg / 0.3-0.5 m beyond it may land in another, and every such one lies
+    # outside the workspace, so the bounds keep it off the topic: the solver with the
+    # paper's bounds never calls it a success.
+    paper = paper_preset()
+    wide = _wide_bounds(paper)
+    beyond = np.array([0.7, 0.7, 0.9, 0.5, 0.5, 0.3])  # rad, m
+    unguarded = {'jump_threshold_m': 0.0, 'branch_guard_ratio': 0.0, 'max_iterations': 30,
+                 'start_pose': paper.workspace_centre}
+    rng = np.random.default_rng(2026)
+    solved = other_modes = 0
+    for _ in range(300):
+        start = paper.random_poses(1, rng)[0]
+        target = (paper.workspace_centre + rng.uniform(-1.0, 1.0, 6) * beyond if far
+                  else paper.random_poses(1, rng)[0])
+        before, after = inverse_kinematics(wide, start), inverse_kinematics(wide, target)
+        solver = FKSolver(wide, **unguarded)
+        if not (solver.solve(before).success and (result := solver.solve(after)).success):
+            continue
+        solved += 1
+        if np.allclose(result.pose, target, atol=1e-6):
+            continue
+        other_modes += 1
+        assert not paper.in_workspace(result.pose), (start, target)
+        bounded = FKSolver(paper, **unguarded)
+        bounded.solve(before)
+        kept = bounded.solve(after)
+        assert not kept.success or np.allclose(kept.pose, target, atol=1e-6), (start, target)
+    assert solved > 250
+    if far:
+        assert other_modes > 0  # the jumps do reach other modes
+    else:
+        assert other_modes == 0
+
+
 @pytest.mark.parametrize('name', ['eq23', 'actuators_1_3', 'all_axes', 'steps'])
 def test_no_jump_is_seen_in_smooth_motion_and_every_step_is_one(name):
     geometry = paper_preset()

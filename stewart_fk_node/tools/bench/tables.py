@@ -152,14 +152,12 @@ def table3_section(geometry: Geometry, count: int, seed: int, rounds: int) -> st
     """
     Table 3 analog: GNRMD from the home pose vs the deviation-driven cold starts.
 
-    Each start is timed two ways on the same poses: one FKSolver.solve call per pose (what a
-    Python caller pays), and inside one FKSolver.solve_batch call (the method's own cost, as
-    the paper times it), the batches of every start interleaved in a new order each round.
+    One FKSolver.solve call per pose, the starts interleaved pose by pose (the compiled cold
+    start's own cost, without the call from Python, is :mod:`.cold_floor`'s table).
     """
     rng = np.random.default_rng(seed)
     inputs = inverse_kinematics(geometry, geometry.random_poses(count, rng))
     guess, note = load_initial_guess('', geometry)
-    reference, _ = load_initial_guess('', geometry, compiled=False)
 
     def cold(method, start=None, network=None):
         return lambda: FKSolver(geometry, method=method, warm_start=False, start_pose=start,
@@ -168,49 +166,20 @@ def table3_section(geometry: Geometry, count: int, seed: int, rounds: int) -> st
 
     home = 'GNRMD from home P = 0'
     centre = 'deviation-driven from the workspace centre'
-    network = 'deviation-driven from the network guess (compiled)'
+    network = 'deviation-driven from the network guess'
     makers = {home: cold(Method.GNRMD, np.zeros(6)), centre: cold(Method.DEVIATION_DRIVEN)}
     if guess is not None:
         makers[network] = cold(Method.DEVIATION_DRIVEN, network=guess)
-        makers['deviation-driven from the network guess (onnxruntime)'] = cold(
-            Method.DEVIATION_DRIVEN, network=reference)
     paper = {home: '3.652 / 3.387 ms (1.00x)', network: '2.028 / 2.715 ms (0.80x)'}
     stats = compare_stream(geometry, inputs, makers, rounds)
-    batched = _batch_times(makers, inputs, rounds)
-    rows = []
-    for name, s in stats.items():
-        row = [name, f"{s['iterations']:.3f}", f"{s['median_us']:.1f}", f"{s['p99_us']:.1f}",
-               f"{s['median_us'] / stats[centre]['median_us']:.2f}x"]
-        if name in batched:
-            b = batched[name]
-            row += [f"{b['median_us']:.2f}", f"{b['p99_us']:.2f}",
-                    f"{b['median_us'] / batched[centre]['median_us']:.2f}x"]
-        else:
-            row += ['', '', '(a guess from Python)']
-        rows.append(row + [s['failures'], paper.get(name, '')])
+    rows = [[name, f"{s['iterations']:.3f}", f"{s['median_us']:.1f}", f"{s['p99_us']:.1f}",
+             f"{s['median_us'] / stats[centre]['median_us']:.2f}x", s['failures'],
+             paper.get(name, '')] for name, s in stats.items()]
     return table(f'Table 3 analog: {count} random poses x {rounds} rounds, cold starts, '
-                 f'tolerance {TOLERANCE_M:g} m; per pose through FKSolver.solve, and inside '
-                 'one FKSolver.solve_batch call' + (f' ({note})' if note else ''),
-                 ['method', 'mean iterations', 'solve() median us', 'solve() p99 us',
-                  'solve() / centre', 'batch median us', 'batch p99 us', 'batch / centre',
-                  'failures', 'paper (iterations / time)'], rows)
-
-
-def _batch_times(makers: Dict[str, Callable[[], FKSolver]], inputs: np.ndarray,
-                 rounds: int) -> Dict[str, Dict[str, float]]:
-    """Per-pose solve times inside FKSolver.solve_batch, for the starts it compiles."""
-    names = [name for name in makers if makers[name]().cold_arrays is not None]
-    times: Dict[str, list] = {name: [] for name in names}
-    shuffle = random.Random(1).shuffle
-    for _ in range(rounds):
-        shuffle(names)
-        for name in names:
-            solver = makers[name]()
-            solver.solve_batch(inputs[:5])  # warm-up (compiled code, caches)
-            result = solver.solve_batch(inputs)
-            times[name].extend((result.solve_time_s * 1e6).tolist())
-    return {name: {'median_us': float(np.median(t)), 'p99_us': float(np.percentile(t, 99))}
-            for name, t in times.items()}
+                 f'tolerance {TOLERANCE_M:g} m, one FKSolver.solve call per pose'
+                 + (f' ({note})' if note else ''),
+                 ['method', 'mean iterations', 'median us', 'p99 us', 'x centre', 'failures',
+                  'paper (iterations / time)'], rows)
 
 
 def node_steps_section(geometry: Geometry, seconds: float, rounds: int) -> str:
@@ -221,22 +190,18 @@ def node_steps_section(geometry: Geometry, seconds: float, rounds: int) -> str:
     compiled cycle, and the general way when it does not apply. Each cycle's time is
     counted as warm or cold by the pipeline's cold-start counts; the first message, which
     goes the general way to arm the compiled cycle, is left out (a start-up cost, not a
-    jump's). The compiled network's row is also run with the cold start sent back to the
-    solver in Python (interleaved).
+    jump's).
     """
     from ...params.table import defaults
     from ...pipeline import FKPipeline
     from ...wire import cdr
-    from ...cycle.fast_path import COLD_HERE, CycleKind, SerializedCycle
+    from ...cycle.fast_path import CycleKind, SerializedCycle
     from ...cycle.outputs import OutputPlan
     disp = _motion(geometry, 'steps', seconds)
     writer = cdr.JointStateWriter([f'leg_{i + 1}' for i in range(geometry.n_legs)])
     messages = [writer.write(*divmod(10**9 + k * 2_000_000, 10**9), row)
                 for k, row in enumerate(disp.tolist())]
-    compiled = load_initial_guess('', geometry)[0]
-    guesses = {'workspace centre': None, 'network (compiled)': compiled,
-               'network (compiled), cold start back in Python': compiled,
-               'network (onnxruntime)': load_initial_guess('', geometry, compiled=False)[0]}
+    guesses = {'workspace centre': None, 'network': load_initial_guess('', geometry)[0]}
     times = {(name, kind): [] for name in guesses for kind in ('warm', 'cold')}
     clock = time.perf_counter_ns
     for _ in range(rounds):
@@ -245,8 +210,6 @@ def node_steps_section(geometry: Geometry, seconds: float, rounds: int) -> str:
             reader = cdr.JointStateReader()
             plan = OutputPlan.of('base', 'platform', pipeline.estimates.variances_m2)
             serialized = SerializedCycle(pipeline, reader, plan)
-            if 'back in Python' in name:
-                serialized.arrays.cold_flags[COLD_HERE] = 0
             stats = pipeline.stats
             for k, raw in enumerate(messages):
                 before = sum(stats.cold_starts.values())
@@ -425,64 +388,6 @@ def auto_threshold_section(seconds: float) -> str:
                  ['motion', 'best fixed m', 'best work us', 'default 1e-4 work us',
                   'auto settled m', 'auto work us', 'auto / best', 'best time us',
                   'auto time us'], rows)
-
-
-def branch_section(trials: int, seed: int) -> str:
-    """
-    Measure how often a warm solve of a jump lands in another assembly mode.
-
-    Jumps between random poses with the bounds widened, and whether the branch guard's ratio or
-    a cold start would tell the modes apart.
-    """
-    paper = paper_preset()
-    wide = Geometry(paper.base_points, paper.platform_points, paper.home_lengths,
-                    np.array([-3.0, -1.5, -3.0, -3.0, -3.0, -3.0]),
-                    np.array([3.0, 1.5, 3.0, 3.0, 3.0, 3.0]))
-    beyond = np.array([0.7, 0.7, 0.9, 0.5, 0.5, 0.3])  # rad, m: up to 40-52 deg, 0.3-0.5 m
-    rows = []
-    for label, far in (('both poses in the paper workspace', False),
-                       ('target up to 40 deg / 0.5 m beyond it', True)):
-        results = {}
-        for mode, options in (('warm', {'jump_threshold_m': 0.0, 'branch_guard_ratio': 0.0}),
-                              ('cold', {})):
-            rng = np.random.default_rng(seed)
-            wrong = outside = solved = 0
-            ratios = {True: [], False: []}
-            for _ in range(trials):
-                start = paper.random_poses(1, rng)[0]
-                if far:
-                    target = paper.workspace_centre + rng.uniform(-1.0, 1.0, 6) * beyond
-                else:
-                    target = paper.random_poses(1, rng)[0]
-                solver = FKSolver(wide, max_iterations=30, start_pose=paper.workspace_centre,
-                                  **options)
-                before = inverse_kinematics(wide, start)
-                if not solver.solve(before).success:
-                    continue
-                after = inverse_kinematics(wide, target)
-                result = solver.solve(after)
-                if not result.success:
-                    continue
-                solved += 1
-                is_wrong = not np.allclose(result.pose, target, atol=1e-6)
-                wrong += is_wrong
-                outside += is_wrong and not paper.in_workspace(result.pose)
-                explained = np.linalg.pinv(jacobian(wide, start)) @ (after - before)
-                ratios[is_wrong].append(np.linalg.norm(np.array(result.pose) - start)
-                                        / np.linalg.norm(explained))
-            results[mode] = (solved, wrong, outside, ratios)
-        solved, wrong, outside, ratios = results['warm']
-
-        def span(values):
-            return f'{min(values):.2f}-{max(values):.2f}' if values else '-'
-
-        rows.append([label, solved, wrong, outside, span(ratios[False]), span(ratios[True]),
-                     results['cold'][1]])
-    return table(f'Branch guard: {trials} warm solves of a jump between random poses, bounds '
-                 'widened to +-3 rad / +-3 m (only the guards can catch a wrong mode)',
-                 ['jump', 'solved', 'landed in another mode', 'of those outside the paper '
-                  'workspace', 'norm dP / norm J+dL, right mode', 'same, wrong mode',
-                  'another mode from a cold start instead'], rows)
 
 
 def copy_floor(in_bag: str, out_bag: str) -> Tuple[int, float]:
