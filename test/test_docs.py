@@ -44,7 +44,7 @@ def test_config_file_is_the_table_and_loads():
 
 
 def test_the_readme_is_a_manual():
-    assert len(README.splitlines()) <= 400
+    assert len(README.splitlines()) < 400
     assert PAPER in README
     for section in ('## Install', '## The two commands', '## Quick start',
                     '## Your own platform', '## Tuning at run time', '## Replaying a bag',
