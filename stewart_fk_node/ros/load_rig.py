@@ -34,7 +34,7 @@ import signal
 import subprocess
 import sys
 import time
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Dict, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -265,7 +265,15 @@ OUTPUT_TYPES = {
 # -- running the rig ------------------------------------------------------------------
 
 
-def _proc_cpu_rss(pid: int):
+class Usage(NamedTuple):
+    """What a process has used so far, from /proc."""
+
+    cpu_s: float  # user + system time of all its threads
+    rss_mb: float  # resident memory now (VmRSS)
+
+
+def usage(pid: int) -> Usage:
+    """Read the CPU time and resident memory of process ``pid``."""
     with open(f'/proc/{pid}/stat') as handle:
         fields = handle.read().rsplit(')', 1)[1].split()
     ticks = int(fields[11]) + int(fields[12])  # utime + stime
@@ -274,7 +282,7 @@ def _proc_cpu_rss(pid: int):
         for line in handle:
             if line.startswith('VmRSS:'):
                 rss_kb = int(line.split()[1])
-    return ticks / os.sysconf('SC_CLK_TCK'), rss_kb / 1024.0
+    return Usage(ticks / os.sysconf('SC_CLK_TCK'), rss_kb / 1024.0)
 
 
 def measure(system: str, rate: float, seconds: float, executor_kind: str = 'single',
@@ -357,10 +365,10 @@ def _system_command(system: str, executor_kind: str, seconds: float, cpu: Option
 def _watch(sut: subprocess.Popen, driver: subprocess.Popen, listener: subprocess.Popen,
            stall: Optional[Tuple[float, float]]) -> Dict[str, float]:
     """Sample the system's CPU and memory while the driver runs; collect every figure."""
-    cpu0, rss0 = _proc_cpu_rss(sut.pid)
-    listener_cpu0 = _proc_cpu_rss(listener.pid)[0]
+    cpu0, rss0 = usage(sut.pid)
+    listener_cpu0 = usage(listener.pid).cpu_s
     t0 = time.monotonic()
-    samples: List[Tuple[float, float, float]] = []  # (s since start, CPU s, RSS MB)
+    rss_samples: List[float] = []  # MB, every 0.5 s
     if stall is not None:
         time.sleep(stall[0])
         sut.send_signal(signal.SIGSTOP)
@@ -368,17 +376,17 @@ def _watch(sut: subprocess.Popen, driver: subprocess.Popen, listener: subprocess
         sut.send_signal(signal.SIGCONT)
     while driver.poll() is None:
         time.sleep(0.5)
-        samples.append((time.monotonic() - t0, *_proc_cpu_rss(sut.pid)))
-    cpu1, rss1 = _proc_cpu_rss(sut.pid)
+        rss_samples.append(usage(sut.pid).rss_mb)
+    cpu1, rss1 = usage(sut.pid)
     wall = time.monotonic() - t0
-    listener_cpu1 = _proc_cpu_rss(listener.pid)[0]
+    listener_cpu1 = usage(listener.pid).cpu_s
     report = json.loads(driver.stdout.read().strip().splitlines()[-1])
     time.sleep(1.0)  # poses still in flight
     listener.send_signal(signal.SIGINT)  # it prints its figures and exits
     out, _ = listener.communicate(timeout=30)
     result = json.loads(out.strip().splitlines()[-1])
     # Memory after warm-up: the sample at a tenth of the run (first-call arenas, caches).
-    warm = samples[len(samples) // 10][2] if samples else rss0
+    warm = rss_samples[len(rss_samples) // 10] if rss_samples else rss0
     result.update({'sent': report['sent'], 'cpu_percent': 100.0 * (cpu1 - cpu0) / wall,
                    'driver_cpu_percent': 100.0 * report['cpu_seconds'] / report['seconds'],
                    'listener_cpu_percent': 100.0 * (listener_cpu1 - listener_cpu0) / wall,

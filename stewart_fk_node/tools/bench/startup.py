@@ -41,6 +41,7 @@ from typing import Dict, List, NamedTuple, Optional
 import numpy as np
 
 from .report import table
+from ...ros.load_rig import usage
 
 READY_TIMEOUT_S = 120.0
 
@@ -67,14 +68,6 @@ def systems(baseline: Optional[str]) -> List[System]:
     return found
 
 
-def _rss_mb(pid: int) -> float:
-    with open(f'/proc/{pid}/status') as status:
-        for line in status:
-            if line.startswith('VmRSS:'):
-                return int(line.split()[1]) / 1024.0
-    return float('nan')
-
-
 def start_once(system: System, first: bool) -> Dict[str, float]:
     """Start ``system``; return its time to ready (s) and its VmRSS then (MB)."""
     env = dict(os.environ)
@@ -87,7 +80,7 @@ def start_once(system: System, first: bool) -> Dict[str, float]:
                                 stderr=subprocess.PIPE)
         try:
             ready_s = _wait_ready(proc, system.ready, began)
-            rss = _rss_mb(proc.pid)
+            rss = usage(proc.pid).rss_mb
         finally:
             proc.send_signal(signal.SIGINT)
             try:
