@@ -305,7 +305,7 @@ def measure(system: str, rate: float, seconds: float, executor_kind: str = 'sing
         setup where the platform's driver and the controller are real-time too.
 
     The result holds the driver's and the listener's CPU too (``driver_cpu_percent``,
-    ``listener_cpu_percent``): what the measuring side takes of the 2 cores.
+    ``listener_cpu_percent``): what the measuring side takes of the machine's cores.
     """
     env = dict(os.environ)
     python = sys.executable
