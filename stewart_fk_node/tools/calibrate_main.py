@@ -26,7 +26,8 @@ import argparse
 import json
 import os
 import sys
-from typing import Optional, Sequence
+import time
+from typing import Any, Dict, NamedTuple, Optional, Sequence
 
 PROG = 'stewart_fk_calibrate'
 # Fewer fitted pairs per parameter than this (counting each leg's equation) is too few.
@@ -98,19 +99,30 @@ def _nominal(args):
     return values, geometry
 
 
-def calibrate(args: argparse.Namespace) -> str:
-    """Read, pair, fit, check and write; return the summary printed on stdout."""
+class Calibrated(NamedTuple):
+    """A fit and its errors on the pairs held out of it (:func:`fit_recording`)."""
+
+    result: Any  # calibration_fit.FitResult
+    errors: Dict[str, Any]  # calibration_report.held_out_errors: 'before' and 'after'
+    held_out: int
+    fit_s: float  # the least_squares call alone
+
+
+def fit_recording(data, model, hold_out: int = 5, loss: str = 'linear',
+                  tolerance_m: float = 1e-8) -> Calibrated:
+    """
+    Fit ``model`` to the pairs of ``data`` but every ``hold_out``-th; check it on those.
+
+    :raises CalibrationError: for a recording that cannot be calibrated from: too few pairs
+        or distinct poses, a fit that does not converge, combinations it cannot tell apart.
+    """
     import numpy as np
     from . import calibration_report as report
-    from .calibration_fit import CalibrationModel, DISTINCT_POSE, distinct_poses, fit
-    from .calibration_data import CalibrationError, pair, read_recording
-    values, nominal = _nominal(args)
-    data = pair(*read_recording(args.bag, args.truth_topic, args.input_topic,
-                                values['joint_names']))
-    model = CalibrationModel(nominal, values['input.length_mode'], args.fit_frames)
+    from .calibration_fit import DISTINCT_POSE, distinct_poses, fit
+    from .calibration_data import CalibrationError
     count = len(data.stamps_ns)
-    held = np.arange(count) % args.hold_out == args.hold_out - 1
-    needed = EQUATIONS_PER_PARAMETER * model.size / nominal.n_legs
+    held = np.arange(count) % hold_out == hold_out - 1
+    needed = EQUATIONS_PER_PARAMETER * model.size / model.nominal.n_legs
     if count - held.sum() < needed or held.sum() < 5:
         raise CalibrationError(f'too few pairs: {count} paired ({sum(data.dropped.values())} '
                                f'dropped), {needed:.0f} needed to fit and 5 to check')
@@ -119,7 +131,9 @@ def calibrate(args: argparse.Namespace) -> str:
         raise CalibrationError(f'too few distinct poses: {distinct} (poses within '
                                f'{DISTINCT_POSE:g} m / rad count as one), {needed:.0f} needed; '
                                'record motion in every axis over the workspace')
-    result = fit(model, data.poses[~held], data.values[~held], args.loss)
+    began = time.perf_counter()
+    result = fit(model, data.poses[~held], data.values[~held], loss)
+    fit_s = time.perf_counter() - began
     if result.status[0] == 0:
         raise CalibrationError(f'the fit did not converge ({result.status[1]}): outliers? '
                                'try --loss soft_l1')
@@ -129,12 +143,26 @@ def calibrate(args: argparse.Namespace) -> str:
             f'{len(model.names())} parameter combinations cannot be told apart (such as '
             f'{result.unidentifiable[0]}); record motion in every axis over the workspace')
     errors = report.held_out_errors(model, result, data.poses[held], data.values[held],
-                                    values['solver.tolerance'])
+                                    tolerance_m)
+    return Calibrated(result, errors, int(held.sum()), fit_s)
+
+
+def calibrate(args: argparse.Namespace) -> str:
+    """Read, pair, fit, check and write; return the summary printed on stdout."""
+    from . import calibration_report as report
+    from .calibration_fit import CalibrationModel
+    from .calibration_data import pair, read_recording
+    values, nominal = _nominal(args)
+    data = pair(*read_recording(args.bag, args.truth_topic, args.input_topic,
+                                values['joint_names']))
+    model = CalibrationModel(nominal, values['input.length_mode'], args.fit_frames)
+    done = fit_recording(data, model, args.hold_out, args.loss, values['solver.tolerance'])
+    result, errors = done.result, done.errors
     fitted = model.geometry(result.params)
     calibrated = report.with_home_inside(fitted)
     widened = calibrated is not fitted
-    document = {'pairs': count, 'pairs_dropped': sum(data.dropped.values()),
-                'pairs_dropped_by_reason': data.dropped, 'held_out': int(held.sum()),
+    document = {'pairs': len(data.stamps_ns), 'pairs_dropped': sum(data.dropped.values()),
+                'pairs_dropped_by_reason': data.dropped, 'held_out': done.held_out,
                 'condition_number': result.condition_number,
                 'singular_values': result.singular_values.tolist(),
                 'unidentifiable': result.unidentifiable,

@@ -18,14 +18,14 @@
 Each row is a seeded platform (the paper's, or one with every joint moved off the symmetric
 layout by centimetres), built off its drawing by a normal error, recorded with a tracker at
 100 Hz beside legs at 500 Hz (:func:`bag_io.write_tracker_bag`), then read, paired, fitted
-and checked on held-out pairs as ``stewart_fk_calibrate`` does. The fit's time is the
+and checked on held-out pairs by ``stewart_fk_calibrate``'s own
+:func:`~stewart_fk_node.tools.calibrate_main.fit_recording`. The fit's time is the
 ``least_squares`` call alone.
 """
 
 from __future__ import annotations
 
 import tempfile
-import time
 from typing import List
 
 import numpy as np
@@ -52,10 +52,10 @@ def _irregular(seed: int) -> Geometry:
 
 
 def _row(label: str, nominal: Geometry, motion: str, seconds: float, seed: int) -> list:
-    from ..calibrate_main import EQUATIONS_PER_PARAMETER
-    from ..calibration_fit import CalibrationModel, distinct_poses, fit
-    from ..calibration_data import pair, read_recording
-    from ..calibration_report import held_out_errors, summary
+    from ..calibrate_main import fit_recording
+    from ..calibration_data import CalibrationError, pair, read_recording
+    from ..calibration_fit import CalibrationModel
+    from ..calibration_report import summary
     from ..bag_io import DEFAULT_NAMES, write_tracker_bag
     true = perturbed(nominal, BUILD_ERROR_M, seed)
     with tempfile.TemporaryDirectory() as tmp:
@@ -64,22 +64,14 @@ def _row(label: str, nominal: Geometry, motion: str, seconds: float, seed: int) 
                           seed=seed)
         data = pair(*read_recording(f'{tmp}/in', '/tracker_pose', '/joint_states',
                                     DEFAULT_NAMES))
-    model = CalibrationModel(nominal)
-    held = np.arange(len(data.stamps_ns)) % 5 == 4
-    distinct = distinct_poses(data.poses[~held])
-    if distinct < EQUATIONS_PER_PARAMETER * model.size / nominal.n_legs:
-        return [label, motion, int((~held).sum()), '', '', '', '',
-                f'refused: {distinct} distinct poses']
-    began = time.perf_counter()
-    result = fit(model, data.poses[~held], data.values[~held])
-    spent = time.perf_counter() - began
-    if result.unidentifiable:
-        return [label, motion, int((~held).sum()), f'{spent:.2f}', '', '', '',
-                f'refused: {len(result.unidentifiable)} combinations unidentifiable']
-    errors = held_out_errors(model, result, data.poses[held], data.values[held], 1e-8)
-    before, after = summary(errors['before']), summary(errors['after'])
+    fitted = len(data.stamps_ns) - len(data.stamps_ns) // 5
+    try:
+        done = fit_recording(data, CalibrationModel(nominal))
+    except CalibrationError as exc:
+        return [label, motion, fitted, '', '', '', '', f'refused: {str(exc).split(";")[0]}']
+    before, after = summary(done.errors['before']), summary(done.errors['after'])
     noise = TRACKER_NOISE_M * np.sqrt(3.0)
-    return [label, motion, int((~held).sum()), f'{spent:.2f}',
+    return [label, motion, fitted, f'{done.fit_s:.2f}',
             f"{before['rms_position_m'] * 1e3:.3f}", f"{after['rms_position_m'] * 1e3:.4f}",
             f"{after['rms_position_m'] / noise:.2f}x",
             f"{before['rms_position_m'] / after['rms_position_m']:.0f}x better"]
