@@ -36,8 +36,12 @@ def _fixed(inputs, threshold):
     return np.mean([_cost(solver.solve(d)) for d in inputs])
 
 
-@pytest.mark.parametrize('trajectory', ['eq23', 'actuators_1_3', 'all_axes'])
-def test_tuner_lands_within_10_percent_of_the_best_fixed_threshold(trajectory):
+@pytest.mark.parametrize('trajectory, within', [
+    ('eq23', 1.10), ('actuators_1_3', 1.10), ('all_axes', 1.10),
+    # Jumps every 0.5 s, still between: the work is the cold starts', which no threshold
+    # changes, and windows that hold a jump score worse whatever was tried in them.
+    ('steps', 1.20)])
+def test_tuner_settles_near_the_work_of_the_best_fixed_threshold(trajectory, within):
     inputs = [tuple(r) for r in sample(trajectory, GEOMETRY,
                                        np.arange(0.0, 20.0, 0.002))[0].tolist()]
     best = min(_fixed(inputs, th) for th in (1e-5, 1e-4, 2.5e-4, 5e-4, 1e-3, 2e-3, 4e-3, 8e-3))
@@ -50,7 +54,7 @@ def test_tuner_lands_within_10_percent_of_the_best_fixed_threshold(trajectory):
         costs.append(auto.record(result.iterations, result.factorizations))
     tuner = auto.tuner
     settled = np.mean(costs[len(costs) // 2:])
-    assert settled <= 1.10 * best, (settled, best, tuner.best_m)
+    assert settled <= within * best, (settled, best, tuner.best_m)
     assert GRID_MIN_M <= tuner.best_m <= GRID_MAX_M
 
 

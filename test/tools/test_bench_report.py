@@ -92,7 +92,7 @@ def test_two_modes_at_once_are_refused(argv, capsys):
 
 @pytest.mark.parametrize('argv, owner', [
     (['--fleet', '--node-rate', '2000'], 'an option of --node, not of --fleet'),
-    (['--baseline', '/usr/bin/python3'], 'an option of --startup, not of the tables'),
+    (['--node-seconds', '5'], 'an option of --node, not of the tables'),
     (['--node', '--seed', '3'], 'an option of the tables (no mode), not of --node'),
     (['--node', '--systems=relay_raw', '--no-scipy'], '--no-scipy is an option of the tables'),
 ])
@@ -107,7 +107,7 @@ def test_each_mode_lists_its_own_options_only(capsys):
         parse(['--node', '--help'])
     node = capsys.readouterr().out
     assert '--node-rate' in node and '--systems' in node and '--quick' in node
-    assert '--baseline' not in node and '--seed' not in node
+    assert '--no-scipy' not in node and '--seed' not in node
     with pytest.raises(SystemExit):
         parse(['--help'])
     overview = capsys.readouterr().out

@@ -14,11 +14,10 @@
 
 """The bench's start-up mode: ready lines, memory, and a system that never gets ready."""
 
-import subprocess
 import sys
 
 import pytest
-from stewart_fk_node.tools.bench.startup import start_once, startup_section, System, systems
+from stewart_fk_node.tools.bench.startup import start_once, startup_section, System
 from test_bench_cold_floor import _rows
 
 pytestmark = pytest.mark.slow  # processes that start rclpy and DDS
@@ -36,19 +35,7 @@ def test_the_node_and_the_relay_say_they_are_ready_and_their_memory_is_read(ros_
     assert relay[4] == '1.00x' and relay[6] == '1.00x'
 
 
-def test_a_baseline_runs_in_the_same_rounds(ros_domain_id):
-    labels = [s.label for s in systems(sys.executable)]
-    assert labels[1] == 'stewart_fk_node (baseline)' and len(labels) == 3
-
-
 def test_a_process_that_never_says_ready_is_an_error_naming_the_line(ros_domain_id):
     quiet = System('quiet', [sys.executable, '-c', 'import time; time.sleep(0.2)'], 'ready!')
     with pytest.raises(RuntimeError, match="no 'ready!' line"):
         start_once(quiet, first=False)
-
-
-def test_a_baseline_that_is_not_a_python_is_refused():
-    done = subprocess.run([sys.executable, '-m', 'stewart_fk_node.tools.bench.command',
-                           '--startup', '--baseline', '/nonexistent/python'],
-                          capture_output=True, text=True, timeout=60)
-    assert done.returncode == 2 and "--baseline: '/nonexistent/python'" in done.stderr

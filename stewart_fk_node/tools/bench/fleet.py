@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Fleet replay throughput: one and two local workers, and the cost of a dask cluster."""
+"""Fleet replay throughput: one local worker against two, in the same rounds."""
 
 from __future__ import annotations
 
@@ -24,7 +24,7 @@ from typing import List, Tuple
 
 from .report import table
 from ..bag_io import write_joint_state_bag
-from ..replay_fleet import run_cluster, run_local
+from ..replay_fleet import run_local
 from ...params.table import defaults
 
 TRAJECTORIES = ('eq23', 'all_axes', 'actuators_1_3', 'steps')
@@ -50,7 +50,7 @@ def _batch(bags: List[str], out_dir: str, runner) -> Tuple[float, float]:
 
 
 def fleet_section(count: int, seconds: float, rounds: int) -> str:
-    """Messages/s of ``count`` bags of ``seconds`` at 500 Hz: 1 and 2 workers, a cluster."""
+    """Messages/s of ``count`` bags of ``seconds`` at 500 Hz with 1 and 2 local workers."""
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         bags = []
@@ -63,38 +63,14 @@ def fleet_section(count: int, seconds: float, rounds: int) -> str:
             for jobs in (1, 2):
                 times[jobs].append(_batch(bags, f'{tmp}/out', lambda p, v, o, d, j=jobs:
                                           run_local(p, v, o, j, d)))
-        for jobs in (1, 2):
-            wall, busy = min(times[jobs])
-            rows.append([f'{jobs} local worker{"s" if jobs > 1 else ""}', f'{wall:.2f}',
-                         f'{messages / wall:.0f}', f'{min(times[1])[0] / wall:.2f}x',
-                         f'{max(wall - busy / jobs, 0.0):.2f}'])
-        # The first batch of a process also starts the worker server (once per process).
-        rows.append(['2 local workers, first batch of the process', f'{times[2][0][0]:.2f}',
-                     f'{messages / times[2][0][0]:.0f}',
-                     f'{min(times[1])[0] / times[2][0][0]:.2f}x',
-                     f'{max(times[2][0][0] - times[2][0][1] / 2, 0.0):.2f}'])
-        rows.append(_cluster_row(bags, f'{tmp}/out', messages, min(times[2])[0], count))
+    for jobs in (1, 2):
+        # The best round: the first also starts the worker server (once per process).
+        wall, busy = min(times[jobs])
+        rows.append([f'{jobs} local worker{"s" if jobs > 1 else ""}', f'{wall:.2f}',
+                     f'{messages / wall:.0f}', f'{min(times[1])[0] / wall:.2f}x',
+                     f'{max(wall - busy / jobs, 0.0):.2f}'])
     return table(f'Fleet replay (stewart_fk_replay --output-dir): {count} bags of {seconds:g} s '
                  f'at 500 Hz ({messages} messages), best of {rounds} interleaved rounds; '
-                 'local workers are spawned processes, the cluster a distributed.LocalCluster '
-                 'of 2 worker processes on 127.0.0.1 (started beforehand)',
+                 'local workers are spawned processes',
                  ['route', 'seconds', 'messages/s', 'vs 1 worker',
                   'start-up and hand-over s'], rows)
-
-
-def _cluster_row(bags: List[str], out_dir: str, messages: int, local_s: float,
-                 count: int) -> list:
-    try:
-        from distributed import LocalCluster
-    except ImportError:
-        return ['dask cluster (not installed)', '-', '-', '-']
-    start = time.perf_counter()
-    with LocalCluster(n_workers=2, threads_per_worker=1, host='127.0.0.1',
-                      dashboard_address=None, processes=True) as cluster:
-        startup = time.perf_counter() - start
-        seconds, busy = _batch(bags, out_dir, lambda p, v, o, d: run_cluster(
-            p, v, o, cluster.scheduler_address, d))
-    overhead_ms = (seconds - local_s) / count * 1e3
-    return [f'dask LocalCluster, 2 workers (its start-up, {startup:.1f} s, not counted; '
-            f'{overhead_ms:+.0f} ms per bag against 2 local workers)', f'{seconds:.2f}',
-            f'{messages / seconds:.0f}', '-', f'{max(seconds - busy / 2, 0.0):.2f}']

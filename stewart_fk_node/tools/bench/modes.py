@@ -24,8 +24,6 @@ so ``--help`` answers at once.
 from __future__ import annotations
 
 import argparse
-import os
-import sys
 
 from .report import Output
 
@@ -85,21 +83,10 @@ class Tables(Mode):
         out(tables.node_steps_section(geometry, 4.0 if args.quick else 20.0, rounds))
         out(tables.network_section(geometry, 10_000 if args.quick else 100_000, seed))
         out(tables.table4_section(geometry, seconds, rounds))
-        with_scipy = not args.no_scipy and _have_scipy()
         for trajectory in ('actuators_1_3', 'eq23'):
-            out(tables.table5_section(geometry, trajectory, seconds, rounds, with_scipy))
-        out(tables.auto_threshold_section(6.0 if args.quick else 30.0))
+            out(tables.table5_section(geometry, trajectory, seconds, rounds, not args.no_scipy))
         out(tables.replay_section(4.0 if args.quick else 20.0))
         return 0
-
-
-def _have_scipy() -> bool:
-    try:
-        import scipy  # noqa: F401
-    except ImportError:
-        print('scipy is not installed: Table 5 runs without it', file=sys.stderr)
-        return False
-    return True
 
 
 class Node(Mode):
@@ -160,12 +147,11 @@ class Node(Mode):
 
 
 class Fleet(Mode):
-    """A set of bags replayed by local workers and a local dask cluster."""
+    """A set of bags replayed by one and by two local workers."""
 
     flag = '--fleet'
     key = 'fleet'
-    summary = ('replay a set of bags with 1 and 2 local workers and on a local dask cluster '
-               '(--quick: fewer, shorter bags)')
+    summary = 'replay a set of bags with 1 and 2 local workers (--quick: fewer, shorter bags)'
 
     def run(self, args: argparse.Namespace, out: Output) -> int:
         from .fleet import fleet_section
@@ -196,19 +182,9 @@ class Startup(Mode):
     summary = ('the command to "listening on" and the memory then, the node beside a bare '
                'rclpy relay, later and first starts (no caches)')
 
-    def add_arguments(self, parser: argparse.ArgumentParser) -> None:
-        parser.add_argument('--baseline', metavar='PYTHON', default=None,
-                            help='also the node of the install this Python runs (e.g. an '
-                                 "earlier version's venv/bin/python), in the same rounds")
-
-    def check(self, args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
-        if args.baseline and not os.access(args.baseline, os.X_OK):
-            parser.error(f'--baseline: {args.baseline!r} is not an executable Python')
-
     def run(self, args: argparse.Namespace, out: Output) -> int:
         from .startup import startup_section
-        rounds = args.rounds or (2 if args.quick else 5)
-        out(startup_section(rounds, args.baseline, 1 if args.quick else 3))
+        out(startup_section(args.rounds or (2 if args.quick else 5), 1 if args.quick else 3))
         return 0
 
 

@@ -18,13 +18,10 @@ What a start costs: the command to "listening on", and the node's memory then.
 Each system is started as its own process and timed from the command to the line that says
 it is ready (the node's "listening on", the bare relay's "subscribed"); its resident memory
 (VmRSS) is read at that moment, then it is stopped with SIGINT. Runs alternate between the
-systems, round by round. A *first* start finds no cache made at run time (a fresh
-NUMBA_CACHE_DIR, for an install that compiles there) and writes none (PYTHONDONTWRITEBYTECODE):
-what the first start after an install, or every start of a read-only install, costs; the
-bytecode an install compiles (pip, colcon, make setup) is there. ``baseline`` is the Python
-of another install of the package (a clone of an earlier version, its venv) measured in the
-same rounds. Every process starts in an empty directory, so that it imports its own
-install, not a checkout in the current directory.
+systems, round by round. A *first* start writes nothing (PYTHONDONTWRITEBYTECODE): what
+every start of a read-only install costs, and the first after an install that left no
+cache; the bytecode an install compiles (pip, colcon, make setup) is there. Every process
+starts in an empty directory, so that it imports its own install, not a checkout there.
 """
 
 from __future__ import annotations
@@ -54,18 +51,14 @@ class System(NamedTuple):
     ready: str
 
 
-def systems(baseline: Optional[str]) -> List[System]:
-    """Return the node (this install, and ``baseline``'s) and the bare rclpy relay."""
+def systems() -> List[System]:
+    """Return the node and the bare rclpy relay, as this Python runs them."""
     node = ['-m', 'stewart_fk_node.ros.node_main', '--ros-args', '-r', '__node:=startup_node']
     relay = ['-m', 'stewart_fk_node.ros.load_rig', 'relay_raw', '--seconds', '60',
              '--executor', 'events', '--say-ready']
-    found = [System('stewart_fk_node', [sys.executable, *node], 'listening on'),
-             System('bare rclpy relay (serialized, EventsExecutor)', [sys.executable, *relay],
-                    'load_relay: subscribed')]
-    if baseline:
-        found.insert(1, System('stewart_fk_node (baseline)', [baseline, *node],
-                               'listening on'))
-    return found
+    return [System('stewart_fk_node', [sys.executable, *node], 'listening on'),
+            System('bare rclpy relay (serialized, EventsExecutor)', [sys.executable, *relay],
+                   'load_relay: subscribed')]
 
 
 def start_once(system: System, first: bool) -> Dict[str, float]:
@@ -73,7 +66,6 @@ def start_once(system: System, first: bool) -> Dict[str, float]:
     env = dict(os.environ)
     with tempfile.TemporaryDirectory(prefix='stewart_fk_start_') as fresh:
         if first:
-            env['NUMBA_CACHE_DIR'] = os.path.join(fresh, 'numba')
             env['PYTHONDONTWRITEBYTECODE'] = '1'
         began = time.monotonic()
         proc = subprocess.Popen(system.command, env=env, cwd=fresh, stdout=subprocess.DEVNULL,
@@ -111,35 +103,24 @@ def _wait_ready(proc: subprocess.Popen, ready: str, began: float) -> float:
     raise RuntimeError(f'no {ready!r} line from {proc.args[:3]}: ' + '\n'.join(last))
 
 
-def startup_section(rounds: int, baseline: Optional[str] = None,
-                    first_rounds: Optional[int] = None) -> str:
-    """
-    Tabulate later and first starts of each system, interleaved round by round.
-
-    The baseline's first start runs in the first round only (an install that compiles at
-    its first start takes many times longer).
-    """
-    found = systems(baseline)
-    runs = {(s.label, first): [] for s in found for first in (False, True)}
+def startup_section(rounds: int, first_rounds: Optional[int] = None) -> str:
+    """Tabulate later and first starts of each system, interleaved round by round."""
+    found = systems()
+    runs = {(s.label, first): [] for first in (False, True) for s in found}
     for first in (False, True):
-        for k in range(rounds if not first else (first_rounds or rounds)):
+        for _ in range(first_rounds or rounds if first else rounds):
             for system in found:
-                if first and k and baseline and system.command[0] == baseline:
-                    continue
                 runs[(system.label, first)].append(start_once(system, first))
-    relay = found[-1].label
     rows = []
     for (label, first), got in runs.items():
-        ready = np.array([r['ready_s'] for r in got])
-        rss = np.array([r['rss_mb'] for r in got])
-        relay_ready = np.median([r['ready_s'] for r in runs[(relay, first)]])
-        relay_rss = np.median([r['rss_mb'] for r in runs[(relay, first)]])
+        ready, rss = (np.array([r[key] for r in got]) for key in ('ready_s', 'rss_mb'))
+        relay = runs[(found[-1].label, first)]
         rows.append([label, 'first (no run-time cache)' if first else 'later', len(got),
                      f'{np.median(ready):.3f}', f'{ready.max():.3f}',
-                     f'{np.median(ready) / relay_ready:.2f}x', f'{np.median(rss):.1f}',
-                     f'{np.median(rss) / relay_rss:.2f}x'])
+                     f"{np.median(ready) / np.median([r['ready_s'] for r in relay]):.2f}x",
+                     f'{np.median(rss):.1f}',
+                     f"{np.median(rss) / np.median([r['rss_mb'] for r in relay]):.2f}x"])
     return table(f'Start-up: command to ready, {rounds} alternating rounds (first starts: '
-                 f'{first_rounds or rounds}, the baseline 1), each process stopped with '
-                 'SIGINT',
+                 f'{first_rounds or rounds}), each process stopped with SIGINT',
                  ['system', 'start', 'runs', 'ready median s', 'ready max s', 'x relay',
                   'VmRSS when ready MB', 'x relay'], rows)

@@ -30,7 +30,7 @@ from typing import Callable, Dict, NamedTuple, Sequence, Tuple
 import numpy as np
 
 from .report import table
-from ...core import FKSolver, inverse_kinematics, jacobian, Method, paper_preset, solve_once
+from ...core import FKSolver, inverse_kinematics, jacobian, Method, solve_once
 from ...core.geometry import Geometry, POSE_NAMES
 from ...core.trajectories import sample, START_HEAVE_M
 from ...guess.network import load_initial_guess
@@ -50,7 +50,7 @@ class _Scipy:
     """scipy.optimize.root (hybr, analytic Jacobian), warm-started from the previous pose."""
 
     def __init__(self, geometry: Geometry, tolerance_m: float) -> None:
-        from scipy.optimize import root  # bench-only dependency
+        from scipy.optimize import root
         self._root = root
         self._geometry = geometry
         self._tolerance = tolerance_m
@@ -235,44 +235,32 @@ def node_steps_section(geometry: Geometry, seconds: float, rounds: int) -> str:
 
 
 def network_section(geometry: Geometry, count: int, seed: int) -> str:
-    """Measure the network on its own: onnxruntime time per call, batched guesses, success rate."""
+    """Measure the network on its own: time per guess, its error, solves converged from it."""
     guess, note = load_initial_guess('', geometry)
     if guess is None:
         return f'Network: {note}\n'
-    rng = np.random.default_rng(seed + 1)
-    poses = geometry.random_poses(count, rng)
+    poses = geometry.random_poses(count, np.random.default_rng(seed + 1))
     inputs = inverse_kinematics(geometry, poses)
     clock = time.perf_counter_ns
-    reference, _ = load_initial_guess('', geometry, compiled=False)
-    per_call = {}
-    for label, network in (('compiled', guess), ('onnxruntime', reference)):
-        per_call[label] = []
-        for row in inputs[:2000].tolist():
-            start = clock()
-            network(row)
-            per_call[label].append(clock() - start)
-    start = clock()
-    batch = reference.predict(inputs)
-    batch_ns = clock() - start
-    err = np.abs(batch - poses)
+    per_call, guesses = [], np.zeros_like(poses)
+    for k, row in enumerate(inputs.tolist()):
+        start = clock()
+        got = guess(row)
+        per_call.append(clock() - start)
+        guesses[k] = got
+    err = np.abs(guesses - poses)
     solver = FKSolver(geometry, warm_start=False, initial_guess=guess)
-    its = []
-    ok = 0
-    for row in inputs.tolist():
-        result = solver.solve(row)
-        ok += result.success and result.guess == 'network'
-        its.append(result.iterations)
-    rows = [[f'{label}, one guess per call from Python', f'{np.median(_us(t)):.1f} us (p99 '
-             f'{np.percentile(_us(t), 99):.1f} us)'] for label, t in per_call.items()]
-    rows += [[f'onnxruntime, {count} guesses in one batch',
-              f'{batch_ns / 1e3 / count:.3f} us per guess'],
-             ['guess error, RMS angle / position',
-              f'{np.degrees(np.sqrt(np.mean(err[:, :3] ** 2))):.3f} deg / '
-              f'{1e3 * np.sqrt(np.mean(err[:, 3:] ** 2)):.2f} mm'],
-             ['solves converged from the guess (no fallback)', f'{ok} / {count} '
-              f'({100.0 * ok / count:.2f} %)'],
-             ['mean iterations from the guess', f'{np.mean(its):.3f}']]
-    return table(f'Initial-guess network (bundled model, {count} random poses)',
+    results = [solver.solve(row) for row in inputs.tolist()]
+    ok = sum(r.success and r.guess == 'network' for r in results)
+    rows = [['one guess per call from Python', f'{np.median(_us(per_call)):.2f} us (p99 '
+             f'{np.percentile(_us(per_call), 99):.2f} us)'],
+            ['guess error, RMS angle / position',
+             f'{np.degrees(np.sqrt(np.mean(err[:, :3] ** 2))):.3f} deg / '
+             f'{1e3 * np.sqrt(np.mean(err[:, 3:] ** 2)):.2f} mm'],
+            ['solves converged from the guess (no fallback)', f'{ok} / {count} '
+             f'({100.0 * ok / count:.2f} %)'],
+            ['mean iterations from the guess', f'{np.mean([r.iterations for r in results]):.3f}']]
+    return table(f'Initial-guess network (bundled model, compiled, {count} random poses)',
                  ['measure', 'value'], rows)
 
 
@@ -338,58 +326,6 @@ def table5_section(geometry: Geometry, trajectory: str, seconds: float, rounds: 
                   'failures', 'paper (iterations, time)'], rows)
 
 
-def _trimmed_mean_us(times_ns: Sequence[int]) -> float:
-    """Mean without the slowest 1 % (preemption on this shared machine), in us."""
-    ordered = np.sort(np.asarray(times_ns, dtype=float))
-    return float(np.mean(ordered[:max(1, int(len(ordered) * 0.99))])) / 1e3
-
-
-def auto_threshold_section(seconds: float) -> str:
-    """Compare the self-tuning threshold with every fixed one, on several motions."""
-    from ...core.tuning import AutoThreshold, calibrate, work_s
-
-    geometry = paper_preset()
-    step_costs = calibrate(FKSolver(geometry), geometry.workspace_centre)
-    per_step, per_factorization = step_costs
-    grid = (1e-5, 1e-4, 2.5e-4, 5e-4, 1e-3, 2e-3, 4e-3, 8e-3)
-    clock = time.perf_counter_ns
-    rows = []
-
-    def run(solver, inputs, auto=None):
-        times, costs = [], []
-        for d in inputs:
-            start = clock()
-            result = solver.solve(d)
-            if auto is not None:
-                costs.append(auto.record(result.iterations, result.factorizations))
-            else:
-                costs.append(work_s(step_costs, result.iterations, result.factorizations))
-            times.append(clock() - start)
-        half = len(inputs) // 2
-        return float(np.mean(costs[half:])) * 1e6, _trimmed_mean_us(times[half:])
-
-    for trajectory in ('eq23', 'actuators_1_3', 'all_axes', 'steps'):
-        inputs = list(np.array(_motion(geometry, trajectory, seconds), dtype=float))
-        fixed = {th: run(FKSolver(geometry, threshold_m=th), inputs) for th in grid}
-        solver = FKSolver(geometry)
-        auto_threshold = AutoThreshold(solver, step_costs, 1e-4)
-        auto = run(solver, inputs, auto_threshold)
-        tuner = auto_threshold.tuner
-        best = min(fixed, key=lambda th: fixed[th][0])
-        rows.append([trajectory, f'{best:g}', f'{fixed[best][0]:.2f}', f'{fixed[1e-4][0]:.2f}',
-                     f'{tuner.best_m:.3g}', f'{auto[0]:.2f}',
-                     f'{auto[0] / fixed[best][0]:.2f}x', f'{fixed[best][1]:.1f}',
-                     f'{auto[1]:.1f}'])
-    return table(f'Self-tuning threshold (solver.auto_threshold, from 1e-4 m) vs fixed '
-                 f'thresholds {", ".join(f"{g:g}" for g in grid)} m, second half of '
-                 f'{seconds:g} s at 500 Hz: work per cycle (steps x {per_step * 1e6:.1f} us + '
-                 f'factorizations x {per_factorization * 1e6:.1f} us) and measured time '
-                 '(mean without the slowest 1 %)',
-                 ['motion', 'best fixed m', 'best work us', 'default 1e-4 work us',
-                  'auto settled m', 'auto work us', 'auto / best', 'best time us',
-                  'auto time us'], rows)
-
-
 def copy_floor(in_bag: str, out_bag: str) -> Tuple[int, float]:
     """
     Read every raw message of ``in_bag`` with rosbags and write it three times (mcap).
@@ -418,40 +354,29 @@ def copy_floor(in_bag: str, out_bag: str) -> Tuple[int, float]:
 
 
 def replay_section(seconds: float, rounds: int = 3) -> str:
-    """Offline replay cost per message beside the copy floor (one mcap bag), then storages."""
+    """Offline replay cost per message beside the copy floor, one mcap bag, interleaved."""
     import tempfile
 
     from ..bag_io import write_joint_state_bag
     from ...params.table import defaults
     from ..replay import replay
 
-    rows, per_message = [], {'copy floor (read + 3 raw writes)': [], 'replay': [],
-                             'replay, general way only': []}
+    floors, replays = [], []
     with tempfile.TemporaryDirectory() as tmp:
         in_bag = f'{tmp}/in_mcap'
         write_joint_state_bag(in_bag, 'eq23', seconds, storage='mcap')
-        for k in range(rounds):  # interleaved: the machine's drift hits all three alike
+        for k in range(rounds):  # interleaved: the machine's drift hits both alike
             count, spent = copy_floor(in_bag, f'{tmp}/copy_{k}')
-            per_message['copy floor (read + 3 raw writes)'].append(spent / count * 1e6)
-            for label, compiled in (('replay', True), ('replay, general way only', False)):
-                summary = replay(in_bag, f'{tmp}/out_{k}_{compiled}', defaults(),
-                                 storage='mcap', progress=False, compiled=compiled)
-                per_message[label].append(summary['seconds'] / summary['messages'] * 1e6)
-        floors = per_message['copy floor (read + 3 raw writes)']
-        floor = float(np.median(floors))
-        for label, values in per_message.items():
-            median = float(np.median(values))
-            # Each round's run against that round's floor: the machine's drift cancels.
-            ratio = float(np.median(np.array(values) / np.array(floors)))
-            rows.append([label, f'{median:.1f}', f'{1e6 / median:.0f}', f'{ratio:.2f}x'])
-        for storage in ('sqlite3',):
-            sqlite_bag = f'{tmp}/in_{storage}'
-            write_joint_state_bag(sqlite_bag, 'eq23', seconds, storage=storage)
-            summary = replay(sqlite_bag, f'{tmp}/out_{storage}', defaults(), storage=storage,
+            floors.append(spent / count * 1e6)
+            summary = replay(in_bag, f'{tmp}/out_{k}', defaults(), storage='mcap',
                              progress=False)
-            median = summary['seconds'] / summary['messages'] * 1e6
-            rows.append([f'replay, {storage} in and out (one run)', f'{median:.1f}',
-                         f"{summary['rate']:.0f}", f'{median / floor:.2f}x'])
+            replays.append(summary['seconds'] / summary['messages'] * 1e6)
+    rows = []
+    for label, values in (('copy floor (read + 3 raw writes)', floors), ('replay', replays)):
+        median = float(np.median(values))
+        # Each round's run against that round's floor: the machine's drift cancels.
+        ratio = float(np.median(np.array(values) / np.array(floors)))
+        rows.append([label, f'{median:.1f}', f'{1e6 / median:.0f}', f'{ratio:.2f}x'])
     return table(f'Offline replay of eq. (23) at 500 Hz, {seconds:g} s ({rounds} rounds, '
                  "medians; start-up excluded; x copy floor: the median of each round's "
                  'ratio to its floor)',
