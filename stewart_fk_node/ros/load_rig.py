@@ -43,7 +43,7 @@ from .process import make_executor, spin_until
 from .threads import pin_process, set_realtime_priority
 from ..wire import cdr
 
-ROLES = ('driver', 'relay', 'relay_raw', 'listener')
+ROLES = ('driver', 'relay_raw', 'listener')
 RIG = 'stewart_fk_node.ros.load_rig'  # python -m RIG ROLE
 # SCHED_FIFO priority of the real-time runs: low, above every normal thread, below the
 # kernel's own real-time threads (threaded interrupts run at 50).
@@ -109,13 +109,13 @@ def run_driver(rate: float, seconds: float, settle: float, priority: int = 0) ->
     rclpy.try_shutdown()
 
 
-def run_relay(seconds: float, executor_kind: str, raw: bool = False,
-              cpus: Sequence[int] = (), priority: int = 0, say_ready: bool = False) -> None:
+def run_relay(seconds: float, executor_kind: str, cpus: Sequence[int] = (), priority: int = 0,
+              say_ready: bool = False) -> None:
     """
     Republish each JointState as a PoseStamped with its stamp, no solving.
 
-    :param raw: take and publish serialized messages, copying the stamp's bytes (the node's
-        I/O path without its work: the floor of rclpy and DDS on the machine).
+    It takes and publishes serialized messages, copying the stamp's bytes: the node's I/O
+    path without its work, the floor of rclpy and DDS on the machine.
     :param cpus: bind the relay's threads to these CPUs, as the node's ``cpu_affinity``.
     :param priority: SCHED_FIFO priority of its threads, as the node's ``realtime_priority``.
     :param say_ready: say so on stderr once subscribed (the start-up bench's mark).
@@ -128,12 +128,7 @@ def run_relay(seconds: float, executor_kind: str, raw: bool = False,
     rclpy.init()
     node = rclpy.create_node('load_relay')
     pub = node.create_publisher(PoseStamped, 'platform_pose', 10)
-    out = PoseStamped()
     template = bytearray(cdr.pose_stamped(0, 0, '', (0.0,) * 7))
-
-    def relay(msg):
-        out.header.stamp = msg.header.stamp
-        pub.publish(out)
 
     def relay_raw(data: bytes):
         template[4:12] = data[4:12]  # the stamp, after the 4-byte encapsulation header
@@ -141,8 +136,7 @@ def run_relay(seconds: float, executor_kind: str, raw: bool = False,
 
     qos = QoSProfile(depth=10, reliability=qos_profile_sensor_data.reliability,
                      history=qos_profile_sensor_data.history)
-    node.create_subscription(JointState, 'joint_states', relay_raw if raw else relay, qos,
-                             raw=raw)
+    node.create_subscription(JointState, 'joint_states', relay_raw, qos, raw=True)
     if say_ready:
         print('load_relay: subscribed', file=sys.stderr, flush=True)
     executor = make_executor(executor_kind)
@@ -343,7 +337,7 @@ def _system_command(system: str, executor_kind: str, seconds: float, cpu: Option
                     node_options: Sequence[str]) -> List[str]:
     """Return the command line of the system under test: a bare relay or the node."""
     python = sys.executable
-    if system in ('relay', 'relay_raw'):
+    if system == 'relay_raw':
         command = [python, '-m', RIG, system, '--seconds',
                    str(seconds), '--executor', executor_kind]
         if cpu is not None:
@@ -414,9 +408,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     args = parser.parse_args(argv)
     if args.role == 'driver':
         run_driver(args.rate, args.seconds, args.settle, args.priority)
-    elif args.role in ('relay', 'relay_raw'):
-        run_relay(args.seconds, args.executor, raw=args.role == 'relay_raw', cpus=args.cpu,
-                  priority=args.priority, say_ready=args.say_ready)
+    elif args.role == 'relay_raw':
+        run_relay(args.seconds, args.executor, cpus=args.cpu, priority=args.priority,
+                  say_ready=args.say_ready)
     else:
         run_listener(args.seconds, args.expected, args.priority, args.subscribe)
     return 0

@@ -15,8 +15,7 @@
 """The benchmark's markdown file: one section per mode, each replaced by its latest run."""
 
 import pytest
-from stewart_fk_node.tools.bench.command import parse, without_markdown
-from stewart_fk_node.tools.bench.modes import MODES
+from stewart_fk_node.tools.bench.command import MODES, parse, without_markdown
 from stewart_fk_node.tools.bench.report import SECTIONS, table, write_section
 
 

@@ -18,7 +18,7 @@ import sys
 
 import pytest
 from stewart_fk_node.tools.bench.startup import start_once, startup_section, System
-from test_bench_cold_floor import _rows
+from test_bench_costs import _rows
 
 pytestmark = pytest.mark.slow  # processes that start rclpy and DDS
 

@@ -228,7 +228,7 @@ def test_bench_refuses_systems_it_does_not_know(systems, message):
     done = subprocess.run([executable('stewart_fk_bench'), '--node', '--systems', systems],
                           capture_output=True, text=True, timeout=60)
     assert done.returncode == 2
-    assert f'--systems: {message}; the keys are relay_single' in done.stderr
+    assert f'--systems: {message}; the keys are relay_raw, relay_raw_pinned' in done.stderr
 
 
 @contextlib.contextmanager

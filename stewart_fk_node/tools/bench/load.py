@@ -51,30 +51,26 @@ class System(NamedTuple):
     """A system under test: what :func:`measure` runs, and how."""
 
     label: str
-    program: str  # 'node', or a relay of the rig ('relay', 'relay_raw')
-    executor: str
+    program: str  # 'node', or the rig's serialized relay ('relay_raw')
     pinned: bool = False  # its threads on one CPU (pinned_cpu())
     options: Sequence[str] = ()  # the node's own options
     realtime: bool = False  # driver, system and listener under SCHED_FIFO
 
 
-# The relays run as any rclpy program does: without the node's DDS profile.
+# Each with the EventsExecutor; the relay runs as any rclpy program does, without the node's
+# DDS profile.
 SYSTEMS = {
-    'relay_single': System('bare relay, default executor', 'relay', 'single'),
-    'relay_events': System('bare relay, EventsExecutor', 'relay', 'events'),
-    'relay_raw': System('bare relay, serialized I/O, EventsExecutor', 'relay_raw', 'events'),
-    'relay_raw_pinned': System('bare relay, serialized I/O, EventsExecutor, on one CPU',
-                               'relay_raw', 'events', pinned=True),
-    'relay_raw_realtime': System('bare relay, serialized I/O, EventsExecutor; all SCHED_FIFO',
-                                 'relay_raw', 'events', realtime=True),
-    'node_single': System('stewart_fk_node, default executor', 'node', 'single'),
-    'node_no_profile': System('stewart_fk_node, EventsExecutor, --no-dds-profile', 'node',
-                              'events', options=('--no-dds-profile',)),
-    'node_events': System('stewart_fk_node, EventsExecutor (default)', 'node', 'events'),
-    'node_pinned': System('stewart_fk_node, EventsExecutor, cpu_affinity [one CPU]', 'node',
-                          'events', pinned=True),
-    'node_realtime': System('stewart_fk_node, EventsExecutor, realtime_priority; all '
-                            'SCHED_FIFO', 'node', 'events', realtime=True),
+    'relay_raw': System('bare relay, serialized I/O', 'relay_raw'),
+    'relay_raw_pinned': System('bare relay, serialized I/O, on one CPU', 'relay_raw',
+                               pinned=True),
+    'relay_raw_realtime': System('bare relay, serialized I/O; all SCHED_FIFO', 'relay_raw',
+                                 realtime=True),
+    'node_no_profile': System('stewart_fk_node, --no-dds-profile', 'node',
+                              options=('--no-dds-profile',)),
+    'node_events': System('stewart_fk_node (defaults)', 'node'),
+    'node_pinned': System('stewart_fk_node, cpu_affinity [one CPU]', 'node', pinned=True),
+    'node_realtime': System('stewart_fk_node, realtime_priority; all SCHED_FIFO', 'node',
+                            realtime=True),
 }
 
 
@@ -98,41 +94,35 @@ def node_section(rate: float, seconds: float, rounds: int,
     Tabulate the node beside the bare relay at one rate, runs interleaved round by round.
 
     :param output_sets: keys of :data:`OUTPUT_SETS`: each node system is measured with the
-        listener subscribed to each set (the relays publish the pose only).
+        listener subscribed to each set (the relays publish the pose only); a row's CPU is
+        also given over its pose-only row's.
     """
     cpu = pinned_cpu()
-    runs_of: Dict[str, tuple] = {}  # row label: (system, outputs subscribed)
-    base_of: Dict[str, str] = {}  # a row's pose-only row, for the CPU ratio
+    runs_of: Dict[str, tuple] = {}  # row label: (system, outputs subscribed, pose-only row)
     for system in (SYSTEMS[key] for key in available_systems(systems)):
         label = system.label.replace('[one CPU]', f'[{cpu}]')
-        for outputs in output_sets if system.program == 'node' else ('pose',):
-            name = label
-            if len(output_sets) > 1 and system.program == 'node':
-                pose_only = f'{label}; subscribed: pose'
-                name = pose_only if outputs == 'pose' else f'{pose_only} + {outputs}'
-                base_of[name] = pose_only
-            runs_of[name] = (system, OUTPUT_SETS[outputs])
+        sets = output_sets if system.program == 'node' else ('pose',)
+        for outputs in sets:
+            pose_only = f'{label}; subscribed: pose' if len(sets) > 1 else label
+            name = pose_only if outputs == 'pose' else f'{pose_only} + {outputs}'
+            runs_of[name] = (system, OUTPUT_SETS[outputs], pose_only)
     results: Dict[str, List[Dict]] = {label: [] for label in runs_of}
     for k in range(rounds):
         for label in list(runs_of) if k % 2 == 0 else reversed(list(runs_of)):
-            system, subscribe = runs_of[label]
+            system, subscribe, _ = runs_of[label]
             results[label].append(measure(
-                system.program, rate, seconds, system.executor,
-                cpu=cpu if system.pinned else None, node_options=system.options,
+                system.program, rate, seconds, 'events', cpu=cpu if system.pinned else None,
+                node_options=system.options,
                 realtime_priority=REALTIME_PRIORITY if system.realtime else None,
                 subscribe=subscribe))
-    rows = []
-    for label, runs in results.items():
-        base = base_of.get(label, label)
-        ratio = None if base == label else \
-            _mean(runs, 'cpu_percent') / _mean(results[base], 'cpu_percent')
-        rows.append(_node_row(label, runs, ratio))
+    rows = [_node_row(label, runs, results.get(runs_of[label][2]) if runs_of[label][2] != label
+                      else None) for label, runs in results.items()]
     return table(f'The node under load: {rate:g} Hz for {seconds:g} s x {rounds} rounds '
-                 '(driver, system and listener in separate processes; latency = stamp to '
-                 "arrival in the listener's process; \"one CPU\": all the threads of the "
-                 'system under test bound to that CPU, driver and listener unbound; "all '
-                 'SCHED_FIFO": every thread of the driver, the system and the listener at '
-                 f'real-time priority {REALTIME_PRIORITY})',
+                 '(driver, system and listener in separate processes, EventsExecutor; latency '
+                 "= stamp to arrival in the listener's process; \"one CPU\": all the threads "
+                 'of the system under test bound to that CPU, driver and listener unbound; '
+                 '"all SCHED_FIFO": every thread of the driver, the system and the listener '
+                 f'at real-time priority {REALTIME_PRIORITY})',
                  ['system', 'poses / inputs', 'p50 ms', 'p99 ms', 'max ms', 'CPU % of a core',
                   'CPU / pose only', 'driver + listener CPU %', 'RSS after warm-up MB',
                   'RSS growth after warm-up MB'], rows)
@@ -143,14 +133,15 @@ def _mean(runs: List[Dict], key: str) -> float:
     return float(np.mean(values)) if values else float('nan')
 
 
-def _node_row(label: str, runs: List[Dict], cpu_ratio: Optional[float]) -> list:
+def _node_row(label: str, runs: List[Dict], pose_only: Optional[List[Dict]]) -> list:
     """Return a row of node_section's table: the runs' figures, the CPU over pose-only's."""
     sent = sum(r['sent'] for r in runs)
     got = sum(r['unique'] for r in runs)
+    ratio = '' if pose_only is None else \
+        f"{_mean(runs, 'cpu_percent') / _mean(pose_only, 'cpu_percent'):.2f}"
     return [label, f'{got}/{sent}', f"{_mean(runs, 'p50_ms'):.3f}",
             f"{_mean(runs, 'p99_ms'):.3f}", f"{max(r['max_ms'] or 0 for r in runs):.2f}",
-            f"{_mean(runs, 'cpu_percent'):.1f}",
-            '' if cpu_ratio is None else f'{cpu_ratio:.2f}',
+            f"{_mean(runs, 'cpu_percent'):.1f}", ratio,
             f"{_mean(runs, 'driver_cpu_percent'):.0f} + "
             f"{_mean(runs, 'listener_cpu_percent'):.0f}",
             f"{_mean(runs, 'rss_warm_mb'):.1f}",

@@ -12,11 +12,11 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The bench's cold-start floor solves what the network's cold start solves, minus the guess."""
+"""The bench's cost tables: the cold-start floor solves what the network's cold start solves."""
 
 import pytest
 from stewart_fk_node.core import paper_preset
-from stewart_fk_node.tools.bench.cold_floor import cold_floor_section, STARTS
+from stewart_fk_node.tools.bench.costs import cold_floor_section, STARTS
 
 
 def _rows(text):

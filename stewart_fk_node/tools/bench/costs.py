@@ -1,0 +1,252 @@
+# Copyright 2026 stewart_fk_node developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+What the compiled solver and the node's cycle cost, beyond the paper's tables.
+
+A Python caller's cost over the solve (``FKSolver.solve`` per call against the same solves
+timed inside ``solve_batch``), the floor of the cold start's ratio, the node's cycle under
+step commands, the network on its own, and replay beside the bag library's copy floor.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from typing import Dict, List, Tuple
+
+import numpy as np
+
+from .paper import bundled_network, motion, RATE_HZ, spread_us
+from .report import table
+from ...core import cold_start, FKSolver, inverse_kinematics, kernel
+from ...core._batch import three_starts
+from ...core.geometry import Geometry
+
+STARTS = ("the network's guess (compiled)",
+          'the same guesses computed beforehand (a network that costs nothing)',
+          'the workspace centre')
+# out[start, pose]'s columns in three_starts: time (ns), kernel code, steps, factorizations.
+_TIME, _CODE, _STEPS, _FACTORIZATIONS = range(4)
+
+
+def _random_rows(geometry: Geometry, count: int, seed: int) -> np.ndarray:
+    poses = geometry.random_poses(count, np.random.default_rng(seed))
+    return np.ascontiguousarray(inverse_kinematics(geometry, poses))
+
+
+def _per_call(solver: FKSolver, rows: np.ndarray) -> List[float]:
+    clock = time.perf_counter_ns
+    solve = solver.solve
+    times = []
+    for row in rows:
+        began = clock()
+        solve(row)
+        times.append(clock() - began)
+    return times
+
+
+def face_section(geometry: Geometry, seconds: float, count: int, rounds: int,
+                 seed: int) -> str:
+    """
+    Tabulate what a Python caller pays over the solve: solve() per call against solve_batch.
+
+    The same rows solved both ways, alternating round by round: one ``solve`` call per row,
+    timed around the call (the timer's own cost included), and inside one ``solve_batch``
+    call (each row's time read inside the compiled loop: the solve's own cost). Warm: a
+    smooth motion, each cycle from the previous pose; cold: random poses from the network.
+    """
+    guess = bundled_network(geometry)
+    warm_rows = np.ascontiguousarray(motion(geometry, 'eq23', seconds))
+    cases = {'warm (eq. 23 at 500 Hz)': (warm_rows, True),
+             'cold (random poses, the network guess)': (_random_rows(geometry, count, seed),
+                                                        False)}
+    times: Dict[str, Dict[str, list]] = {name: {'call': [], 'batch': []} for name in cases}
+    for _ in range(rounds):
+        for name, (rows, warm) in cases.items():
+            solver = FKSolver(geometry, warm_start=warm, initial_guess=guess)
+            _per_call(solver, rows[:10])  # warm-up: caches, the first cold start
+            times[name]['call'] += _per_call(solver, rows)
+            solver = FKSolver(geometry, warm_start=warm, initial_guess=guess)
+            solver.solve_batch(rows[:10])
+            times[name]['batch'] += (solver.solve_batch(rows).solve_time_s * 1e9).tolist()
+    out = [[name, len(got['call']), *spread_us(got['call']), *spread_us(got['batch']),
+            f"{np.median(got['call']) / np.median(got['batch']):.2f}x"]
+           for name, got in times.items()]
+    return table(f'FKSolver.solve per call against the same solves inside solve_batch, '
+                 f'{rounds} alternating rounds',
+                 ['cycles', 'solves', 'solve() median us', 'solve() p99 us',
+                  'batch median us', 'batch p99 us', 'solve() / batch'], out)
+
+
+def cold_floor_section(geometry: Geometry, count: int, seed: int, rounds: int,
+                       tolerance_m: float) -> str:
+    """
+    Tabulate how much a network's guess can save a cold start: the floor of Table 3's ratio.
+
+    The network's cold start costs its guess plus the iterations after it. Begun from the
+    same guesses computed beforehand, the same cold start shows what a network that cost
+    nothing would leave. Each pose's three cold starts (:data:`STARTS`) run in turn in one
+    compiled loop (``_batch.three_starts``: the cold start the node and
+    ``FKSolver.solve_batch`` run), so that they share the caches and the compiled code.
+    """
+    solver = FKSolver(geometry, warm_start=False, tolerance_m=tolerance_m, max_iterations=50,
+                      initial_guess=bundled_network(geometry))
+    arrays = solver.cold_arrays
+    rows = _random_rows(geometry, count, seed)
+    guesses = np.zeros((count, 6))
+    scratch = np.zeros(geometry.n_legs)
+    for values, out in zip(rows, guesses):  # displacements: the network's own input
+        cold_start.network_guess(arrays.net, values, out, scratch)
+    k = solver.kernel_arrays
+    out = np.zeros((rounds + 1, 3, count, 4), dtype=np.int64)
+    for r in range(rounds + 1):  # round 0: the warm-up (compiled code, caches)
+        three_starts(k.legs, k.vectors, k.settings, rows, k.order, k.cols, k.jac, k.work,
+                     arrays.net, arrays.start, guesses, out[r])
+    runs = np.concatenate(list(out[1:]), axis=1)  # (3, rounds * count, 4)
+    centre = np.median(runs[2, :, _TIME])
+    table_rows = [[name, *spread_us(runs[i, :, _TIME]),
+                   f'{np.median(runs[i, :, _TIME]) / centre:.2f}x',
+                   f'{runs[i, :, _STEPS].mean():.3f}', f'{runs[i, :, _FACTORIZATIONS].mean():.3f}',
+                   int(np.count_nonzero(runs[i, :, _CODE] != kernel.CONVERGED))]
+                  for i, name in enumerate(STARTS)]
+    return table(f'The floor of the cold-start ratio: {count} random poses x {rounds} rounds, '
+                 f"tolerance {tolerance_m:g} m, each pose's three cold starts in turn in one "
+                 'compiled loop', ['start', 'median us', 'p99 us', 'x centre', 'iterations',
+                                   'factorizations', 'failures'], table_rows)
+
+
+def node_steps_section(geometry: Geometry, seconds: float, rounds: int) -> str:
+    """
+    Cold starts in the node's own cycle: step commands (a jump every 0.5 s) at 500 Hz.
+
+    The node's per-message path without DDS (serialized JointState in, outputs written): the
+    compiled cycle, and the general way when it does not apply. Each cycle's time is
+    counted as warm or cold by the pipeline's cold-start counts; the first message, which
+    goes the general way to arm the compiled cycle, is left out (a start-up cost, not a
+    jump's).
+    """
+    from ...params.table import defaults
+    from ...pipeline import FKPipeline
+    from ...wire import cdr
+    from ...cycle.fast_path import CycleKind, SerializedCycle
+    from ...cycle.outputs import OutputPlan
+    writer = cdr.JointStateWriter([f'leg_{i + 1}' for i in range(geometry.n_legs)])
+    messages = [writer.write(*divmod(10**9 + k * 2_000_000, 10**9), row)
+                for k, row in enumerate(motion(geometry, 'steps', seconds).tolist())]
+    times: Dict[str, list] = {'warm': [], 'cold': []}
+    clock = time.perf_counter_ns
+    for _ in range(rounds):
+        pipeline = FKPipeline(defaults(), initial_guess=bundled_network(geometry))
+        reader = cdr.JointStateReader()
+        plan = OutputPlan.of('base', 'platform', pipeline.estimates.variances_m2)
+        serialized = SerializedCycle(pipeline, reader, plan)
+        cold_starts = pipeline.stats.cold_starts
+        for k, raw in enumerate(messages):
+            before = sum(cold_starts.values())
+            start = clock()
+            if serialized.run(raw).kind is CycleKind.MISS:
+                sec, nanosec, names, positions, _ = reader.read(raw)
+                pipeline.process(names, positions, sec * 1_000_000_000 + nanosec)
+                serialized.arm()
+            elapsed = clock() - start
+            if k:
+                times['cold' if sum(cold_starts.values()) > before else 'warm'].append(elapsed)
+    rows = [[kind, len(got), *spread_us(got)] for kind, got in times.items()]
+    return table(f"The node's cycle under step commands: {seconds:g} s of 'steps' at "
+                 f'{RATE_HZ:g} Hz x {rounds} rounds, the network guess (serialized input, '
+                 'outputs written; the first message, which arms the compiled cycle, left out)',
+                 ['cycle', 'cycles', 'median us', 'p99 us'], rows)
+
+
+def network_section(geometry: Geometry, count: int, seed: int) -> str:
+    """Measure the network on its own: time per guess, its error, solves converged from it."""
+    guess = bundled_network(geometry)
+    poses = geometry.random_poses(count, np.random.default_rng(seed + 1))
+    inputs = inverse_kinematics(geometry, poses)
+    clock = time.perf_counter_ns
+    per_call, guesses = [], np.zeros_like(poses)
+    for k, row in enumerate(inputs.tolist()):
+        start = clock()
+        got = guess(row)
+        per_call.append(clock() - start)
+        guesses[k] = got
+    err = np.abs(guesses - poses)
+    solver = FKSolver(geometry, warm_start=False, initial_guess=guess)
+    results = [solver.solve(row) for row in inputs.tolist()]
+    ok = sum(r.success and r.guess == 'network' for r in results)
+    median, p99 = spread_us(per_call)
+    rows = [['one guess per call from Python', f'{median} us (p99 {p99} us)'],
+            ['guess error, RMS angle / position',
+             f'{np.degrees(np.sqrt(np.mean(err[:, :3] ** 2))):.3f} deg / '
+             f'{1e3 * np.sqrt(np.mean(err[:, 3:] ** 2)):.2f} mm'],
+            ['solves converged from the guess (no fallback)',
+             f'{ok} / {count} ({100.0 * ok / count:.2f} %)'],
+            ['mean iterations from the guess', f'{np.mean([r.iterations for r in results]):.3f}']]
+    return table(f'Initial-guess network (bundled model, compiled, {count} random poses)',
+                 ['measure', 'value'], rows)
+
+
+def copy_floor(in_bag: str, out_bag: str) -> Tuple[int, float]:
+    """
+    Read every raw message of ``in_bag`` with rosbags and write it three times (mcap).
+
+    What a replay must do at the least per input (it writes pose, /tf and stats): the floor
+    its cost per message is held to. :return: (messages, seconds).
+    """
+    from rosbags.rosbag2 import Reader, StoragePlugin, Writer
+    from ..bag_io import JOINT_STATE, typestore
+    store = typestore()
+    start = time.perf_counter()
+    count = 0
+    with Reader(in_bag) as reader:
+        writer = Writer(out_bag, version=9, storage_plugin=StoragePlugin.MCAP)
+        writer.open()
+        try:
+            outs = [writer.add_connection(f'/copy_{k}', JOINT_STATE, typestore=store)
+                    for k in range(3)]
+            for _, timestamp, raw in reader.messages():
+                for out in outs:
+                    writer.write(out, timestamp, raw)
+                count += 1
+        finally:
+            writer.close()
+    return count, time.perf_counter() - start
+
+
+def replay_section(seconds: float, rounds: int = 3) -> str:
+    """Offline replay cost per message beside the copy floor, one mcap bag, interleaved."""
+    from ..bag_io import write_joint_state_bag
+    from ..replay import replay
+    from ...params.table import defaults
+    floors, replays = [], []
+    with tempfile.TemporaryDirectory() as tmp:
+        in_bag = f'{tmp}/in_mcap'
+        write_joint_state_bag(in_bag, 'eq23', seconds, storage='mcap')
+        for k in range(rounds):  # interleaved: the machine's drift hits both alike
+            count, spent = copy_floor(in_bag, f'{tmp}/copy_{k}')
+            floors.append(spent / count * 1e6)
+            summary = replay(in_bag, f'{tmp}/out_{k}', defaults(), storage='mcap',
+                             progress=False)
+            replays.append(summary['seconds'] / summary['messages'] * 1e6)
+    rows = []
+    for label, values in (('copy floor (read + 3 raw writes)', floors), ('replay', replays)):
+        median = float(np.median(values))
+        # Each round's run against that round's floor: the machine's drift cancels.
+        ratio = float(np.median(np.array(values) / np.array(floors)))
+        rows.append([label, f'{median:.1f}', f'{1e6 / median:.0f}', f'{ratio:.2f}x'])
+    return table(f'Offline replay of eq. (23) at 500 Hz, {seconds:g} s ({rounds} rounds, '
+                 "medians; start-up excluded; x copy floor: the median of each round's "
+                 'ratio to its floor)',
+                 ['run', 'us per message', 'messages/s', 'x copy floor'], rows)
