@@ -132,6 +132,11 @@ def test_bundled_model_fits_the_paper_preset_and_seeds_10k_solves():
         network_starts += result.guess == 'network'
         np.testing.assert_allclose(result.pose, pose, atol=1e-7)
     assert network_starts == len(poses)  # the network's guess never needed the fallback
+    # How good the guess is (docs/design.md): ~2.5 mm and ~0.3 degree RMS, where a 6-25-6
+    # network trained on 2000 poses saturates.
+    error = np.asarray(guess.predict(inputs)) - poses
+    assert np.degrees(np.sqrt(np.mean(error[:, :3] ** 2))) < 0.4
+    assert 1e3 * np.sqrt(np.mean(error[:, 3:] ** 2)) < 3.0
 
 
 def test_training_command_reproduces_the_bundled_model(tmp_path, monkeypatch):

@@ -71,7 +71,6 @@ def test_a_table_pads_its_columns():
 
 @pytest.mark.parametrize('argv, key', [([], 'tables'), (['--quick'], 'tables'),
                                        (['--node'], 'node'), (['--startup'], 'startup'),
-                                       (['--fleet'], 'fleet'),
                                        (['--calibration'], 'calibration')])
 def test_each_mode_writes_its_own_section(argv, key):
     mode, _ = parse(argv)
@@ -80,8 +79,8 @@ def test_each_mode_writes_its_own_section(argv, key):
     assert [m.key for m in MODES] == list(SECTIONS)  # one section per mode, in its order
 
 
-@pytest.mark.parametrize('argv', [['--node', '--fleet'], ['--calibration', '--startup'],
-                                  ['--fleet', '--node', '--node-rate', '2000']])
+@pytest.mark.parametrize('argv', [['--node', '--startup'], ['--calibration', '--startup'],
+                                  ['--startup', '--node', '--node-rate', '2000']])
 def test_two_modes_at_once_are_refused(argv, capsys):
     with pytest.raises(SystemExit) as refused:
         parse(argv)
@@ -90,7 +89,7 @@ def test_two_modes_at_once_are_refused(argv, capsys):
 
 
 @pytest.mark.parametrize('argv, owner', [
-    (['--fleet', '--node-rate', '2000'], 'an option of --node, not of --fleet'),
+    (['--startup', '--node-rate', '2000'], 'an option of --node, not of --startup'),
     (['--node-seconds', '5'], 'an option of --node, not of the tables'),
     (['--node', '--seed', '3'], 'an option of the tables (no mode), not of --node'),
     (['--node', '--systems=relay_raw', '--no-scipy'], '--no-scipy is an option of the tables'),

@@ -32,16 +32,19 @@ from .report import machine_line, Output, write_section
 
 class Mode:
     """
-    One benchmark mode (a subclass per mode).
+    One benchmark mode (a subclass per mode; its docstring is its line in ``--help``).
 
     :cvar flag: the option that chooses it ('' for the default mode).
     :cvar key: its section of the markdown file (``report.SECTIONS``).
-    :cvar summary: one line for ``--help``.
     """
 
     flag = ''
     key = ''
-    summary = ''
+
+    @property
+    def summary(self) -> str:
+        """Return the line of ``--help`` that says what this mode measures."""
+        return ' '.join(type(self).__doc__.split()).rstrip('.')
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
         """Add this mode's own options (none by default)."""
@@ -53,23 +56,22 @@ class Mode:
         """Name the run kept beside this mode's others in the markdown file ('' for one)."""
         return ''
 
-    def run(self, args: argparse.Namespace, out: Output) -> int:
-        """Measure, writing each table to ``out``; return the exit status."""
+    def run(self, args: argparse.Namespace, out: Output) -> None:
+        """Measure, writing each table to ``out``."""
         raise NotImplementedError
 
 
 class Tables(Mode):
-    """The paper's tables (Section IV) and the solver comparisons."""
+    """The paper's tables (Section IV) and what the compiled solver costs (the default)."""
 
     key = 'tables'
-    summary = "the paper's tables (Section IV) and the solver comparisons (the default)"
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
         parser.add_argument('--seed', type=int, default=0, help='seed of the random poses')
         parser.add_argument('--no-scipy', action='store_true',
                             help='leave scipy.optimize.root out of Table 5')
 
-    def run(self, args: argparse.Namespace, out: Output) -> int:
+    def run(self, args: argparse.Namespace, out: Output) -> None:
         from . import costs, paper
         from ...core import paper_preset
         rounds = args.rounds or (1 if args.quick else 3)
@@ -81,21 +83,17 @@ class Tables(Mode):
         out(costs.face_section(geometry, seconds, 5 * count, rounds, seed + 5))
         out(costs.cold_floor_section(geometry, 5 * count, seed + 3, rounds, paper.TOLERANCE_M))
         out(costs.node_steps_section(geometry, 4.0 if args.quick else 20.0, rounds))
-        out(costs.network_section(geometry, 10_000 if args.quick else 100_000, seed))
         out(paper.table4_section(geometry, seconds, rounds))
         for trajectory in ('actuators_1_3', 'eq23'):
             out(paper.table5_section(geometry, trajectory, seconds, rounds, not args.no_scipy))
         out(costs.replay_section(4.0 if args.quick else 20.0))
-        return 0
 
 
 class Node(Mode):
-    """The node under load from other processes, beside a bare rclpy relay."""
+    """The node under load beside a bare rclpy relay (driver, system, listener: 3 processes)."""
 
     flag = '--node'
     key = 'node'
-    summary = ('the node under load from another process, beside a bare rclpy relay (driver, '
-               'system and listener in separate processes)')
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
         parser.add_argument('--node-rate', type=float, default=500.0,
@@ -128,12 +126,11 @@ class Node(Mode):
         outputs = '' if args.outputs == 'pose' else f', outputs {args.outputs}'
         return f'{args.node_rate:g} Hz{outputs}'
 
-    def run(self, args: argparse.Namespace, out: Output) -> int:
+    def run(self, args: argparse.Namespace, out: Output) -> None:
         from .load import node_section
         seconds = args.node_seconds or (3.0 if args.quick else 10.0)
         out(node_section(args.node_rate, seconds, args.rounds or 1, args.system_keys,
                          output_sets=args.output_sets))
-        return 0
 
 
 def _keys(parser: argparse.ArgumentParser, option: str, text: Optional[str],
@@ -149,50 +146,30 @@ def _keys(parser: argparse.ArgumentParser, option: str, text: Optional[str],
     return keys
 
 
-class Fleet(Mode):
-    """A set of bags replayed by one and by two local workers."""
-
-    flag = '--fleet'
-    key = 'fleet'
-    summary = 'replay a set of bags with 1 and 2 local workers (--quick: fewer, shorter bags)'
-
-    def run(self, args: argparse.Namespace, out: Output) -> int:
-        from .fleet import fleet_section
-        out(fleet_section(4 if args.quick else 8, 10.0 if args.quick else 120.0,
-                          args.rounds or 2))
-        return 0
-
-
 class Calibration(Mode):
-    """stewart_fk_calibrate on seeded platforms built off their drawings."""
+    """stewart_fk_calibrate on platforms built off their drawings: fit time, held-out errors."""
 
     flag = '--calibration'
     key = 'calibration'
-    summary = ('stewart_fk_calibrate on seeded platforms built off their drawings, recorded '
-               'with a noisy tracker: fit time and held-out errors (--quick: shorter recordings)')
 
-    def run(self, args: argparse.Namespace, out: Output) -> int:
+    def run(self, args: argparse.Namespace, out: Output) -> None:
         from .calibration import calibration_section
         out(calibration_section(args.quick))
-        return 0
 
 
 class Startup(Mode):
-    """The command to "listening on", and the memory then."""
+    """The command to ready and the memory then, the node beside a bare rclpy relay."""
 
     flag = '--startup'
     key = 'startup'
-    summary = ('the command to "listening on" and the memory then, the node beside a bare '
-               'rclpy relay, later and first starts (no caches)')
 
-    def run(self, args: argparse.Namespace, out: Output) -> int:
+    def run(self, args: argparse.Namespace, out: Output) -> None:
         from .startup import startup_section
         out(startup_section(args.rounds or (2 if args.quick else 5), 1 if args.quick else 3))
-        return 0
 
 
 # In the markdown file's order; the first is the default.
-MODES = (Tables(), Node(), Fleet(), Calibration(), Startup())
+MODES = (Tables(), Node(), Calibration(), Startup())
 
 
 def _add_common(parser: argparse.ArgumentParser) -> None:
@@ -211,7 +188,7 @@ def make_parser(mode: Mode) -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog='stewart_fk_bench' + (f' {mode.flag}' if mode.flag else ''), allow_abbrev=False,
         description=("Reproduce the paper's tables (Section IV) and compare solvers on this "
-                     'machine, printing markdown tables: ' + mode.summary + '.'),
+                     f'machine, printing markdown tables. This mode: {mode.summary}.'),
         epilog=None if mode.flag else 'Each mode has its own options: stewart_fk_bench '
                                       'MODE --help.')
     if mode.flag:
@@ -246,26 +223,14 @@ def _options_of(mode: Mode) -> List[str]:
 _OWNER: Dict[str, Mode] = {option: mode for mode in MODES for option in _options_of(mode)}
 
 
-def choose(argv: Sequence[str]) -> Mode:
-    """
-    Pick the mode the command line's flags name (the default mode without one).
-
-    :raises ValueError: for two modes at once.
-    """
-    given = {arg.split('=', 1)[0] for arg in argv if arg.startswith('--')}
-    chosen = [mode for mode in MODES if mode.flag and mode.flag in given]
-    if len(chosen) > 1:
-        raise ValueError(f'{" and ".join(mode.flag for mode in chosen)}: one mode per run')
-    return chosen[0] if chosen else MODES[0]
-
-
 def parse(argv: Sequence[str]) -> tuple:
     """Parse a command line: the mode and its options, or exit 2 with a line that says why."""
-    try:
-        mode = choose(argv)
-    except ValueError as exc:
-        make_parser(MODES[0]).error(str(exc))
+    given = {arg.split('=', 1)[0] for arg in argv if arg.startswith('--')}
+    chosen = [mode for mode in MODES if mode.flag and mode.flag in given] or [MODES[0]]
+    mode = chosen[0]
     parser = make_parser(mode)
+    if len(chosen) > 1:
+        parser.error(f'{" and ".join(mode.flag for mode in chosen)}: one mode per run')
     for arg in argv:
         owner = _OWNER.get(arg.split('=', 1)[0])
         if owner is not None and owner is not mode:
@@ -283,12 +248,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     mode, args = parse(argv)
     out = Output()
     out(machine_line() + '\n')
-    code = mode.run(args, out)
+    mode.run(args, out)
     if args.markdown:
         command = ' '.join(['stewart_fk_bench', *without_markdown(argv)])
         write_section(args.markdown, mode.key, command, out.text, mode.variant(args))
         print(f'stewart_fk_bench: wrote the {mode.key!r} section of {args.markdown}')
-    return code
+    return 0
 
 
 def without_markdown(argv: Sequence[str]) -> List[str]:

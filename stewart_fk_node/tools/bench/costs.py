@@ -17,11 +17,14 @@ What the compiled solver and the node's cycle cost, beyond the paper's tables.
 
 A Python caller's cost over the solve (``FKSolver.solve`` per call against the same solves
 timed inside ``solve_batch``), the floor of the cold start's ratio, the node's cycle under
-step commands, the network on its own, and replay beside the bag library's copy floor.
+step commands, and replay (one bag, and a fleet of them with
+``stewart_fk_replay``'s local workers) beside the bag library's copy floor.
 """
 
 from __future__ import annotations
 
+import os
+import shutil
 import tempfile
 import time
 from typing import Dict, List, Tuple
@@ -37,6 +40,7 @@ from ...core.geometry import Geometry
 STARTS = ("the network's guess (compiled)",
           'the same guesses computed beforehand (a network that costs nothing)',
           'the workspace centre')
+FLEET_MOTIONS = ('eq23', 'all_axes', 'actuators_1_3', 'steps')
 # out[start, pose]'s columns in three_starts: time (ns), kernel code, steps, factorizations.
 _TIME, _CODE, _STEPS, _FACTORIZATIONS = range(4)
 
@@ -170,34 +174,6 @@ def node_steps_section(geometry: Geometry, seconds: float, rounds: int) -> str:
                  ['cycle', 'cycles', 'median us', 'p99 us'], rows)
 
 
-def network_section(geometry: Geometry, count: int, seed: int) -> str:
-    """Measure the network on its own: time per guess, its error, solves converged from it."""
-    guess = bundled_network(geometry)
-    poses = geometry.random_poses(count, np.random.default_rng(seed + 1))
-    inputs = inverse_kinematics(geometry, poses)
-    clock = time.perf_counter_ns
-    per_call, guesses = [], np.zeros_like(poses)
-    for k, row in enumerate(inputs.tolist()):
-        start = clock()
-        got = guess(row)
-        per_call.append(clock() - start)
-        guesses[k] = got
-    err = np.abs(guesses - poses)
-    solver = FKSolver(geometry, warm_start=False, initial_guess=guess)
-    results = [solver.solve(row) for row in inputs.tolist()]
-    ok = sum(r.success and r.guess == 'network' for r in results)
-    median, p99 = spread_us(per_call)
-    rows = [['one guess per call from Python', f'{median} us (p99 {p99} us)'],
-            ['guess error, RMS angle / position',
-             f'{np.degrees(np.sqrt(np.mean(err[:, :3] ** 2))):.3f} deg / '
-             f'{1e3 * np.sqrt(np.mean(err[:, 3:] ** 2)):.2f} mm'],
-            ['solves converged from the guess (no fallback)',
-             f'{ok} / {count} ({100.0 * ok / count:.2f} %)'],
-            ['mean iterations from the guess', f'{np.mean([r.iterations for r in results]):.3f}']]
-    return table(f'Initial-guess network (bundled model, compiled, {count} random poses)',
-                 ['measure', 'value'], rows)
-
-
 def copy_floor(in_bag: str, out_bag: str) -> Tuple[int, float]:
     """
     Read every raw message of ``in_bag`` with rosbags and write it three times (mcap).
@@ -225,28 +201,58 @@ def copy_floor(in_bag: str, out_bag: str) -> Tuple[int, float]:
     return count, time.perf_counter() - start
 
 
+def _fleet_s(bags: List[str], out_dir: str, jobs: int) -> float:
+    """Replay ``bags`` into a fresh ``out_dir`` with ``jobs`` local workers; return the wall s."""
+    from ..replay_fleet import run_local
+    from ...params.table import defaults
+    shutil.rmtree(out_dir, ignore_errors=True)
+    os.makedirs(out_dir)
+    outcomes: List = []
+    start = time.perf_counter()
+    run_local([(bag, os.path.join(out_dir, os.path.basename(bag))) for bag in bags],
+              defaults(), {}, jobs, outcomes.append)
+    spent = time.perf_counter() - start
+    failed = [outcome.error for outcome in outcomes if outcome.summary is None]
+    if failed:
+        raise RuntimeError(f'the fleet replay failed a bag: {failed[0]}')
+    return spent
+
+
 def replay_section(seconds: float, rounds: int = 3) -> str:
-    """Offline replay cost per message beside the copy floor, one mcap bag, interleaved."""
+    """
+    Tabulate replay's cost per message beside the copy floor, then a fleet of four bags.
+
+    One mcap bag of eq. (23): the copy floor and ``replay``; then four bags (eq. 23 and three
+    other motions) through ``stewart_fk_replay --output-dir``'s local workers, one and two
+    (each batch spawns its workers: their start is counted). All interleaved round by round.
+    """
     from ..bag_io import write_joint_state_bag
     from ..replay import replay
     from ...params.table import defaults
-    floors, replays = [], []
+    runs: Dict[str, list] = {'copy floor (read + 3 raw writes)': [], 'replay': [],
+                             'fleet of 4 bags, 1 local worker': [],
+                             'fleet of 4 bags, 2 local workers': []}
     with tempfile.TemporaryDirectory() as tmp:
-        in_bag = f'{tmp}/in_mcap'
-        write_joint_state_bag(in_bag, 'eq23', seconds, storage='mcap')
-        for k in range(rounds):  # interleaved: the machine's drift hits both alike
-            count, spent = copy_floor(in_bag, f'{tmp}/copy_{k}')
-            floors.append(spent / count * 1e6)
-            summary = replay(in_bag, f'{tmp}/out_{k}', defaults(), storage='mcap',
+        bags = [f'{tmp}/in_{motion_name}' for motion_name in FLEET_MOTIONS]
+        for bag, motion_name in zip(bags, FLEET_MOTIONS):
+            write_joint_state_bag(bag, motion_name, seconds, storage='mcap')
+        for k in range(rounds):  # interleaved: the machine's drift hits all alike
+            count, spent = copy_floor(bags[0], f'{tmp}/copy_{k}')
+            summary = replay(bags[0], f'{tmp}/out_{k}', defaults(), storage='mcap',
                              progress=False)
-            replays.append(summary['seconds'] / summary['messages'] * 1e6)
+            per_message = [spent / count, summary['seconds'] / summary['messages']]
+            per_message += [_fleet_s(bags, f'{tmp}/fleet', jobs) / (count * len(bags))
+                            for jobs in (1, 2)]
+            for values, value in zip(runs.values(), per_message):
+                values.append(value * 1e6)
+    floors = np.array(runs['copy floor (read + 3 raw writes)'])
     rows = []
-    for label, values in (('copy floor (read + 3 raw writes)', floors), ('replay', replays)):
+    for label, values in runs.items():
         median = float(np.median(values))
         # Each round's run against that round's floor: the machine's drift cancels.
-        ratio = float(np.median(np.array(values) / np.array(floors)))
+        ratio = float(np.median(np.array(values) / floors))
         rows.append([label, f'{median:.1f}', f'{1e6 / median:.0f}', f'{ratio:.2f}x'])
-    return table(f'Offline replay of eq. (23) at 500 Hz, {seconds:g} s ({rounds} rounds, '
-                 "medians; start-up excluded; x copy floor: the median of each round's "
-                 'ratio to its floor)',
+    return table(f'Offline replay at 500 Hz, bags of {seconds:g} s ({rounds} rounds, medians; '
+                 "x copy floor: the median of each round's ratio to its floor; replay's "
+                 "start-up excluded, the start of the fleet's workers included)",
                  ['run', 'us per message', 'messages/s', 'x copy floor'], rows)

@@ -51,7 +51,6 @@ def machine_line() -> str:
 SECTIONS = {
     'tables': "The paper's tables and the solver comparisons",
     'node': 'The node under load',
-    'fleet': 'Fleet replay',
     'calibration': 'Calibration',
     'startup': 'Start-up',
 }
