@@ -14,8 +14,12 @@
 
 """The benchmark's markdown file: one section per mode, each replaced by its latest run."""
 
+import subprocess
+import sys
+
 import pytest
 from stewart_fk_node.tools.bench.command import MODES, parse, without_markdown
+from stewart_fk_node.tools.bench.node_process import SYSTEMS
 from stewart_fk_node.tools.bench.report import SECTIONS, table, write_section
 
 
@@ -98,6 +102,30 @@ def test_an_option_of_another_mode_is_refused_by_name(argv, owner, capsys):
     with pytest.raises(SystemExit) as refused:
         parse(argv)
     assert refused.value.code == 2 and owner in capsys.readouterr().err
+
+
+@pytest.mark.parametrize('argv, message', [
+    (['--node', '--node-seconds', '0'], '--node-seconds and --node-rate must be > 0'),
+    (['--node', '--node-rate', '-500'], '--node-seconds and --node-rate must be > 0'),
+    (['--node', '--outputs', 'pose,covariance'], "--outputs: unknown ['covariance']; the keys "
+                                                 'are pose, stats, cov_twist, all'),
+    (['--node', '--systems', ' , '], '--systems: unknown (none given)'),
+])
+def test_the_node_mode_refuses_values_it_cannot_run(argv, message, capsys):
+    done = subprocess.run([sys.executable, '-m', 'stewart_fk_node.tools.bench.command', *argv],
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2 and message in done.stderr
+    assert 'Traceback' not in done.stderr
+
+
+@pytest.mark.parametrize('argv, sets, systems', [
+    (['--node'], ('pose',), None), (['--node', '--outputs', 'stats,all'], ('stats', 'all'), None),
+    (['--node', '--systems', 'node_events,relay_raw'], ('pose',), ('node_events', 'relay_raw')),
+])
+def test_the_node_mode_reads_its_lists_in_order(argv, sets, systems):
+    _, args = parse(argv)
+    assert args.output_sets == sets
+    assert args.system_keys == (systems or tuple(SYSTEMS))
 
 
 def test_each_mode_lists_its_own_options_only(capsys):

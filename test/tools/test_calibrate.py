@@ -188,6 +188,28 @@ def heave_only(geometry, times):
     return inverse_kinematics(geometry, poses), poses
 
 
+def test_the_fit_holds_out_every_fifth_pair_and_checks_the_fit_on_them(tmp_path):
+    # The tool's fit_recording, which the bench's rows call too.
+    from stewart_fk_node.tools.calibrate_main import fit_recording
+    from stewart_fk_node.tools.calibration_data import CalibrationError, read_recording
+    from stewart_fk_node.tools.bag_io import DEFAULT_NAMES
+    nominal = paper_preset()
+    write_tracker_bag(tmp_path / 'in', perturbed(nominal, 5e-4, seed=4), seconds=6.0,
+                      position_noise_m=NOISE_M, angle_noise_rad=NOISE_RAD, seed=5)
+    data = pair(*read_recording(str(tmp_path / 'in'), '/tracker_pose', '/joint_states',
+                                DEFAULT_NAMES))
+    done = fit_recording(data, CalibrationModel(nominal))
+    count = len(data.stamps_ns)
+    assert done.held_out == count // 5 and count > 500
+    assert done.fit_s > 0.0 and done.result.status[0] != 0
+    before, after = done.errors['before'], done.errors['after']  # (position m, angle rad)
+    assert before.shape == after.shape == (done.held_out, 2)
+    rms = np.sqrt(np.mean(after[:, 0] ** 2))
+    assert rms < 3 * NOISE_M * np.sqrt(3.0) and rms < np.sqrt(np.mean(before[:, 0] ** 2)) / 10
+    with pytest.raises(CalibrationError, match='too few pairs'):
+        fit_recording(data, CalibrationModel(nominal), hold_out=count + 1)
+
+
 @pytest.mark.slow
 def test_the_bench_row_calibrates_an_unseen_platform_and_refuses_steps():
     from stewart_fk_node.tools.bench.calibration import calibration_section

@@ -82,7 +82,6 @@ class Tables(Mode):
         out(paper.table3_section(geometry, count, seed, rounds))
         out(costs.face_section(geometry, seconds, 5 * count, rounds, seed + 5))
         out(costs.cold_floor_section(geometry, 5 * count, seed + 3, rounds, paper.TOLERANCE_M))
-        out(costs.node_steps_section(geometry, 4.0 if args.quick else 20.0, rounds))
         out(paper.table4_section(geometry, seconds, rounds))
         for trajectory in ('actuators_1_3', 'eq23'):
             out(paper.table5_section(geometry, trajectory, seconds, rounds, not args.no_scipy))
@@ -102,16 +101,16 @@ class Node(Mode):
                             help='seconds per run (default 10, quick 3; a long run, e.g. '
                                  '600, shows memory growth in its RSS columns)')
         parser.add_argument('--systems', metavar='KEY,...', default=None,
-                            help='only these systems, in this order (keys of load.SYSTEMS, '
-                                 'e.g. relay_raw,node_events,relay_raw_realtime,'
-                                 'node_realtime; default all this machine can run)')
+                            help='only these systems, in this order (e.g. relay_raw,'
+                                 'node_events,relay_raw_realtime,node_realtime; default all '
+                                 'this machine can run)')
         parser.add_argument('--outputs', metavar='SET,...', default='pose',
                             help='measure the node with the listener subscribed to each of '
                                  'these sets of outputs: pose, stats, cov_twist, all '
                                  '(default %(default)s)')
 
     def check(self, args: argparse.Namespace, parser: argparse.ArgumentParser) -> None:
-        from .load import available_systems, OUTPUT_SETS, SYSTEMS
+        from .node_process import available_systems, OUTPUT_SETS, SYSTEMS
         if not args.node_rate > 0 or not (args.node_seconds is None or args.node_seconds > 0):
             parser.error('--node-seconds and --node-rate must be > 0')
         args.output_sets = _keys(parser, '--outputs', args.outputs, OUTPUT_SETS)
@@ -127,7 +126,7 @@ class Node(Mode):
         return f'{args.node_rate:g} Hz{outputs}'
 
     def run(self, args: argparse.Namespace, out: Output) -> None:
-        from .load import node_section
+        from .node_process import node_section
         seconds = args.node_seconds or (3.0 if args.quick else 10.0)
         out(node_section(args.node_rate, seconds, args.rounds or 1, args.system_keys,
                          output_sets=args.output_sets))
@@ -164,7 +163,7 @@ class Startup(Mode):
     key = 'startup'
 
     def run(self, args: argparse.Namespace, out: Output) -> None:
-        from .startup import startup_section
+        from .node_process import startup_section
         out(startup_section(args.rounds or (2 if args.quick else 5), 1 if args.quick else 3))
 
 
@@ -251,7 +250,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     mode.run(args, out)
     if args.markdown:
         command = ' '.join(['stewart_fk_bench', *without_markdown(argv)])
-        write_section(args.markdown, mode.key, command, out.text, mode.variant(args))
+        write_section(args.markdown, mode.key, command, '\n'.join(out), mode.variant(args))
         print(f'stewart_fk_bench: wrote the {mode.key!r} section of {args.markdown}')
     return 0
 

@@ -13,12 +13,12 @@
 # limitations under the License.
 
 """
-What the compiled solver and the node's cycle cost, beyond the paper's tables.
+What the compiled solver and replay cost, beyond the paper's tables.
 
 A Python caller's cost over the solve (``FKSolver.solve`` per call against the same solves
-timed inside ``solve_batch``), the floor of the cold start's ratio, the node's cycle under
-step commands, and replay (one bag, and a fleet of them with
-``stewart_fk_replay``'s local workers) beside the bag library's copy floor.
+timed inside ``solve_batch``), the floor of the cold start's ratio, and replay (one bag, and
+a fleet of them with ``stewart_fk_replay``'s local workers) beside the bag library's copy
+floor.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from typing import Dict, List, Tuple
 
 import numpy as np
 
-from .paper import bundled_network, motion, RATE_HZ, spread_us
+from .paper import bundled_network, motion, spread_us
 from .report import table
 from ...core import cold_start, FKSolver, inverse_kinematics, kernel
 from ...core._batch import three_starts
@@ -131,49 +131,6 @@ def cold_floor_section(geometry: Geometry, count: int, seed: int, rounds: int,
                                    'factorizations', 'failures'], table_rows)
 
 
-def node_steps_section(geometry: Geometry, seconds: float, rounds: int) -> str:
-    """
-    Cold starts in the node's own cycle: step commands (a jump every 0.5 s) at 500 Hz.
-
-    The node's per-message path without DDS (serialized JointState in, outputs written): the
-    compiled cycle, and the general way when it does not apply. Each cycle's time is
-    counted as warm or cold by the pipeline's cold-start counts; the first message, which
-    goes the general way to arm the compiled cycle, is left out (a start-up cost, not a
-    jump's).
-    """
-    from ...params.table import defaults
-    from ...pipeline import FKPipeline
-    from ...wire import cdr
-    from ...cycle.fast_path import CycleKind, SerializedCycle
-    from ...cycle.outputs import OutputPlan
-    writer = cdr.JointStateWriter([f'leg_{i + 1}' for i in range(geometry.n_legs)])
-    messages = [writer.write(*divmod(10**9 + k * 2_000_000, 10**9), row)
-                for k, row in enumerate(motion(geometry, 'steps', seconds).tolist())]
-    times: Dict[str, list] = {'warm': [], 'cold': []}
-    clock = time.perf_counter_ns
-    for _ in range(rounds):
-        pipeline = FKPipeline(defaults(), initial_guess=bundled_network(geometry))
-        reader = cdr.JointStateReader()
-        plan = OutputPlan.of('base', 'platform', pipeline.estimates.variances_m2)
-        serialized = SerializedCycle(pipeline, reader, plan)
-        cold_starts = pipeline.stats.cold_starts
-        for k, raw in enumerate(messages):
-            before = sum(cold_starts.values())
-            start = clock()
-            if serialized.run(raw).kind is CycleKind.MISS:
-                sec, nanosec, names, positions, _ = reader.read(raw)
-                pipeline.process(names, positions, sec * 1_000_000_000 + nanosec)
-                serialized.arm()
-            elapsed = clock() - start
-            if k:
-                times['cold' if sum(cold_starts.values()) > before else 'warm'].append(elapsed)
-    rows = [[kind, len(got), *spread_us(got)] for kind, got in times.items()]
-    return table(f"The node's cycle under step commands: {seconds:g} s of 'steps' at "
-                 f'{RATE_HZ:g} Hz x {rounds} rounds, the network guess (serialized input, '
-                 'outputs written; the first message, which arms the compiled cycle, left out)',
-                 ['cycle', 'cycles', 'median us', 'p99 us'], rows)
-
-
 def copy_floor(in_bag: str, out_bag: str) -> Tuple[int, float]:
     """
     Read every raw message of ``in_bag`` with rosbags and write it three times (mcap).
@@ -186,18 +143,14 @@ def copy_floor(in_bag: str, out_bag: str) -> Tuple[int, float]:
     store = typestore()
     start = time.perf_counter()
     count = 0
-    with Reader(in_bag) as reader:
-        writer = Writer(out_bag, version=9, storage_plugin=StoragePlugin.MCAP)
-        writer.open()
-        try:
-            outs = [writer.add_connection(f'/copy_{k}', JOINT_STATE, typestore=store)
-                    for k in range(3)]
-            for _, timestamp, raw in reader.messages():
-                for out in outs:
-                    writer.write(out, timestamp, raw)
-                count += 1
-        finally:
-            writer.close()
+    with Reader(in_bag) as reader, \
+            Writer(out_bag, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        outs = [writer.add_connection(f'/copy_{k}', JOINT_STATE, typestore=store)
+                for k in range(3)]
+        for _, timestamp, raw in reader.messages():
+            for out in outs:
+                writer.write(out, timestamp, raw)
+            count += 1
     return count, time.perf_counter() - start
 
 

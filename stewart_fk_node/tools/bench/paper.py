@@ -28,6 +28,7 @@ import time
 from typing import Callable, Dict, NamedTuple, Sequence, Tuple
 
 import numpy as np
+from scipy.optimize import root
 
 from .report import table
 from ...core import FKSolver, inverse_kinematics, jacobian, Method, solve_once
@@ -65,17 +66,14 @@ class _Scipy:
     """scipy.optimize.root (hybr, analytic Jacobian), warm-started from the previous pose."""
 
     def __init__(self, geometry: Geometry) -> None:
-        from scipy.optimize import root
-        self._root = root
         self._geometry = geometry
         self._pose = np.array(geometry.workspace_centre)
 
     def solve(self, displacements: Sequence[float]) -> _Result:
         target = np.asarray(displacements, dtype=float)
         geometry = self._geometry
-        sol = self._root(lambda p: inverse_kinematics(geometry, p) - target, self._pose,
-                         jac=lambda p: jacobian(geometry, p), method='hybr',
-                         options={'xtol': 1e-13})
+        sol = root(lambda p: inverse_kinematics(geometry, p) - target, self._pose,
+                   jac=lambda p: jacobian(geometry, p), method='hybr', options={'xtol': 1e-13})
         residual = float(np.max(np.abs(inverse_kinematics(geometry, sol.x) - target)))
         ok = bool(sol.success) and residual < TOLERANCE_M
         if ok:

@@ -106,18 +106,10 @@ def write_section(path: str, key: str, command: str, body: str, variant: str = '
     os.replace(partial, path)  # a run that fails half-way leaves the last file whole
 
 
-class Output:
-    """Print each section as it comes; keep them for :func:`write_section`."""
-
-    def __init__(self) -> None:
-        self.parts: List[str] = []
+class Output(list):
+    """Print each section as it comes; keep them, in order, for :func:`write_section`."""
 
     def __call__(self, text: str) -> None:
         """Print ``text`` now and keep it."""
         print(text, flush=True)
-        self.parts.append(text)
-
-    @property
-    def text(self) -> str:
-        """Return everything printed, in order."""
-        return '\n'.join(self.parts)
+        self.append(text)

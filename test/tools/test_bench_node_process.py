@@ -17,7 +17,7 @@
 import sys
 
 import pytest
-from stewart_fk_node.tools.bench.startup import start_once, startup_section, System
+from stewart_fk_node.tools.bench.node_process import Launch, start_once, startup_section
 from test_bench_costs import _rows
 
 pytestmark = pytest.mark.slow  # processes that start rclpy and DDS
@@ -36,6 +36,6 @@ def test_the_node_and_the_relay_say_they_are_ready_and_their_memory_is_read(ros_
 
 
 def test_a_process_that_never_says_ready_is_an_error_naming_the_line(ros_domain_id):
-    quiet = System('quiet', [sys.executable, '-c', 'import time; time.sleep(0.2)'], 'ready!')
+    quiet = Launch('quiet', [sys.executable, '-c', 'import time; time.sleep(0.2)'], 'ready!')
     with pytest.raises(RuntimeError, match="no 'ready!' line"):
         start_once(quiet, first=False)
