@@ -16,7 +16,7 @@
 
 import pytest
 from stewart_fk_node.core import paper_preset
-from stewart_fk_node.tools.bench.costs import cold_floor_section, STARTS
+from stewart_fk_node.tools.bench.costs import cold_floor_section, replay_section, STARTS
 
 
 def _rows(text):
@@ -35,3 +35,15 @@ def test_the_floor_starts_from_the_networks_own_guesses():
     assert float(centre[3]) > 1.5 * float(network[3])  # the guess saves steps
     assert centre[2] == '1.00x'
     assert all(float(row[0]) > 0 and float(row[1]) >= float(row[0]) for row in rows.values())
+
+
+@pytest.mark.slow
+def test_the_replay_table_holds_the_replay_and_the_fleet_to_the_copy_floor():
+    rows = _rows(replay_section(1.0, rounds=1))
+    assert list(rows) == ['copy floor (read + 3 raw writes)', 'replay',
+                          'fleet of 4 bags, 1 local worker', 'fleet of 4 bags, 2 local workers']
+    assert rows['copy floor (read + 3 raw writes)'][2] == '1.00x'
+    # us per message, messages/s, x copy floor: each positive, the two rates consistent
+    for us, rate, ratio in rows.values():
+        assert float(us) > 0 and float(ratio.rstrip('x')) > 0
+        assert abs(float(rate) - 1e6 / float(us)) <= 0.01 * float(rate) + 1
