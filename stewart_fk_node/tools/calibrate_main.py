@@ -27,7 +27,12 @@ import json
 import os
 import sys
 import time
-from typing import Any, Dict, NamedTuple, Optional, Sequence
+from typing import Dict, NamedTuple, Optional, Sequence, TYPE_CHECKING
+
+if TYPE_CHECKING:  # imported when a calibration runs, so that --help answers at once
+    import numpy as np
+    from .calibration_data import Pairs
+    from .calibration_fit import CalibrationModel, Fit
 
 PROG = 'stewart_fk_calibrate'
 # Fewer fitted pairs per parameter than this (counting each leg's equation) is too few.
@@ -102,14 +107,14 @@ def _nominal(args):
 class Calibrated(NamedTuple):
     """A fit and its errors on the pairs held out of it (:func:`fit_recording`)."""
 
-    result: Any  # calibration_fit.FitResult
-    errors: Dict[str, Any]  # calibration_report.held_out_errors: 'before' and 'after'
+    result: Fit
+    errors: Dict[str, np.ndarray]  # held_out_errors: 'before', 'after' (position m, angle rad)
     held_out: int
     fit_s: float  # the least_squares call alone
 
 
-def fit_recording(data, model, hold_out: int = 5, loss: str = 'linear',
-                  tolerance_m: float = 1e-8) -> Calibrated:
+def fit_recording(data: Pairs, model: CalibrationModel, hold_out: int = 5,
+                  loss: str = 'linear', tolerance_m: float = 1e-8) -> Calibrated:
     """
     Fit ``model`` to the pairs of ``data`` but every ``hold_out``-th; check it on those.
 
