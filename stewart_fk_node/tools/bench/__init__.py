@@ -12,4 +12,4 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""stewart_fk_bench: the paper's tables, solver comparisons, the node under load, start-up."""
+"""stewart_fk_bench: the paper's tables, the solver's costs, the node as a process, calibration."""
